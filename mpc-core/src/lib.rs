@@ -1,0 +1,39 @@
+//! # mpc-core
+//!
+//! The vocabulary every crate of the framework speaks, with no robot and no solver algorithm in it:
+//!
+//! - [`Problem`]: a nonlinear program in µ ∈ Rᵐ with cost and analytic gradient written into
+//!   caller-provided buffers, its [`Constraints`] (`lo ≤ µ ≤ hi`, `l ≤ A µ + c ≤ u`), and optional
+//!   capabilities: [`GaussNewton`] residuals, a [`Curvature`] matrix, named [`CostTerms`];
+//! - [`DiscreteModes`]: integers frozen during a solve and recomputed between solves, driven by
+//!   [`ModeLoop`], the paper's Algorithm 2 with a cycle guard;
+//! - [`Solver`]: `solve(problem, warm start, settings) → report`, with [`SolveStatus`],
+//!   [`SolveReport`] and [`SolverSettings`];
+//! - [`CoreError`]: typed set-up errors naming what is wrong.
+//!
+//! Units are whatever the problem defines; the robot problems of this workspace use SI units in the
+//! robot's base frame.
+
+mod capabilities;
+mod constraints;
+mod dense_matrix;
+mod error;
+mod mode_loop;
+mod modes;
+mod problem;
+mod report;
+mod settings;
+mod solver;
+mod status;
+
+pub use capabilities::{CostTerms, Curvature, CurvatureKind, GaussNewton};
+pub use constraints::{interval_violation, Constraints, LinearConstraints};
+pub use dense_matrix::DenseMatrix;
+pub use error::CoreError;
+pub use mode_loop::{ModeLoop, ModeLoopReport, ModeLoopSettings, ModeLoopStop};
+pub use modes::DiscreteModes;
+pub use problem::Problem;
+pub use report::SolveReport;
+pub use settings::{positive, SolverSettings};
+pub use solver::{check_solve_arguments, Solver};
+pub use status::SolveStatus;

@@ -1,0 +1,405 @@
+//! Constraints in the one general form `lo ≤ µ ≤ hi`, `l ≤ A µ + c ≤ u`.
+
+use crate::{CoreError, DenseMatrix};
+
+/// Linear two-sided constraints `l ≤ A µ + c ≤ u`.
+///
+/// `A` is fixed during a solve; the offset `c` may change between solves (in the PPFC it is the free
+/// response of the prediction (2) from the measured state). Rows with `l = u` are equalities; an
+/// infinite `l` or `u` leaves that side free.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearConstraints {
+    matrix: DenseMatrix,
+    offset: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+}
+
+impl LinearConstraints {
+    /// Builds `l ≤ A µ + c ≤ u`.
+    ///
+    /// # Errors
+    /// [`CoreError::DimensionMismatch`] when `c`, `l` or `u` do not have one entry per row of `A`;
+    /// [`CoreError::NonFinite`] for a non-finite entry of `A` or `c`, or a NaN bound;
+    /// [`CoreError::EmptyInterval`] when `l > u` on some row.
+    pub fn new(
+        matrix: DenseMatrix,
+        offset: Vec<f64>,
+        lower: Vec<f64>,
+        upper: Vec<f64>,
+    ) -> Result<Self, CoreError> {
+        let rows = matrix.rows();
+        check_len("linear constraint offset", rows, offset.len())?;
+        check_finite("linear constraint matrix", matrix.as_slice())?;
+        check_finite("linear constraint offset", &offset)?;
+        check_interval("linear constraints", &lower, &upper, rows)?;
+        Ok(Self {
+            matrix,
+            offset,
+            lower,
+            upper,
+        })
+    }
+
+    /// Number of rows of `A`.
+    pub fn rows(&self) -> usize {
+        self.matrix.rows()
+    }
+
+    /// The matrix `A` (rows × dimension), column-major.
+    pub fn matrix(&self) -> &DenseMatrix {
+        &self.matrix
+    }
+
+    /// The offset `c`.
+    pub fn offset(&self) -> &[f64] {
+        &self.offset
+    }
+
+    /// The lower bounds `l` (may hold `-∞`).
+    pub fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+
+    /// The upper bounds `u` (may hold `+∞`).
+    pub fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+
+    /// Replaces the offset `c` (no allocation).
+    ///
+    /// # Errors
+    /// [`CoreError::DimensionMismatch`] or [`CoreError::NonFinite`] for a bad `c`.
+    pub fn set_offset(&mut self, offset: &[f64]) -> Result<(), CoreError> {
+        check_len("linear constraint offset", self.rows(), offset.len())?;
+        check_finite("linear constraint offset", offset)?;
+        self.offset.copy_from_slice(offset);
+        Ok(())
+    }
+
+    /// Replaces the bounds `l` and `u` (no allocation).
+    ///
+    /// # Errors
+    /// As [`LinearConstraints::new`] for the bounds.
+    pub fn set_bounds(&mut self, lower: &[f64], upper: &[f64]) -> Result<(), CoreError> {
+        check_interval("linear constraints", lower, upper, self.rows())?;
+        self.lower.copy_from_slice(lower);
+        self.upper.copy_from_slice(upper);
+        Ok(())
+    }
+
+    /// `out = A µ + c`.
+    pub fn apply(&self, mu: &[f64], out: &mut [f64]) {
+        self.matrix.mul_vec(mu, out);
+        for (o, c) in out.iter_mut().zip(&self.offset) {
+            *o += c;
+        }
+    }
+
+    /// `out = Aᵀ y`.
+    pub fn apply_transpose(&self, y: &[f64], out: &mut [f64]) {
+        self.matrix.mul_transpose_vec(y, out);
+    }
+
+    /// Largest violation `max(l − (Aµ + c), (Aµ + c) − u, 0)` over the rows (no allocation).
+    pub fn max_violation(&self, mu: &[f64]) -> f64 {
+        (0..self.rows())
+            .map(|row| {
+                let value = self.matrix.row_dot(row, mu) + self.offset[row];
+                interval_violation(value, self.lower[row], self.upper[row])
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The constraint set of a problem: bounds on µ and optional linear constraints.
+///
+/// # Example
+/// ```
+/// use mpc_core::{Constraints, DenseMatrix, LinearConstraints};
+/// // 0 ≤ µ ≤ 1 and µ₀ + µ₁ ≤ 1.5
+/// let a = DenseMatrix::from_rows(&[&[1.0, 1.0]], 2)?;
+/// let linear = LinearConstraints::new(a, vec![0.0], vec![f64::NEG_INFINITY], vec![1.5])?;
+/// let set = Constraints::with_bounds(vec![0.0, 0.0], vec![1.0, 1.0])?.with_linear(linear)?;
+/// assert_eq!(set.max_violation(&[1.0, 1.0]), 0.5);
+/// assert!(set.is_feasible(&[0.5, 1.0], 1e-12));
+/// # Ok::<(), mpc_core::CoreError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constraints {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    linear: Option<LinearConstraints>,
+}
+
+impl Constraints {
+    /// No constraint on a µ of `dimension` entries.
+    pub fn unconstrained(dimension: usize) -> Self {
+        Self {
+            lower: vec![f64::NEG_INFINITY; dimension],
+            upper: vec![f64::INFINITY; dimension],
+            linear: None,
+        }
+    }
+
+    /// Bounds `lower ≤ µ ≤ upper` (infinite entries leave that side free).
+    ///
+    /// # Errors
+    /// [`CoreError::DimensionMismatch`] for different lengths, [`CoreError::NonFinite`] for a NaN,
+    /// [`CoreError::EmptyInterval`] for `lower > upper`.
+    pub fn with_bounds(lower: Vec<f64>, upper: Vec<f64>) -> Result<Self, CoreError> {
+        check_interval("bounds", &lower, &upper, lower.len())?;
+        Ok(Self {
+            lower,
+            upper,
+            linear: None,
+        })
+    }
+
+    /// Adds linear constraints (replacing any present).
+    ///
+    /// # Errors
+    /// [`CoreError::DimensionMismatch`] when `A` does not have one column per entry of µ.
+    pub fn with_linear(mut self, linear: LinearConstraints) -> Result<Self, CoreError> {
+        check_len(
+            "linear constraint matrix columns",
+            self.dimension(),
+            linear.matrix().cols(),
+        )?;
+        self.linear = Some(linear);
+        Ok(self)
+    }
+
+    /// Number of entries of µ.
+    pub fn dimension(&self) -> usize {
+        self.lower.len()
+    }
+
+    /// Lower bounds on µ.
+    pub fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+
+    /// Upper bounds on µ.
+    pub fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+
+    /// Replaces the bounds on µ (no allocation).
+    ///
+    /// # Errors
+    /// As [`Constraints::with_bounds`].
+    pub fn set_bounds(&mut self, lower: &[f64], upper: &[f64]) -> Result<(), CoreError> {
+        check_interval("bounds", lower, upper, self.dimension())?;
+        self.lower.copy_from_slice(lower);
+        self.upper.copy_from_slice(upper);
+        Ok(())
+    }
+
+    /// The linear constraints, if any.
+    pub fn linear(&self) -> Option<&LinearConstraints> {
+        self.linear.as_ref()
+    }
+
+    /// The linear constraints, mutable (to update the offset or bounds between solves).
+    pub fn linear_mut(&mut self) -> Option<&mut LinearConstraints> {
+        self.linear.as_mut()
+    }
+
+    /// Number of linear constraint rows (0 when there are none).
+    pub fn linear_rows(&self) -> usize {
+        self.linear.as_ref().map_or(0, LinearConstraints::rows)
+    }
+
+    /// Whether any bound is finite or any linear constraint exists.
+    pub fn is_unconstrained(&self) -> bool {
+        self.linear.is_none()
+            && self.lower.iter().all(|l| *l == f64::NEG_INFINITY)
+            && self.upper.iter().all(|u| *u == f64::INFINITY)
+    }
+
+    /// Largest violation of the bounds alone.
+    pub fn bound_violation(&self, mu: &[f64]) -> f64 {
+        mu.iter()
+            .zip(self.lower.iter().zip(&self.upper))
+            .map(|(m, (l, u))| interval_violation(*m, *l, *u))
+            .fold(0.0, f64::max)
+    }
+
+    /// Largest violation over bounds and linear constraints (0 when feasible; no allocation).
+    pub fn max_violation(&self, mu: &[f64]) -> f64 {
+        let linear = self.linear.as_ref().map_or(0.0, |l| l.max_violation(mu));
+        self.bound_violation(mu).max(linear)
+    }
+
+    /// Whether µ satisfies every constraint to within `tolerance`.
+    pub fn is_feasible(&self, mu: &[f64], tolerance: f64) -> bool {
+        self.max_violation(mu) <= tolerance
+    }
+
+    /// Clamps µ into its bounds (the Euclidean projection onto the box).
+    pub fn project_onto_bounds(&self, mu: &mut [f64]) {
+        for (m, (l, u)) in mu.iter_mut().zip(self.lower.iter().zip(&self.upper)) {
+            *m = m.clamp(*l, *u);
+        }
+    }
+}
+
+/// Violation of `lower ≤ value ≤ upper`: how far `value` lies outside, 0 inside.
+pub fn interval_violation(value: f64, lower: f64, upper: f64) -> f64 {
+    if value.is_nan() {
+        return f64::INFINITY;
+    }
+    (lower - value).max(value - upper).max(0.0)
+}
+
+fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), CoreError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(CoreError::DimensionMismatch {
+            what,
+            expected,
+            found,
+        })
+    }
+}
+
+fn check_finite(what: &'static str, values: &[f64]) -> Result<(), CoreError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(CoreError::NonFinite {
+            what,
+            index,
+            value: values[index],
+        }),
+        None => Ok(()),
+    }
+}
+
+fn check_interval(
+    what: &'static str,
+    lower: &[f64],
+    upper: &[f64],
+    expected: usize,
+) -> Result<(), CoreError> {
+    check_len(what, expected, lower.len())?;
+    check_len(what, expected, upper.len())?;
+    for (index, (l, u)) in lower.iter().zip(upper).enumerate() {
+        if l.is_nan() || *l == f64::INFINITY {
+            return Err(CoreError::NonFinite {
+                what,
+                index,
+                value: *l,
+            });
+        }
+        if u.is_nan() || *u == f64::NEG_INFINITY {
+            return Err(CoreError::NonFinite {
+                what,
+                index,
+                value: *u,
+            });
+        }
+        if l > u {
+            return Err(CoreError::EmptyInterval {
+                what,
+                index,
+                lower: *l,
+                upper: *u,
+            });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn triangle() -> Constraints {
+        // 0 ≤ µ ≤ 2, 1 ≤ µ₀ − µ₁ + 0.5 ≤ 1 (an equality), −∞ < µ₀ + µ₁ ≤ 3
+        let a = DenseMatrix::from_rows(&[&[1.0, -1.0], &[1.0, 1.0]], 2).unwrap();
+        let linear = LinearConstraints::new(
+            a,
+            vec![0.5, 0.0],
+            vec![1.0, f64::NEG_INFINITY],
+            vec![1.0, 3.0],
+        )
+        .unwrap();
+        Constraints::with_bounds(vec![0.0; 2], vec![2.0; 2])
+            .unwrap()
+            .with_linear(linear)
+            .unwrap()
+    }
+
+    #[test]
+    fn violation_of_hand_checked_points() {
+        let set = triangle();
+        // µ = (1, 0.5): row 0 = 1.0 (on the equality), row 1 = 1.5: feasible.
+        assert_eq!(set.max_violation(&[1.0, 0.5]), 0.0);
+        // µ = (2, 2): row 0 = 0.5 (short by 0.5), row 1 = 4 (over by 1).
+        assert_eq!(set.max_violation(&[2.0, 2.0]), 1.0);
+        // µ = (−0.25, 0): bound violated by 0.25, row 0 = 0.25 short by 0.75.
+        assert_eq!(set.bound_violation(&[-0.25, 0.0]), 0.25);
+        assert_eq!(set.max_violation(&[-0.25, 0.0]), 0.75);
+        assert!(set.is_feasible(&[1.0, 0.5], 0.0));
+        assert!(!set.is_feasible(&[1.0, 0.6], 0.05));
+        assert!(set.max_violation(&[f64::NAN, 0.0]).is_infinite());
+    }
+
+    #[test]
+    fn apply_and_transpose_match_the_matrix() {
+        let set = triangle();
+        let linear = set.linear().unwrap();
+        let mut out = [0.0; 2];
+        linear.apply(&[3.0, 1.0], &mut out);
+        assert_eq!(out, [2.5, 4.0]);
+        let mut back = [0.0; 2];
+        linear.apply_transpose(&[1.0, 2.0], &mut back);
+        assert_eq!(back, [3.0, 1.0]);
+    }
+
+    #[test]
+    fn projection_clamps_into_the_box() {
+        let set = triangle();
+        let mut mu = [-1.0, 5.0];
+        set.project_onto_bounds(&mut mu);
+        assert_eq!(mu, [0.0, 2.0]);
+    }
+
+    #[test]
+    fn bad_data_is_named() {
+        assert_eq!(
+            Constraints::with_bounds(vec![0.0, 3.0], vec![1.0, 2.0]),
+            Err(CoreError::EmptyInterval {
+                what: "bounds",
+                index: 1,
+                lower: 3.0,
+                upper: 2.0
+            })
+        );
+        assert!(matches!(
+            Constraints::with_bounds(vec![0.0], vec![1.0, 2.0]),
+            Err(CoreError::DimensionMismatch { .. })
+        ));
+        assert!(matches!(
+            Constraints::with_bounds(vec![f64::NAN], vec![1.0]),
+            Err(CoreError::NonFinite { index: 0, .. })
+        ));
+        let a = DenseMatrix::from_rows(&[&[1.0, f64::INFINITY]], 2).unwrap();
+        let err = LinearConstraints::new(a, vec![0.0], vec![0.0], vec![1.0]).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "linear constraint matrix[1] is not a valid number (inf)"
+        );
+        let a = DenseMatrix::from_rows(&[&[1.0, 1.0, 1.0]], 3).unwrap();
+        let linear = LinearConstraints::new(a, vec![0.0], vec![0.0], vec![1.0]).unwrap();
+        assert!(matches!(
+            Constraints::unconstrained(2).with_linear(linear),
+            Err(CoreError::DimensionMismatch {
+                expected: 2,
+                found: 3,
+                ..
+            })
+        ));
+    }
+}

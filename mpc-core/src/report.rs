@@ -1,0 +1,43 @@
+//! What a solve reports.
+
+use std::time::Duration;
+
+use crate::SolveStatus;
+
+/// The report of one solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveReport {
+    /// How the solve ended.
+    pub status: SolveStatus,
+    /// Cost `f(µ)` at the returned iterate.
+    pub cost: f64,
+    /// First-order optimality residual at the returned iterate (∞-norm of the projected gradient
+    /// or of the Lagrangian gradient, as the solver documents).
+    pub optimality: f64,
+    /// Largest constraint violation at the returned iterate.
+    pub max_violation: f64,
+    /// Major iterations taken.
+    pub iterations: usize,
+    /// Cost-only evaluations.
+    pub cost_evaluations: usize,
+    /// Gradient evaluations (including those that also returned the cost or curvature).
+    pub gradient_evaluations: usize,
+    /// Wall time of the solve.
+    pub elapsed: Duration,
+}
+
+impl SolveReport {
+    /// A report for a solve that has not taken any iteration yet.
+    pub fn new(status: SolveStatus) -> Self {
+        Self {
+            status,
+            cost: f64::NAN,
+            optimality: f64::INFINITY,
+            max_violation: f64::INFINITY,
+            iterations: 0,
+            cost_evaluations: 0,
+            gradient_evaluations: 0,
+            elapsed: Duration::ZERO,
+        }
+    }
+}

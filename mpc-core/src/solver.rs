@@ -1,0 +1,67 @@
+//! The solver interface.
+
+use crate::{CoreError, Problem, SolveReport, SolverSettings};
+
+/// A solver for [`Problem`]s: `solve(problem, warm start, settings) → report`.
+///
+/// A solver owns its buffers and sizes them on the first solve of a given problem size; later
+/// solves of that size do not allocate. Solvers are generic over the problem at compile time; the
+/// `mpc-solvers` crate offers a run-time choice by name.
+///
+/// # Contract
+/// - `mu` holds the warm start on entry and the returned iterate on exit; the iterate is always
+///   finite (on failure, the best finite iterate seen, or the warm start).
+/// - Set-up mistakes (a `mu` of the wrong length, invalid settings) are `Err`; everything that
+///   happens during the solve is a [`crate::SolveStatus`] in the report.
+pub trait Solver {
+    /// A short, stable name (e.g. `"pg-sqp"`).
+    fn name(&self) -> &'static str;
+
+    /// Solves `problem` from the warm start in `mu`, writing the result back into `mu`.
+    ///
+    /// # Errors
+    /// [`CoreError::DimensionMismatch`] when `mu` does not have [`Problem::dimension`] entries;
+    /// [`CoreError::InvalidSetting`] for invalid settings.
+    fn solve<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &mut [f64],
+        settings: &SolverSettings,
+    ) -> Result<SolveReport, CoreError>;
+}
+
+/// Checks the arguments every [`Solver::solve`] receives.
+///
+/// # Errors
+/// As [`Solver::solve`].
+pub fn check_solve_arguments<P: Problem>(
+    problem: &P,
+    mu: &[f64],
+    settings: &SolverSettings,
+) -> Result<(), CoreError> {
+    settings.validate()?;
+    let dimension = problem.dimension();
+    if mu.len() != dimension {
+        return Err(CoreError::DimensionMismatch {
+            what: "warm start µ",
+            expected: dimension,
+            found: mu.len(),
+        });
+    }
+    if problem.constraints().dimension() != dimension {
+        return Err(CoreError::DimensionMismatch {
+            what: "constraint set",
+            expected: dimension,
+            found: problem.constraints().dimension(),
+        });
+    }
+    if let Some(index) = mu.iter().position(|m| !m.is_finite()) {
+        return Err(CoreError::NonFinite {
+            what: "warm start µ",
+            index,
+            value: mu[index],
+        });
+    }
+    Ok(())
+}
