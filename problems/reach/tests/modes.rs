@@ -35,8 +35,8 @@ impl Solver for BoxGradient {
         for _ in 0..settings.max_iterations {
             report.iterations += 1;
             loop {
-                for k in 0..m {
-                    trial[k] = mu[k] - step * gradient[k];
+                for ((t, x), g) in trial.iter_mut().zip(&*mu).zip(&gradient) {
+                    *t = x - step * g;
                 }
                 set.project_onto_bounds(&mut trial);
                 let moved: f64 = trial.iter().zip(&*mu).map(|(t, x)| (t - x).powi(2)).sum();
