@@ -1,0 +1,204 @@
+//! The crate's error type.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// Where a URDF document came from, so that parse errors can name it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum UrdfSource {
+    /// The URDF was given as a string (for example [`Chain::from_urdf_str`](crate::Chain::from_urdf_str)).
+    Text,
+    /// The URDF was read from this file.
+    File(PathBuf),
+}
+
+impl fmt::Display for UrdfSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Text => f.write_str("URDF string"),
+            Self::File(path) => write!(f, "URDF file `{}`", path.display()),
+        }
+    }
+}
+
+/// Which end of the chain a link name was requested for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinkRole {
+    /// The base link: the frame that positions, rotations and Jacobians are expressed in.
+    Base,
+    /// The tip link: the link the tool frame is attached to.
+    Tip,
+}
+
+impl fmt::Display for LinkRole {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Base => "base",
+            Self::Tip => "tip",
+        })
+    }
+}
+
+/// Which joint limit a validation error concerns; named after the fields of
+/// [`JointLimits`](crate::JointLimits).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LimitKind {
+    /// `position_min` / `position_max` (rad or m).
+    Position,
+    /// `velocity_max` (rad/s or m/s).
+    Velocity,
+    /// `acceleration_max` (rad/s² or m/s²).
+    Acceleration,
+    /// `jerk_max` (rad/s³ or m/s³).
+    Jerk,
+}
+
+impl fmt::Display for LimitKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Position => "position",
+            Self::Velocity => "velocity",
+            Self::Acceleration => "acceleration",
+            Self::Jerk => "jerk",
+        })
+    }
+}
+
+/// Everything that can go wrong when building a [`Chain`](crate::Chain) or
+/// evaluating it. Every variant names the offending element (file, link,
+/// joint, joint index or argument).
+#[derive(Debug, thiserror::Error)]
+pub enum KinematicsError {
+    /// The URDF file could not be read.
+    #[error("cannot read URDF file `{}`: {source}", path.display())]
+    UrdfRead {
+        /// The file that was asked for.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// The URDF text is not well-formed or does not follow the URDF schema.
+    #[error("malformed {origin}: {source}")]
+    MalformedUrdf {
+        /// Where the text came from.
+        origin: UrdfSource,
+        /// The parser's error (its message is part of this error's message).
+        #[source]
+        source: urdf_rs::UrdfError,
+    },
+
+    /// The URDF describes no tree: a link is the child of several joints, or
+    /// the joints form a cycle.
+    #[error("URDF is not a tree at link `{link}`: {detail}")]
+    NotATree {
+        /// The link where the problem was found.
+        link: String,
+        /// What is wrong with it.
+        detail: &'static str,
+    },
+
+    /// The requested base or tip link is not in the URDF.
+    #[error("{role} link `{link}` does not exist in the URDF")]
+    LinkNotFound {
+        /// The name that was asked for.
+        link: String,
+        /// Whether it was asked for as base or tip.
+        role: LinkRole,
+    },
+
+    /// The tip link is not a descendant of the base link.
+    #[error("no kinematic path from base link `{base}` to tip link `{tip}`: the tip is not a descendant of the base")]
+    NoPath {
+        /// The base link.
+        base: String,
+        /// The tip link.
+        tip: String,
+    },
+
+    /// The path from base to tip contains no revolute, continuous or prismatic joint.
+    #[error("the path from base link `{base}` to tip link `{tip}` has no movable joint")]
+    NoMovableJoint {
+        /// The base link.
+        base: String,
+        /// The tip link.
+        tip: String,
+    },
+
+    /// A joint on the path has a type this crate does not model (floating,
+    /// planar, spherical).
+    #[error("joint `{joint}` has unsupported type `{joint_type}` (only revolute, continuous, prismatic and fixed joints are supported)")]
+    UnsupportedJointType {
+        /// The joint's name.
+        joint: String,
+        /// The URDF type name.
+        joint_type: &'static str,
+    },
+
+    /// A joint on the path mimics another joint, which a chain with
+    /// independent coordinates cannot represent.
+    #[error("joint `{joint}` mimics joint `{leader}`; mimic joints are not supported")]
+    MimicJoint {
+        /// The mimicking joint.
+        joint: String,
+        /// The joint it follows.
+        leader: String,
+    },
+
+    /// A movable joint's axis is zero (or not finite), so it has no direction.
+    #[error("joint `{joint}` has axis {axis:?}, which is zero or not finite")]
+    ZeroJointAxis {
+        /// The joint's name.
+        joint: String,
+        /// The axis as written in the URDF.
+        axis: [f64; 3],
+    },
+
+    /// A joint's origin (xyz or rpy) on the path contains a non-finite number.
+    #[error("joint `{joint}` has a non-finite origin (xyz {xyz:?}, rpy {rpy:?})")]
+    NonFiniteOrigin {
+        /// The joint's name.
+        joint: String,
+        /// The origin translation as written in the URDF (m).
+        xyz: [f64; 3],
+        /// The origin roll, pitch, yaw as written in the URDF (rad).
+        rpy: [f64; 3],
+    },
+
+    /// A joint limit is missing or invalid (lower > upper, not finite where a
+    /// finite value is needed, or a rate limit ≤ 0).
+    #[error("invalid {kind} limit of joint {index} (`{joint}`): {detail}")]
+    InvalidLimit {
+        /// Index of the joint in the chain (0-based, base to tip).
+        index: usize,
+        /// The joint's name.
+        joint: String,
+        /// Which limit.
+        kind: LimitKind,
+        /// What is wrong, with the offending value(s).
+        detail: String,
+    },
+
+    /// A limits table does not have one entry per joint.
+    #[error("limits table `{table}` has {actual} entries but the chain has {expected} joints")]
+    LimitsLength {
+        /// The table's name (a field of [`JointLimits`](crate::JointLimits)).
+        table: &'static str,
+        /// The chain's number of joints.
+        expected: usize,
+        /// The table's length.
+        actual: usize,
+    },
+
+    /// A slice passed to an evaluation has the wrong length.
+    #[error("argument `{argument}` has length {actual} but the chain has {expected} joints")]
+    WrongLength {
+        /// The argument's name (`q`, `qdot`, `workspace`).
+        argument: &'static str,
+        /// The chain's number of joints.
+        expected: usize,
+        /// The length that was passed.
+        actual: usize,
+    },
+}
