@@ -1,0 +1,414 @@
+//! The SQP subproblem as a Clarabel QP, with the solver and its sparsity pattern reused.
+//!
+//! `min ½dᵀPd + qᵀd` s.t. `A d + s = b`, `s ∈ {0}ᵉ × R₊ᵏ`, where `P` is the full upper triangle
+//! of the (shifted) curvature, and the rows are, equalities first: `dᵢ = hiᵢ − µᵢ` for fixed
+//! variables, `aⱼd = uⱼ − (Aµ + c)ⱼ` for equality rows; then `dᵢ ≤ hiᵢ − µᵢ`, `−dᵢ ≤ µᵢ − loᵢ`,
+//! `aⱼd ≤ uⱼ − (Aµ + c)ⱼ`, `−aⱼd ≤ (Aµ + c)ⱼ − lⱼ` for every finite side. `A` keeps every entry of
+//! the constraint matrix (zeros included), so its pattern depends only on which sides are finite.
+//!
+//! Clarabel 0.11 allows `update_P`, `update_q`, `update_A`, `update_b` on an existing solver when
+//! presolve is off and structural zeros are kept; the solver is therefore built once per row
+//! layout and updated in place afterwards (the equilibration computed at setup is reapplied to
+//! the new data).
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use mpc_core::Constraints;
+
+/// Which side of which constraint a Clarabel row encodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Side {
+    /// `n d ≤ upper − value` (also used for equalities).
+    Upper,
+    /// `−n d ≤ value − lower`.
+    Lower,
+}
+
+/// One Clarabel row: constraint `index` (a bound for `index < n`, else linear row `index − n`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Row {
+    index: usize,
+    side: Side,
+}
+
+/// Outcome of one QP solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum ClarabelOutcome {
+    /// Solved (possibly to reduced accuracy); the step and multipliers are available.
+    Solved,
+    /// The constraints are infeasible.
+    Infeasible,
+    /// Clarabel ran out of time.
+    TimeLimit,
+    /// Any other failure (iteration cap, numerical error, unboundedness, setup error).
+    Failed,
+}
+
+/// The Clarabel QP of an SQP iteration, with its buffers and (cached) solver.
+///
+/// # Allocation
+/// Building the layout, the CSC matrices and the Clarabel solver allocates; it happens when the
+/// problem size or the set of finite constraint sides changes. A solve with an unchanged layout
+/// updates the existing solver in place (Clarabel itself still allocates a little per solve, e.g.
+/// for its settings and timers).
+pub(crate) struct ClarabelQp {
+    n: usize,
+    layout: Vec<Row>,
+    scratch_layout: Vec<Row>,
+    equalities: usize,
+    p: CscMatrix<f64>,
+    a: CscMatrix<f64>,
+    q: Vec<f64>,
+    b: Vec<f64>,
+    row_values: Vec<f64>,
+    solver: Option<DefaultSolver<f64>>,
+    setups: usize,
+}
+
+impl ClarabelQp {
+    /// An empty QP.
+    pub(crate) fn new() -> Self {
+        Self {
+            n: 0,
+            layout: Vec::new(),
+            scratch_layout: Vec::new(),
+            equalities: 0,
+            p: CscMatrix::zeros((0, 0)),
+            a: CscMatrix::zeros((0, 0)),
+            q: Vec::new(),
+            b: Vec::new(),
+            row_values: Vec::new(),
+            solver: None,
+            setups: 0,
+        }
+    }
+
+    /// Number of Clarabel solver constructions so far.
+    pub(crate) fn setups(&self) -> usize {
+        self.setups
+    }
+
+    /// The step `d` of the last successful solve.
+    pub(crate) fn solution(&self) -> &[f64] {
+        self.solver.as_ref().map_or(&[], |s| &s.solution.x)
+    }
+
+    fn multipliers(&self) -> &[f64] {
+        self.solver.as_ref().map_or(&[], |s| &s.solution.z)
+    }
+
+    /// Fills `q`, `b`, the values of `P` (`B + shift · I`, upper triangle) and `A` at `mu`, and
+    /// solves, reusing the cached solver when the row layout is unchanged.
+    pub(crate) fn solve(
+        &mut self,
+        set: &Constraints,
+        mu: &[f64],
+        curvature: &[f64],
+        shift: f64,
+        gradient: &[f64],
+        settings: &DefaultSettings<f64>,
+    ) -> ClarabelOutcome {
+        let n = mu.len();
+        self.build_layout(set, n);
+        let reuse = self.solver.is_some()
+            && self.n == n
+            && self.row_values.len() == set.linear_rows()
+            && self.scratch_layout == self.layout;
+        if !reuse {
+            std::mem::swap(&mut self.layout, &mut self.scratch_layout);
+            self.n = n;
+            self.build_patterns(set);
+        }
+        self.fill_values(set, mu, curvature, shift, gradient);
+        let updated = reuse
+            && self.solver.as_mut().is_some_and(|solver| {
+                solver.update_P(&self.p.nzval).is_ok()
+                    && solver.update_q(&self.q).is_ok()
+                    && solver.update_A(&self.a.nzval).is_ok()
+                    && solver.update_b(&self.b).is_ok()
+                    && solver.update_settings(settings.clone()).is_ok()
+            });
+        if !updated {
+            let cones = [
+                SupportedConeT::ZeroConeT(self.equalities),
+                SupportedConeT::NonnegativeConeT(self.layout.len() - self.equalities),
+            ];
+            self.setups += 1;
+            self.solver =
+                DefaultSolver::new(&self.p, &self.q, &self.a, &self.b, &cones, settings.clone())
+                    .ok();
+        }
+        let Some(solver) = self.solver.as_mut() else {
+            return ClarabelOutcome::Failed;
+        };
+        solver.solve();
+        match solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+                if solver.solution.x.iter().all(|x| x.is_finite()) =>
+            {
+                ClarabelOutcome::Solved
+            }
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                ClarabelOutcome::Infeasible
+            }
+            SolverStatus::MaxTime => ClarabelOutcome::TimeLimit,
+            _ => ClarabelOutcome::Failed,
+        }
+    }
+
+    /// Writes the row layout of `set` into `scratch_layout`.
+    fn build_layout(&mut self, set: &Constraints, n: usize) {
+        let layout = &mut self.scratch_layout;
+        layout.clear();
+        let intervals = || {
+            let bounds = set.lower().iter().zip(set.upper()).map(|(l, u)| (*l, *u));
+            let rows = set
+                .linear()
+                .into_iter()
+                .flat_map(|linear| linear.lower().iter().zip(linear.upper()))
+                .map(|(l, u)| (*l, *u));
+            bounds.chain(rows).enumerate()
+        };
+        for (index, (lower, upper)) in intervals() {
+            if lower == upper {
+                layout.push(Row {
+                    index,
+                    side: Side::Upper,
+                });
+            }
+        }
+        self.equalities = layout.len();
+        for (index, (lower, upper)) in intervals() {
+            if lower == upper {
+                continue;
+            }
+            if upper < f64::INFINITY {
+                layout.push(Row {
+                    index,
+                    side: Side::Upper,
+                });
+            }
+            if lower > f64::NEG_INFINITY {
+                layout.push(Row {
+                    index,
+                    side: Side::Lower,
+                });
+            }
+        }
+        debug_assert!(layout.iter().all(|row| row.index < n + set.linear_rows()));
+    }
+
+    /// Builds the CSC patterns of `P` (dense upper triangle) and `A` for the current layout.
+    fn build_patterns(&mut self, set: &Constraints) {
+        let n = self.n;
+        let mut colptr = Vec::with_capacity(n + 1);
+        let mut rowval = Vec::with_capacity(n * (n + 1) / 2);
+        colptr.push(0);
+        for col in 0..n {
+            rowval.extend(0..=col);
+            colptr.push(rowval.len());
+        }
+        let nnz = rowval.len();
+        self.p = CscMatrix::new(n, n, colptr, rowval, vec![0.0; nnz]);
+
+        let rows = self.layout.len();
+        let mut colptr = Vec::with_capacity(n + 1);
+        let mut rowval = Vec::new();
+        colptr.push(0);
+        for col in 0..n {
+            for (r, row) in self.layout.iter().enumerate() {
+                if row.index >= n || row.index == col {
+                    rowval.push(r);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        let nnz = rowval.len();
+        self.a = CscMatrix::new(rows, n, colptr, rowval, vec![0.0; nnz]);
+        self.q = vec![0.0; n];
+        self.b = vec![0.0; rows];
+        self.row_values = vec![0.0; set.linear_rows()];
+        self.solver = None;
+    }
+
+    fn fill_values(
+        &mut self,
+        set: &Constraints,
+        mu: &[f64],
+        curvature: &[f64],
+        shift: f64,
+        gradient: &[f64],
+    ) {
+        let n = self.n;
+        let mut k = 0;
+        for col in 0..n {
+            for row in 0..=col {
+                self.p.nzval[k] = curvature[col * n + row] + if row == col { shift } else { 0.0 };
+                k += 1;
+            }
+        }
+        self.q.copy_from_slice(gradient);
+        if let Some(linear) = set.linear() {
+            linear.apply(mu, &mut self.row_values);
+        }
+        let mut k = 0;
+        for col in 0..n {
+            for row in &self.layout {
+                let sign = match row.side {
+                    Side::Upper => 1.0,
+                    Side::Lower => -1.0,
+                };
+                if row.index == col {
+                    self.a.nzval[k] = sign;
+                    k += 1;
+                } else if row.index >= n {
+                    let coefficient = set
+                        .linear()
+                        .map_or(0.0, |linear| linear.matrix().get(row.index - n, col));
+                    self.a.nzval[k] = sign * coefficient;
+                    k += 1;
+                }
+            }
+        }
+        for (b, row) in self.b.iter_mut().zip(&self.layout) {
+            let (lower, upper, value) = if row.index < n {
+                (
+                    set.lower()[row.index],
+                    set.upper()[row.index],
+                    mu[row.index],
+                )
+            } else {
+                let linear_row = row.index - n;
+                let linear = set.linear();
+                (
+                    linear.map_or(0.0, |l| l.lower()[linear_row]),
+                    linear.map_or(0.0, |l| l.upper()[linear_row]),
+                    self.row_values[linear_row],
+                )
+            };
+            *b = match row.side {
+                Side::Upper => upper - value,
+                Side::Lower => value - lower,
+            };
+        }
+    }
+
+    /// `‖z‖∞` of the last solve's multipliers.
+    pub(crate) fn multiplier_norm(&self) -> f64 {
+        self.multipliers().iter().fold(0.0, |m, z| m.max(z.abs()))
+    }
+
+    /// First-order residual at `d = 0` with the last solve's multipliers `z`:
+    /// `max(‖g + Aᵀz‖∞, max_r min(z_r, max(b_r, 0)))` over the inequality rows; `work` needs `n`
+    /// entries.
+    pub(crate) fn kkt_residual_at_origin(&self, gradient: &[f64], work: &mut [f64]) -> f64 {
+        work.copy_from_slice(gradient);
+        let z = self.multipliers();
+        for (col, w) in work.iter_mut().enumerate() {
+            for k in self.a.colptr[col]..self.a.colptr[col + 1] {
+                *w += self.a.nzval[k] * z[self.a.rowval[k]];
+            }
+        }
+        let complementarity = z
+            .iter()
+            .zip(&self.b)
+            .skip(self.equalities)
+            .fold(0.0_f64, |m, (z, b)| m.max(z.min(b.max(0.0))));
+        work.iter().fold(complementarity, |m, w| m.max(w.abs()))
+    }
+}
+
+/// Clarabel settings for SQP subproblems: quiet, presolve off (so data updates are allowed; chordal
+/// decomposition only exists with the `sdp` feature, which this crate does not enable),
+/// the given tolerance on gaps and feasibility, and an iteration cap.
+pub(crate) fn subproblem_settings(tolerance: f64, max_iterations: u32) -> DefaultSettings<f64> {
+    DefaultSettings {
+        verbose: false,
+        presolve_enable: false,
+        input_sparse_dropzeros: false,
+        tol_gap_abs: tolerance,
+        tol_gap_rel: tolerance,
+        tol_feas: tolerance,
+        tol_ktratio: tolerance.max(1e-12),
+        max_iter: max_iterations,
+        ..DefaultSettings::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_problems::{simplex_equality, INF};
+
+    fn solve_fresh(
+        set: &Constraints,
+        mu: &[f64],
+        curvature: &[f64],
+        gradient: &[f64],
+    ) -> (Vec<f64>, ClarabelOutcome) {
+        let mut qp = ClarabelQp::new();
+        let settings = subproblem_settings(1e-10, 100);
+        let outcome = qp.solve(set, mu, curvature, 0.0, gradient, &settings);
+        (qp.solution().to_vec(), outcome)
+    }
+
+    #[test]
+    fn updated_solver_matches_a_fresh_one() {
+        let set = simplex_equality()
+            .with_linear(
+                mpc_core::LinearConstraints::new(
+                    mpc_core::DenseMatrix::from_rows(&[&[1.0, 1.0], &[1.0, -2.0]], 2).unwrap(),
+                    vec![0.0, 0.5],
+                    vec![1.0, -INF],
+                    vec![1.0, 0.75],
+                )
+                .unwrap(),
+            )
+            .unwrap();
+        let settings = subproblem_settings(1e-10, 100);
+        let mut qp = ClarabelQp::new();
+        let first = qp.solve(
+            &set,
+            &[0.2, 0.3],
+            &[2.0, 0.5, 0.5, 1.0],
+            0.0,
+            &[1.0, -1.0],
+            &settings,
+        );
+        assert_eq!(first, ClarabelOutcome::Solved);
+        let (mu, curvature, gradient) = ([0.6, 0.1], [3.0, -1.0, -1.0, 4.0], [-2.0, 0.5]);
+        let second = qp.solve(&set, &mu, &curvature, 0.0, &gradient, &settings);
+        assert_eq!(second, ClarabelOutcome::Solved);
+        assert_eq!(qp.setups(), 1);
+        let (fresh, outcome) = solve_fresh(&set, &mu, &curvature, &gradient);
+        assert_eq!(outcome, ClarabelOutcome::Solved);
+        for (a, b) in qp.solution().iter().zip(&fresh) {
+            assert!((a - b).abs() < 1e-8, "{:?} vs {fresh:?}", qp.solution());
+        }
+        // The step satisfies the equality µ₀ + d₀ + µ₁ + d₁ = 1.
+        let total: f64 = mu.iter().zip(qp.solution()).map(|(m, d)| m + d).sum();
+        assert!((total - 1.0).abs() < 1e-8);
+        let mut work = [0.0; 2];
+        assert!(qp.kkt_residual_at_origin(&gradient, &mut work).is_finite());
+        assert!(qp.multiplier_norm() > 0.0);
+    }
+
+    #[test]
+    fn unconstrained_and_infeasible_subproblems() {
+        let set = Constraints::unconstrained(2);
+        let (step, outcome) = solve_fresh(&set, &[0.0, 0.0], &[2.0, 0.0, 0.0, 4.0], &[2.0, -4.0]);
+        assert_eq!(outcome, ClarabelOutcome::Solved);
+        assert!(
+            (step[0] + 1.0).abs() < 1e-8 && (step[1] - 1.0).abs() < 1e-8,
+            "{step:?}"
+        );
+
+        let (_, outcome) = solve_fresh(
+            &crate::test_problems::empty_set(),
+            &[0.0, 0.0],
+            &[1.0, 0.0, 0.0, 1.0],
+            &[0.0, 0.0],
+        );
+        assert_eq!(outcome, ClarabelOutcome::Infeasible);
+    }
+}

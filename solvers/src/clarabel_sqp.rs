@@ -1,0 +1,411 @@
+//! SQP with QP subproblems solved by Clarabel's interior-point method and an ℓ1 merit function.
+
+use std::time::Instant;
+
+use clarabel::solver::DefaultSettings;
+use mpc_core::{
+    check_solve_arguments, interval_violation, Constraints, CoreError, Problem, SolveReport,
+    SolveStatus, Solver, SolverSettings,
+};
+
+use crate::clarabel_qp::{subproblem_settings, ClarabelOutcome, ClarabelQp};
+use crate::curvature_model::CurvatureModel;
+use crate::dual_active_set_qp::DualActiveSetQp;
+use crate::line_search::{backtrack, LineSearchOutcome};
+use crate::vectors::{all_finite, dot, norm_inf};
+use crate::{ClarabelSqpSettings, CurvatureSource};
+
+/// SQP whose QP subproblems are solved by Clarabel, globalised by the ℓ1 merit function.
+///
+/// # Algorithm
+/// Each iteration builds the curvature `B` exactly as [`crate::PgSqp`] does
+/// ([`CurvatureSource`], shifted to be positive definite), passes
+/// `min ½dᵀ(B + δI)d + gᵀd` with the bounds and linear constraints shifted to the current `µ`
+/// to Clarabel (upper-triangular `P` in CSC form, `NonnegativeConeT` rows for finite sides,
+/// `ZeroConeT` rows for `l = u`), and backtracks (Armijo, first trial `α = 1`) on the merit
+/// `φ(µ) = f(µ) + ν · ‖violation(µ)‖₁` along the step, with `ν ← max(ν, ρ‖z‖∞)` from the QP
+/// multipliers `z` and directional derivative `gᵀd − ν‖violation(µ)‖₁`. The warm start is used as
+/// given; iterates may be infeasible until a full step is taken.
+///
+/// The Clarabel solver and its CSC sparsity pattern are built once per row layout (problem size
+/// and set of finite constraint sides) and updated in place with `update_P`/`update_q`/
+/// `update_A`/`update_b` afterwards, across iterations and across solves (presolve and chordal
+/// decomposition are off and structural zeros are kept, as Clarabel 0.11 requires for updates).
+///
+/// # Termination
+/// As [`crate::PgSqp`], with the KKT residual
+/// `max(‖∇f + Aᵀz‖∞, max_r min(z_r, s_r))` from Clarabel's multipliers (`s_r` the slack of row
+/// `r` at `µ`), scaled by `max(1, ‖∇f(µ₀)‖∞)`. When that residual is small but the violation
+/// exceeds `constraint_tolerance`, the iterate is polished by its Euclidean projection onto the
+/// feasible set (the dual active-set projection of [`crate::PgSqp`]) and the test repeated. The
+/// usable non-converged statuses (`Stalled`, `IterationLimit`, `TimeLimit`) also return a
+/// projected, feasible iterate; its [`SolveReport::optimality`] is the one measured before that
+/// projection. A QP reported primal infeasible on the first iteration gives
+/// [`SolveStatus::InfeasibleStart`] with `µ` unchanged; other QP failures give
+/// [`SolveStatus::NumericalFailure`] with the current iterate.
+///
+/// # Allocation
+/// Clarabel allocates inside every solve; this solver's own buffers are sized on the first solve
+/// of a given size and reused.
+///
+/// # Example
+/// ```
+/// use mpc_core::{Constraints, DenseMatrix, LinearConstraints, Problem, Solver, SolverSettings};
+/// use mpc_solvers::ClarabelSqp;
+///
+/// /// f(µ) = ½‖µ − (2, 2)‖² with µ₀ + µ₁ ≤ 1.
+/// struct Corner(Constraints);
+/// impl Problem for Corner {
+///     type Workspace = ();
+///     fn dimension(&self) -> usize { 2 }
+///     fn workspace(&self) {}
+///     fn constraints(&self) -> &Constraints { &self.0 }
+///     fn cost(&self, _: &mut (), mu: &[f64]) -> f64 {
+///         mu.iter().map(|m| 0.5 * (m - 2.0).powi(2)).sum()
+///     }
+///     fn cost_gradient(&self, w: &mut (), mu: &[f64], g: &mut [f64]) -> f64 {
+///         for (g, m) in g.iter_mut().zip(mu) { *g = m - 2.0; }
+///         self.cost(w, mu)
+///     }
+/// }
+///
+/// let a = DenseMatrix::from_rows(&[&[1.0, 1.0]], 2)?;
+/// let row = LinearConstraints::new(a, vec![0.0], vec![f64::NEG_INFINITY], vec![1.0])?;
+/// let problem = Corner(Constraints::unconstrained(2).with_linear(row)?);
+/// let mut mu = [0.0, 0.0];
+/// let report = ClarabelSqp::new().solve(&problem, &mut (), &mut mu, &SolverSettings::default())?;
+/// assert!(report.status.is_converged() && report.max_violation <= 1e-9);
+/// assert!((mu[0] - 0.5).abs() < 1e-7 && (mu[1] - 0.5).abs() < 1e-7);
+/// # Ok::<(), mpc_core::CoreError>(())
+/// ```
+pub struct ClarabelSqp {
+    settings: ClarabelSqpSettings,
+    qp: ClarabelQp,
+    projection: DualActiveSetQp,
+    curvature: CurvatureModel,
+    gradient: Vec<f64>,
+    previous_gradient: Vec<f64>,
+    step: Vec<f64>,
+    trial: Vec<f64>,
+    warm_start: Vec<f64>,
+    work: Vec<f64>,
+    row_values: Vec<f64>,
+    source: Option<CurvatureSource>,
+}
+
+impl Default for ClarabelSqp {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Why the SQP loop stopped, before the final polish.
+enum Exit {
+    Status(SolveStatus),
+    InfeasibleStart,
+}
+
+impl ClarabelSqp {
+    /// The solver's stable name, `"clarabel-sqp"`.
+    pub const NAME: &'static str = "clarabel-sqp";
+
+    /// A solver with [`ClarabelSqpSettings::default`].
+    ///
+    /// # Allocation
+    /// None; buffers are sized by the first solve.
+    pub fn new() -> Self {
+        Self {
+            settings: ClarabelSqpSettings::default(),
+            qp: ClarabelQp::new(),
+            projection: DualActiveSetQp::new(),
+            curvature: CurvatureModel::new(),
+            gradient: Vec::new(),
+            previous_gradient: Vec::new(),
+            step: Vec::new(),
+            trial: Vec::new(),
+            warm_start: Vec::new(),
+            work: Vec::new(),
+            row_values: Vec::new(),
+            source: None,
+        }
+    }
+
+    /// A solver with the given settings.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidSetting`] when `settings` do not validate.
+    pub fn with_settings(settings: ClarabelSqpSettings) -> Result<Self, CoreError> {
+        let mut solver = Self::new();
+        solver.set_settings(settings)?;
+        Ok(solver)
+    }
+
+    /// The solver-specific settings.
+    pub fn settings(&self) -> &ClarabelSqpSettings {
+        &self.settings
+    }
+
+    /// Replaces the solver-specific settings.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidSetting`] when `settings` do not validate (the old ones are kept).
+    pub fn set_settings(&mut self, settings: ClarabelSqpSettings) -> Result<(), CoreError> {
+        settings.validate()?;
+        self.settings = settings;
+        Ok(())
+    }
+
+    /// The curvature source of the last solve (`None` before the first solve).
+    pub fn curvature_source(&self) -> Option<CurvatureSource> {
+        self.source
+    }
+
+    /// How many times a Clarabel solver has been constructed (data updates reuse it while the
+    /// problem size and the set of finite constraint sides stay the same).
+    pub fn qp_setups(&self) -> usize {
+        self.qp.setups()
+    }
+
+    fn resize(&mut self, n: usize, rows: usize) {
+        for buffer in [
+            &mut self.gradient,
+            &mut self.previous_gradient,
+            &mut self.step,
+            &mut self.trial,
+            &mut self.warm_start,
+            &mut self.work,
+        ] {
+            if buffer.len() != n {
+                buffer.clear();
+                buffer.resize(n, 0.0);
+            }
+        }
+        if self.row_values.len() != rows {
+            self.row_values.clear();
+            self.row_values.resize(rows, 0.0);
+        }
+        self.projection.resize(n, rows);
+        self.projection.configure(
+            self.settings.projection_feasibility_tolerance,
+            self.settings.max_projection_iterations,
+        );
+    }
+}
+
+/// `‖violation(µ)‖₁` over bounds and linear rows; `rows` holds `A µ + c` afterwards.
+fn l1_violation(set: &Constraints, mu: &[f64], rows: &mut [f64]) -> f64 {
+    let bounds: f64 = mu
+        .iter()
+        .zip(set.lower().iter().zip(set.upper()))
+        .map(|(m, (l, u))| interval_violation(*m, *l, *u))
+        .sum();
+    let linear = set.linear().map_or(0.0, |linear| {
+        linear.apply(mu, rows);
+        rows.iter()
+            .zip(linear.lower().iter().zip(linear.upper()))
+            .map(|(v, (l, u))| interval_violation(*v, *l, *u))
+            .sum()
+    });
+    bounds + linear
+}
+
+impl Solver for ClarabelSqp {
+    fn name(&self) -> &'static str {
+        Self::NAME
+    }
+
+    fn solve<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &mut [f64],
+        settings: &SolverSettings,
+    ) -> Result<SolveReport, CoreError> {
+        check_solve_arguments(problem, mu, settings)?;
+        let start = Instant::now();
+        let set = problem.constraints();
+        let n = problem.dimension();
+        self.resize(n, set.linear_rows());
+        self.projection.load_matrix(set.linear());
+        self.warm_start.copy_from_slice(mu);
+        self.curvature
+            .prepare(problem, self.settings.curvature.choice);
+        self.source = Some(self.curvature.source());
+        let mut report = SolveReport::new(SolveStatus::Converged);
+
+        let mut cost = self
+            .curvature
+            .evaluate(problem, workspace, mu, &mut self.gradient);
+        report.gradient_evaluations += 1;
+        report.cost = cost;
+        if !(cost.is_finite() && all_finite(&self.gradient)) {
+            report.status = SolveStatus::NumericalFailure;
+            report.max_violation = set.max_violation(mu);
+            report.elapsed = start.elapsed();
+            return Ok(report);
+        }
+        self.curvature.start(&self.gradient);
+        let tolerance = settings.tolerance * norm_inf(&self.gradient).max(1.0);
+        let mut qp_settings: DefaultSettings<f64> =
+            subproblem_settings(self.settings.qp_tolerance, self.settings.max_qp_iterations);
+        let mut penalty: f64 = 0.0;
+        let mut stalled = false;
+        let mut polished = false;
+
+        let exit = loop {
+            if !self.curvature.factor(&self.settings.curvature) {
+                break Exit::Status(SolveStatus::NumericalFailure);
+            }
+            if let Some(limit) = settings.time_limit {
+                qp_settings.time_limit = limit.saturating_sub(start.elapsed()).as_secs_f64();
+            }
+            match self.qp.solve(
+                set,
+                mu,
+                self.curvature.matrix(),
+                self.curvature.shift(),
+                &self.gradient,
+                &qp_settings,
+            ) {
+                ClarabelOutcome::Solved => {}
+                ClarabelOutcome::Infeasible if report.iterations == 0 && !polished => {
+                    break Exit::InfeasibleStart;
+                }
+                ClarabelOutcome::TimeLimit => break Exit::Status(SolveStatus::TimeLimit),
+                ClarabelOutcome::Infeasible | ClarabelOutcome::Failed => {
+                    break Exit::Status(SolveStatus::NumericalFailure);
+                }
+            }
+            self.step.copy_from_slice(self.qp.solution());
+            let optimality = self
+                .qp
+                .kkt_residual_at_origin(&self.gradient, &mut self.work);
+            report.optimality = optimality;
+            if optimality <= tolerance {
+                if set.max_violation(mu) <= settings.constraint_tolerance {
+                    break Exit::Status(SolveStatus::Converged);
+                }
+                if !polished {
+                    polished = true;
+                    self.trial.copy_from_slice(mu);
+                    if self.projection.project(set, &mut self.trial).is_ok() {
+                        let new_cost = self.curvature.evaluate(
+                            problem,
+                            workspace,
+                            &self.trial,
+                            &mut self.work,
+                        );
+                        report.gradient_evaluations += 1;
+                        if new_cost.is_finite() && all_finite(&self.work) {
+                            mu.copy_from_slice(&self.trial);
+                            self.gradient.copy_from_slice(&self.work);
+                            cost = new_cost;
+                            continue;
+                        }
+                    }
+                }
+            }
+            if stalled {
+                break Exit::Status(SolveStatus::Stalled);
+            }
+            if report.iterations >= settings.max_iterations {
+                break Exit::Status(SolveStatus::IterationLimit);
+            }
+            if settings
+                .time_limit
+                .is_some_and(|limit| start.elapsed() >= limit)
+            {
+                break Exit::Status(SolveStatus::TimeLimit);
+            }
+
+            penalty = penalty.max(self.settings.penalty_factor * self.qp.multiplier_norm());
+            let violation = l1_violation(set, mu, &mut self.row_values);
+            let slope = dot(&self.gradient, &self.step) - penalty * violation;
+            if slope.is_nan() || slope >= 0.0 {
+                break Exit::Status(SolveStatus::Stalled);
+            }
+            let merit = cost + penalty * violation;
+            let (trial, step, rows) = (&mut self.trial, &self.step, &mut self.row_values);
+            let mut cost_evaluations = 0;
+            let outcome = backtrack(&self.settings.line_search, merit, slope, |alpha| {
+                for ((t, m), d) in trial.iter_mut().zip(mu.iter()).zip(step) {
+                    *t = m + alpha * d;
+                }
+                cost_evaluations += 1;
+                problem.cost(workspace, trial) + penalty * l1_violation(set, trial, rows)
+            });
+            report.cost_evaluations += cost_evaluations;
+            match outcome {
+                LineSearchOutcome::Accepted { .. } => {}
+                LineSearchOutcome::NoDecrease => break Exit::Status(SolveStatus::Stalled),
+                LineSearchOutcome::NonFinite => {
+                    break Exit::Status(SolveStatus::NumericalFailure);
+                }
+            }
+
+            self.previous_gradient.copy_from_slice(&self.gradient);
+            let new_cost =
+                self.curvature
+                    .evaluate(problem, workspace, &self.trial, &mut self.gradient);
+            report.gradient_evaluations += 1;
+            if !(new_cost.is_finite() && all_finite(&self.gradient)) {
+                self.gradient.copy_from_slice(&self.previous_gradient);
+                break Exit::Status(SolveStatus::NumericalFailure);
+            }
+            for (((s, t), m), y) in self
+                .step
+                .iter_mut()
+                .zip(&self.trial)
+                .zip(mu.iter())
+                .zip(self.previous_gradient.iter_mut())
+            {
+                *s = t - m;
+                *y = -*y;
+            }
+            for (y, g) in self.previous_gradient.iter_mut().zip(&self.gradient) {
+                *y += g;
+            }
+            self.curvature.update(
+                &self.step,
+                &self.previous_gradient,
+                &self.settings.curvature,
+            );
+            stalled = norm_inf(&self.step) <= settings.step_tolerance * norm_inf(mu).max(1.0)
+                || (cost - new_cost).abs() <= settings.step_tolerance * cost.abs().max(1.0);
+            mu.copy_from_slice(&self.trial);
+            cost = new_cost;
+            polished = false;
+            report.iterations += 1;
+        };
+
+        report.status = match exit {
+            Exit::InfeasibleStart => {
+                mu.copy_from_slice(&self.warm_start);
+                SolveStatus::InfeasibleStart
+            }
+            Exit::Status(status)
+                if status.is_usable() && set.max_violation(mu) > settings.constraint_tolerance =>
+            {
+                self.trial.copy_from_slice(mu);
+                let projected_cost = if self.projection.project(set, &mut self.trial).is_ok() {
+                    report.cost_evaluations += 1;
+                    problem.cost(workspace, &self.trial)
+                } else {
+                    f64::NAN
+                };
+                if projected_cost.is_finite() {
+                    mu.copy_from_slice(&self.trial);
+                    cost = projected_cost;
+                    status
+                } else {
+                    SolveStatus::NumericalFailure
+                }
+            }
+            Exit::Status(status) => status,
+        };
+        report.cost = cost;
+        report.max_violation = set.max_violation(mu);
+        report.elapsed = start.elapsed();
+        Ok(report)
+    }
+}

@@ -1,0 +1,475 @@
+//! The curvature matrix `B` of the SQP subproblems: which capability provides it, and how it is
+//! made positive definite.
+
+use std::fmt;
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
+use mpc_core::{positive, CoreError, CurvatureKind, DenseMatrix, Problem};
+use serde::{Deserialize, Serialize};
+
+use crate::bfgs::DampedBfgs;
+use crate::cholesky::DenseCholesky;
+
+/// Where the SQP curvature matrix `B` comes from, in the order the solvers look for it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CurvatureSource {
+    /// [`Problem::curvature`] with [`CurvatureKind::Exact`]: the exact Hessian, shifted by `δI`
+    /// (growing until its Cholesky factorisation succeeds) when it is not positive definite.
+    ExactHessian,
+    /// [`Problem::curvature`] with [`CurvatureKind::PositiveSemidefinite`], plus a tiny `δI`.
+    SemidefiniteCurvature,
+    /// [`Problem::gauss_newton`]: `B = JᵀJ` plus a tiny `δI`; the cost and gradient are taken
+    /// from the residuals (`f = ½‖r‖² + c`, `∇f = Jᵀr`).
+    GaussNewton,
+    /// Damped BFGS (Powell damping) from `max(1, ‖∇f(µ₀)‖∞) · I`, rescaled by `yᵀy / sᵀy`
+    /// before the first update and restarted at every solve.
+    Bfgs,
+}
+
+impl CurvatureSource {
+    /// The source a solver uses for `problem` under `choice`.
+    pub fn select<P: Problem>(problem: &P, choice: CurvatureChoice) -> Self {
+        if choice == CurvatureChoice::Bfgs {
+            return Self::Bfgs;
+        }
+        if let Some(curvature) = problem.curvature() {
+            return match curvature.curvature_kind() {
+                CurvatureKind::Exact => Self::ExactHessian,
+                CurvatureKind::PositiveSemidefinite => Self::SemidefiniteCurvature,
+            };
+        }
+        if problem.gauss_newton().is_some() {
+            return Self::GaussNewton;
+        }
+        Self::Bfgs
+    }
+}
+
+impl fmt::Display for CurvatureSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::ExactHessian => "exact Hessian",
+            Self::SemidefiniteCurvature => "semidefinite curvature",
+            Self::GaussNewton => "Gauss-Newton",
+            Self::Bfgs => "damped BFGS",
+        })
+    }
+}
+
+/// Which curvature sources a solver may use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CurvatureChoice {
+    /// The first capability the problem offers: curvature, then Gauss-Newton, then BFGS.
+    #[default]
+    Automatic,
+    /// Damped BFGS even when the problem offers curvature or residuals.
+    Bfgs,
+}
+
+/// How the curvature matrix is chosen and regularised. Shifts are relative to
+/// `max(1, maxᵢ |Bᵢᵢ|)`.
+///
+/// # Example
+/// ```
+/// use mpc_solvers::{CurvatureChoice, CurvatureSettings};
+/// let settings = CurvatureSettings::default().with_choice(CurvatureChoice::Bfgs);
+/// assert!(settings.validate().is_ok());
+/// assert!(settings.with_shift_growth(1.0).validate().is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CurvatureSettings {
+    /// Which sources may be used. Default [`CurvatureChoice::Automatic`].
+    pub choice: CurvatureChoice,
+    /// First relative shift `δ` tried when `B` is not positive definite (added to `−minᵢ Bᵢᵢ`
+    /// when that is positive). Default `1e-8`.
+    pub initial_shift: f64,
+    /// Factor by which `δ` grows after a failed factorisation, `> 1`. Default `10`.
+    pub shift_growth: f64,
+    /// Shifted factorisations tried before the solver falls back to a projected-gradient step.
+    /// Default `40`.
+    pub max_shift_attempts: usize,
+    /// Relative shift always added to semidefinite and Gauss-Newton curvature, `≥ 0`.
+    /// Default `1e-10`.
+    pub semidefinite_shift: f64,
+    /// Powell's damping threshold in `(0, 1)`: the BFGS update is damped when
+    /// `sᵀy < bfgs_damping · sᵀBs`. Default `0.2`.
+    pub bfgs_damping: f64,
+}
+
+impl Default for CurvatureSettings {
+    fn default() -> Self {
+        Self {
+            choice: CurvatureChoice::Automatic,
+            initial_shift: 1e-8,
+            shift_growth: 10.0,
+            max_shift_attempts: 40,
+            semidefinite_shift: 1e-10,
+            bfgs_damping: 0.2,
+        }
+    }
+}
+
+impl CurvatureSettings {
+    /// Sets [`CurvatureSettings::choice`].
+    pub fn with_choice(mut self, choice: CurvatureChoice) -> Self {
+        self.choice = choice;
+        self
+    }
+
+    /// Sets [`CurvatureSettings::initial_shift`].
+    pub fn with_initial_shift(mut self, initial_shift: f64) -> Self {
+        self.initial_shift = initial_shift;
+        self
+    }
+
+    /// Sets [`CurvatureSettings::shift_growth`].
+    pub fn with_shift_growth(mut self, shift_growth: f64) -> Self {
+        self.shift_growth = shift_growth;
+        self
+    }
+
+    /// Sets [`CurvatureSettings::max_shift_attempts`].
+    pub fn with_max_shift_attempts(mut self, max_shift_attempts: usize) -> Self {
+        self.max_shift_attempts = max_shift_attempts;
+        self
+    }
+
+    /// Sets [`CurvatureSettings::semidefinite_shift`].
+    pub fn with_semidefinite_shift(mut self, semidefinite_shift: f64) -> Self {
+        self.semidefinite_shift = semidefinite_shift;
+        self
+    }
+
+    /// Sets [`CurvatureSettings::bfgs_damping`].
+    pub fn with_bfgs_damping(mut self, bfgs_damping: f64) -> Self {
+        self.bfgs_damping = bfgs_damping;
+        self
+    }
+
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidSetting`] naming the first bad field.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        positive("curvature.initial_shift", self.initial_shift)?;
+        positive("curvature.shift_growth", self.shift_growth)?;
+        if self.shift_growth <= 1.0 {
+            return Err(CoreError::InvalidSetting {
+                field: "curvature.shift_growth",
+                reason: format!("must be > 1, got {}", self.shift_growth),
+            });
+        }
+        if !(self.semidefinite_shift.is_finite() && self.semidefinite_shift >= 0.0) {
+            return Err(CoreError::InvalidSetting {
+                field: "curvature.semidefinite_shift",
+                reason: format!("must be finite and ≥ 0, got {}", self.semidefinite_shift),
+            });
+        }
+        positive("curvature.bfgs_damping", self.bfgs_damping)?;
+        if self.bfgs_damping >= 1.0 {
+            return Err(CoreError::InvalidSetting {
+                field: "curvature.bfgs_damping",
+                reason: format!("must be < 1, got {}", self.bfgs_damping),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The curvature matrix of the current iterate, its regularising shift and Cholesky factor.
+///
+/// # Allocation
+/// [`CurvatureModel::prepare`] allocates when the problem size changes; evaluations, updates and
+/// factorisations do not.
+pub(crate) struct CurvatureModel {
+    source: CurvatureSource,
+    n: usize,
+    matrix: DenseMatrix,
+    residuals: Vec<f64>,
+    jacobian: DenseMatrix,
+    bfgs: DampedBfgs,
+    cholesky: DenseCholesky,
+    shift: f64,
+}
+
+impl CurvatureModel {
+    /// An empty model.
+    pub(crate) fn new() -> Self {
+        Self {
+            source: CurvatureSource::Bfgs,
+            n: 0,
+            matrix: DenseMatrix::zeros(0, 0),
+            residuals: Vec::new(),
+            jacobian: DenseMatrix::zeros(0, 0),
+            bfgs: DampedBfgs::new(),
+            cholesky: DenseCholesky::new(),
+            shift: 0.0,
+        }
+    }
+
+    /// Chooses the source for `problem` and sizes the buffers.
+    pub(crate) fn prepare<P: Problem>(&mut self, problem: &P, choice: CurvatureChoice) {
+        let n = problem.dimension();
+        self.source = CurvatureSource::select(problem, choice);
+        if self.matrix.rows() != n || self.matrix.cols() != n {
+            self.matrix.resize_zeroed(n, n);
+        }
+        self.n = n;
+        self.cholesky.resize(n);
+        let residual_count = match (self.source, problem.gauss_newton()) {
+            (CurvatureSource::GaussNewton, Some(gauss_newton)) => gauss_newton.residual_count(),
+            _ => 0,
+        };
+        if self.residuals.len() != residual_count {
+            self.residuals.clear();
+            self.residuals.resize(residual_count, 0.0);
+        }
+        if self.jacobian.rows() != residual_count || self.jacobian.cols() != n {
+            self.jacobian.resize_zeroed(residual_count, n);
+        }
+    }
+
+    /// The source chosen by the last [`CurvatureModel::prepare`].
+    pub(crate) fn source(&self) -> CurvatureSource {
+        self.source
+    }
+
+    /// Evaluates `f(µ)` (returned), `∇f(µ)` into `gradient` and, unless the source is BFGS, `B`.
+    pub(crate) fn evaluate<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &[f64],
+        gradient: &mut [f64],
+    ) -> f64 {
+        match self.source {
+            CurvatureSource::ExactHessian | CurvatureSource::SemidefiniteCurvature => {
+                if let Some(curvature) = problem.curvature() {
+                    return curvature.cost_gradient_curvature(
+                        workspace,
+                        mu,
+                        gradient,
+                        &mut self.matrix,
+                    );
+                }
+            }
+            CurvatureSource::GaussNewton => {
+                if let Some(gauss_newton) = problem.gauss_newton() {
+                    gauss_newton.residuals(workspace, mu, &mut self.residuals, &mut self.jacobian);
+                    return self.gauss_newton_products(gradient) + gauss_newton.cost_offset();
+                }
+            }
+            CurvatureSource::Bfgs => {}
+        }
+        problem.cost_gradient(workspace, mu, gradient)
+    }
+
+    /// `∇f = Jᵀr` into `gradient` and `B = JᵀJ`; returns `½‖r‖²`.
+    fn gauss_newton_products(&mut self, gradient: &mut [f64]) -> f64 {
+        let (r, n) = (self.residuals.len(), self.n);
+        let jacobian = MatRef::from_column_major_slice(self.jacobian.as_slice(), r, n);
+        matmul(
+            MatMut::from_column_major_slice_mut(self.matrix.as_mut_slice(), n, n),
+            Accum::Replace,
+            jacobian.transpose(),
+            jacobian,
+            1.0,
+            Par::Seq,
+        );
+        matmul(
+            MatMut::from_column_major_slice_mut(gradient, n, 1),
+            Accum::Replace,
+            jacobian.transpose(),
+            MatRef::from_column_major_slice(&self.residuals, r, 1),
+            1.0,
+            Par::Seq,
+        );
+        0.5 * self.residuals.iter().map(|v| v * v).sum::<f64>()
+    }
+
+    /// Restarts BFGS from `max(1, ‖g₀‖∞) · I` (no-op for other sources).
+    pub(crate) fn start(&mut self, gradient: &[f64]) {
+        if self.source == CurvatureSource::Bfgs {
+            let scale = gradient.iter().fold(1.0_f64, |m, g| m.max(g.abs()));
+            self.bfgs.reset(self.n, scale);
+        }
+    }
+
+    /// Updates BFGS with the step `s` and the gradient change `y` (no-op for other sources).
+    pub(crate) fn update(&mut self, s: &[f64], y: &[f64], settings: &CurvatureSettings) {
+        if self.source == CurvatureSource::Bfgs {
+            self.bfgs.update(s, y, settings.bfgs_damping);
+        }
+    }
+
+    /// The unshifted curvature matrix `B`, column-major `n × n`.
+    pub(crate) fn matrix(&self) -> &[f64] {
+        if self.source == CurvatureSource::Bfgs {
+            self.bfgs.matrix()
+        } else {
+            self.matrix.as_slice()
+        }
+    }
+
+    /// The shift `δ` of the last successful [`CurvatureModel::factor`].
+    pub(crate) fn shift(&self) -> f64 {
+        self.shift
+    }
+
+    /// The Cholesky factor of `B + δI` from the last successful [`CurvatureModel::factor`].
+    pub(crate) fn cholesky(&self) -> &DenseCholesky {
+        &self.cholesky
+    }
+
+    /// Factors `B + δI` with the smallest `δ` of the sequence `0` (or the semidefinite shift),
+    /// `δ₁ = max(initial, initial − minᵢ Bᵢᵢ)`, `δ₁·growth`, … that succeeds. Returns `false`
+    /// when every attempt fails or `B` is not finite.
+    pub(crate) fn factor(&mut self, settings: &CurvatureSettings) -> bool {
+        let n = self.n;
+        let source = self.source;
+        let matrix = if source == CurvatureSource::Bfgs {
+            self.bfgs.matrix()
+        } else {
+            self.matrix.as_slice()
+        };
+        let (mut max_diagonal, mut min_diagonal) = (0.0_f64, f64::INFINITY);
+        for i in 0..n {
+            let d = matrix[i * n + i];
+            max_diagonal = max_diagonal.max(d.abs());
+            min_diagonal = min_diagonal.min(d);
+        }
+        let scale = max_diagonal.max(1.0);
+        let mut shift = match source {
+            CurvatureSource::SemidefiniteCurvature | CurvatureSource::GaussNewton => {
+                settings.semidefinite_shift * scale
+            }
+            CurvatureSource::ExactHessian | CurvatureSource::Bfgs => 0.0,
+        };
+        for attempt in 0..=settings.max_shift_attempts {
+            if self.cholesky.factor(matrix, shift) {
+                self.shift = shift;
+                return true;
+            }
+            shift = if attempt == 0 {
+                let initial = settings.initial_shift * scale;
+                shift.max(initial).max(initial - min_diagonal)
+            } else {
+                shift * settings.shift_growth
+            };
+        }
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mpc_core::{Constraints, Curvature, GaussNewton};
+
+    /// f = ½(µ₀² − µ₁²) with its exact (indefinite) Hessian, or as residuals r = (µ₀, 2µ₁) + 1.
+    struct Saddle {
+        constraints: Constraints,
+        exact: bool,
+    }
+
+    impl Problem for Saddle {
+        type Workspace = ();
+        fn dimension(&self) -> usize {
+            2
+        }
+        fn workspace(&self) {}
+        fn constraints(&self) -> &Constraints {
+            &self.constraints
+        }
+        fn cost(&self, _: &mut (), mu: &[f64]) -> f64 {
+            0.5 * (mu[0] * mu[0] - mu[1] * mu[1])
+        }
+        fn cost_gradient(&self, ws: &mut (), mu: &[f64], gradient: &mut [f64]) -> f64 {
+            gradient.copy_from_slice(&[mu[0], -mu[1]]);
+            self.cost(ws, mu)
+        }
+        fn curvature(&self) -> Option<&dyn Curvature<Workspace = ()>> {
+            self.exact.then_some(self as _)
+        }
+        fn gauss_newton(&self) -> Option<&dyn GaussNewton<Workspace = ()>> {
+            Some(self)
+        }
+    }
+
+    impl Curvature for Saddle {
+        type Workspace = ();
+        fn curvature_kind(&self) -> CurvatureKind {
+            CurvatureKind::Exact
+        }
+        fn cost_gradient_curvature(
+            &self,
+            ws: &mut (),
+            mu: &[f64],
+            gradient: &mut [f64],
+            hessian: &mut DenseMatrix,
+        ) -> f64 {
+            hessian
+                .as_mut_slice()
+                .copy_from_slice(&[1.0, 0.0, 0.0, -1.0]);
+            self.cost_gradient(ws, mu, gradient)
+        }
+    }
+
+    impl GaussNewton for Saddle {
+        type Workspace = ();
+        fn residual_count(&self) -> usize {
+            2
+        }
+        fn cost_offset(&self) -> f64 {
+            1.0
+        }
+        fn residuals(&self, _: &mut (), mu: &[f64], r: &mut [f64], j: &mut DenseMatrix) {
+            r.copy_from_slice(&[mu[0], 2.0 * mu[1]]);
+            j.as_mut_slice().copy_from_slice(&[1.0, 0.0, 0.0, 2.0]);
+        }
+    }
+
+    #[test]
+    fn exact_indefinite_hessian_is_shifted() {
+        let problem = Saddle {
+            constraints: Constraints::unconstrained(2),
+            exact: true,
+        };
+        let mut model = CurvatureModel::new();
+        model.prepare(&problem, CurvatureChoice::Automatic);
+        assert_eq!(model.source(), CurvatureSource::ExactHessian);
+        let mut gradient = [0.0; 2];
+        model.evaluate(&problem, &mut (), &[1.0, 1.0], &mut gradient);
+        assert!(model.factor(&CurvatureSettings::default()));
+        assert!(
+            model.shift() > 1.0 && model.shift() < 1.0 + 1e-6,
+            "{}",
+            model.shift()
+        );
+    }
+
+    #[test]
+    fn gauss_newton_builds_cost_gradient_and_matrix() {
+        let problem = Saddle {
+            constraints: Constraints::unconstrained(2),
+            exact: false,
+        };
+        let mut model = CurvatureModel::new();
+        model.prepare(&problem, CurvatureChoice::Automatic);
+        assert_eq!(model.source(), CurvatureSource::GaussNewton);
+        let mut gradient = [0.0; 2];
+        let f = model.evaluate(&problem, &mut (), &[1.0, 1.0], &mut gradient);
+        assert_eq!((f, gradient), (3.5, [1.0, 4.0]));
+        assert_eq!(model.matrix(), &[1.0, 0.0, 0.0, 4.0]);
+        assert!(model.factor(&CurvatureSettings::default()));
+        assert!(model.shift() > 0.0 && model.shift() < 1e-9);
+        model.prepare(&problem, CurvatureChoice::Bfgs);
+        assert_eq!(model.source(), CurvatureSource::Bfgs);
+        model.start(&[3.0, -5.0]);
+        assert_eq!(model.matrix(), &[5.0, 0.0, 0.0, 5.0]);
+        assert_eq!(CurvatureSource::Bfgs.to_string(), "damped BFGS");
+    }
+}

@@ -1,0 +1,673 @@
+//! A dense dual active-set QP solver (Goldfarb–Idnani, as in quadprog) on owned buffers.
+//!
+//! It solves `min ½ xᵀ H x + gᵀ x` subject to `lower ≤ x ≤ upper` and
+//! `row_lower ≤ C x ≤ row_upper` for a positive definite `H` given by its Cholesky factor (or
+//! `H = I`). Two-sided constraints are two one-sided ones of which at most one is active;
+//! `lower = upper` makes an equality, which is never dropped once active.
+//!
+//! The method starts from the unconstrained minimiser `−H⁻¹g` and repeatedly adds the most
+//! violated constraint (violation divided by the row norm), taking dual steps that drop active
+//! inequalities whose multiplier would turn negative. It keeps `J = L⁻ᵀ Q` and the triangular
+//! `R` of the active normals (`Jᵀ N = [R; 0]`) up to date with Givens rotations. `J` is only
+//! formed when some constraint is violated, so a feasible unconstrained minimiser costs one
+//! triangular solve pair and one feasibility check.
+
+use mpc_core::{Constraints, LinearConstraints};
+use thiserror::Error;
+
+use crate::cholesky::DenseCholesky;
+use crate::vectors::dot;
+
+/// Why the QP has no solution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+pub(crate) enum QpError {
+    /// The constraints are inconsistent (a violated constraint cannot be satisfied).
+    #[error("the QP constraints are inconsistent")]
+    Infeasible,
+    /// The active-set changes exceeded the iteration cap (degeneracy or cycling).
+    #[error("the QP reached its iteration cap")]
+    IterationLimit,
+    /// The gradient or the constraint data hold a non-finite value.
+    #[error("the QP data hold a non-finite value")]
+    NonFinite,
+}
+
+/// The Hessian of the QP.
+#[derive(Clone, Copy)]
+pub(crate) enum QpHessian<'a> {
+    /// `H = I`: the QP is a Euclidean projection.
+    Identity,
+    /// `H = L Lᵀ`, given by its Cholesky factor.
+    Factored(&'a DenseCholesky),
+}
+
+/// An active constraint `sign · nᵀx ≥ b`: a bound (`index < n`) or a linear row (`index − n`).
+#[derive(Debug, Clone, Copy)]
+struct Active {
+    index: usize,
+    sign: f64,
+    equality: bool,
+}
+
+const NOT_ACTIVE: u8 = 0;
+const ACTIVE: u8 = 1;
+
+/// The dense dual active-set QP with its data and workspace.
+///
+/// # Allocation
+/// [`DualActiveSetQp::resize`] allocates when the size changes; loading data and solving do not.
+pub(crate) struct DualActiveSetQp {
+    n: usize,
+    rows: usize,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    /// Row-major `rows × n` copy of `C`.
+    matrix: Vec<f64>,
+    row_lower: Vec<f64>,
+    row_upper: Vec<f64>,
+    row_norms: Vec<f64>,
+    x: Vec<f64>,
+    j: Vec<f64>,
+    r: Vec<f64>,
+    active: Vec<Active>,
+    status: Vec<u8>,
+    multipliers: Vec<f64>,
+    step_dual: Vec<f64>,
+    step_primal: Vec<f64>,
+    transformed: Vec<f64>,
+    feasibility_tolerance: f64,
+    max_iterations: usize,
+    iterations: usize,
+}
+
+impl DualActiveSetQp {
+    /// An empty QP (n = 0, no rows).
+    pub(crate) fn new() -> Self {
+        Self {
+            n: 0,
+            rows: 0,
+            lower: Vec::new(),
+            upper: Vec::new(),
+            matrix: Vec::new(),
+            row_lower: Vec::new(),
+            row_upper: Vec::new(),
+            row_norms: Vec::new(),
+            x: Vec::new(),
+            j: Vec::new(),
+            r: Vec::new(),
+            active: Vec::new(),
+            status: Vec::new(),
+            multipliers: Vec::new(),
+            step_dual: Vec::new(),
+            step_primal: Vec::new(),
+            transformed: Vec::new(),
+            feasibility_tolerance: 1e-12,
+            max_iterations: 1000,
+            iterations: 0,
+        }
+    }
+
+    /// Sizes every buffer for `n` variables and `rows` linear rows (allocates only on a change).
+    pub(crate) fn resize(&mut self, n: usize, rows: usize) {
+        if n == self.n && rows == self.rows && self.x.len() == n {
+            return;
+        }
+        self.n = n;
+        self.rows = rows;
+        for (buffer, len) in [
+            (&mut self.lower, n),
+            (&mut self.upper, n),
+            (&mut self.matrix, rows * n),
+            (&mut self.row_lower, rows),
+            (&mut self.row_upper, rows),
+            (&mut self.row_norms, rows),
+            (&mut self.x, n),
+            (&mut self.j, n * n),
+            (&mut self.r, n * n),
+            (&mut self.multipliers, n + 1),
+            (&mut self.step_dual, n),
+            (&mut self.step_primal, n),
+            (&mut self.transformed, n),
+        ] {
+            buffer.clear();
+            buffer.resize(len, 0.0);
+        }
+        self.status.clear();
+        self.status.resize(n + rows, NOT_ACTIVE);
+        self.active = Vec::with_capacity(n);
+    }
+
+    /// Sets the feasibility tolerance (relative to `1 + |b| + Σ|cᵢ xᵢ|`) and the iteration cap.
+    pub(crate) fn configure(&mut self, feasibility_tolerance: f64, max_iterations: usize) {
+        self.feasibility_tolerance = feasibility_tolerance;
+        self.max_iterations = max_iterations;
+    }
+
+    /// Copies `A` of the linear constraints (row-major) and computes the row norms.
+    pub(crate) fn load_matrix(&mut self, linear: Option<&LinearConstraints>) {
+        let Some(linear) = linear else {
+            return;
+        };
+        let (n, a) = (self.n, linear.matrix());
+        for row in 0..self.rows {
+            let dst = &mut self.matrix[row * n..(row + 1) * n];
+            for (col, value) in dst.iter_mut().enumerate() {
+                *value = a.get(row, col);
+            }
+            self.row_norms[row] = dst.iter().map(|v| v * v).sum::<f64>().sqrt();
+        }
+    }
+
+    /// Loads the constraints of `set` shifted to the point `mu`, for steps `x = µ_new − µ`:
+    /// `lo − µ ≤ x ≤ hi − µ`, `l − (Aµ + c) ≤ A x ≤ u − (Aµ + c)`. Call
+    /// [`DualActiveSetQp::load_matrix`] first.
+    pub(crate) fn load_shifted(&mut self, set: &Constraints, mu: &[f64]) {
+        for (i, m) in mu.iter().enumerate() {
+            self.lower[i] = set.lower()[i] - m;
+            self.upper[i] = set.upper()[i] - m;
+        }
+        if let Some(linear) = set.linear() {
+            let n = self.n;
+            for row in 0..self.rows {
+                let value = dot(&self.matrix[row * n..(row + 1) * n], mu) + linear.offset()[row];
+                self.row_lower[row] = linear.lower()[row] - value;
+                self.row_upper[row] = linear.upper()[row] - value;
+            }
+        }
+    }
+
+    /// The solution `x` of the last successful solve.
+    pub(crate) fn solution(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// Active-set changes of the last solve.
+    #[cfg(test)]
+    pub(crate) fn iterations(&self) -> usize {
+        self.iterations
+    }
+
+    /// Solves the QP with gradient `g`.
+    ///
+    /// # Errors
+    /// [`QpError`] when the constraints are inconsistent, the iteration cap is hit or the data are
+    /// not finite.
+    pub(crate) fn solve(
+        &mut self,
+        hessian: QpHessian<'_>,
+        gradient: &[f64],
+    ) -> Result<(), QpError> {
+        let n = self.n;
+        if gradient.iter().any(|g| !g.is_finite()) {
+            return Err(QpError::NonFinite);
+        }
+        for (x, g) in self.x.iter_mut().zip(gradient) {
+            *x = -g;
+        }
+        if let QpHessian::Factored(cholesky) = hessian {
+            debug_assert_eq!(cholesky.dimension(), n);
+            cholesky.solve_in_place(&mut self.x);
+        }
+        if self.x.iter().any(|x| !x.is_finite()) {
+            return Err(QpError::NonFinite);
+        }
+        self.run(hessian)
+    }
+
+    /// Moves `mu` to its Euclidean projection onto `set` (loaded by
+    /// [`DualActiveSetQp::load_matrix`]); bounds alone are clamped, a feasible `mu` is kept.
+    ///
+    /// # Errors
+    /// As [`DualActiveSetQp::solve`]; `mu` is then unchanged.
+    pub(crate) fn project(&mut self, set: &Constraints, mu: &mut [f64]) -> Result<(), QpError> {
+        if set.linear().is_none() {
+            set.project_onto_bounds(mu);
+            return Ok(());
+        }
+        if set.max_violation(mu) == 0.0 {
+            return Ok(());
+        }
+        self.load_shifted(set, mu);
+        self.x.fill(0.0);
+        self.run(QpHessian::Identity)?;
+        for (m, x) in mu.iter_mut().zip(&self.x) {
+            *m += x;
+        }
+        set.project_onto_bounds(mu);
+        Ok(())
+    }
+
+    /// The active-set loop from the unconstrained minimiser in `x`.
+    fn run(&mut self, hessian: QpHessian<'_>) -> Result<(), QpError> {
+        self.active.clear();
+        self.status.fill(NOT_ACTIVE);
+        self.iterations = 0;
+        let mut j_ready = false;
+        while let Some((index, sign)) = self.most_violated() {
+            if !j_ready {
+                self.initialise_j(hessian);
+                j_ready = true;
+            }
+            self.add_constraint(index, sign)?;
+        }
+        Ok(())
+    }
+
+    fn initialise_j(&mut self, hessian: QpHessian<'_>) {
+        let n = self.n;
+        match hessian {
+            QpHessian::Identity => {
+                self.j.fill(0.0);
+                for i in 0..n {
+                    self.j[i * n + i] = 1.0;
+                }
+            }
+            QpHessian::Factored(cholesky) => cholesky.inverse_transpose_into(&mut self.j),
+        }
+    }
+
+    /// `nᵀx` for constraint `index` (unsigned), with `Σ|nᵢ xᵢ|` for the rounding tolerance.
+    fn normal_dot(&self, index: usize, v: &[f64]) -> (f64, f64) {
+        if index < self.n {
+            (v[index], v[index].abs())
+        } else {
+            let row = &self.matrix[(index - self.n) * self.n..(index - self.n + 1) * self.n];
+            row.iter()
+                .zip(v)
+                .fold((0.0, 0.0), |(s, a), (c, x)| (s + c * x, a + (c * x).abs()))
+        }
+    }
+
+    fn interval(&self, index: usize) -> (f64, f64, f64) {
+        if index < self.n {
+            (self.lower[index], self.upper[index], 1.0)
+        } else {
+            let row = index - self.n;
+            (
+                self.row_lower[row],
+                self.row_upper[row],
+                self.row_norms[row],
+            )
+        }
+    }
+
+    /// The inactive constraint with the largest scaled violation beyond tolerance, as
+    /// `(index, sign)` with the constraint `sign · nᵀx ≥ b`.
+    fn most_violated(&self) -> Option<(usize, f64)> {
+        let mut best: Option<(usize, f64)> = None;
+        let mut best_violation = 0.0;
+        for index in 0..self.n + self.rows {
+            if self.status[index] != NOT_ACTIVE {
+                continue;
+            }
+            let (lower, upper, norm) = self.interval(index);
+            if lower == f64::NEG_INFINITY && upper == f64::INFINITY {
+                continue;
+            }
+            if norm == 0.0 {
+                continue;
+            }
+            let (value, magnitude) = self.normal_dot(index, &self.x);
+            let (violation, sign, bound) = if lower - value > value - upper {
+                (lower - value, 1.0, lower)
+            } else {
+                (value - upper, -1.0, upper)
+            };
+            let tolerance = self.feasibility_tolerance * (1.0 + bound.abs() + magnitude);
+            if violation > tolerance && violation / norm > best_violation {
+                best_violation = violation / norm;
+                best = Some((index, sign));
+            }
+        }
+        best
+    }
+
+    /// The right-hand side `b` of `sign · nᵀx ≥ b`.
+    fn rhs(&self, index: usize, sign: f64) -> f64 {
+        let (lower, upper, _) = self.interval(index);
+        if sign > 0.0 {
+            lower
+        } else {
+            -upper
+        }
+    }
+
+    fn is_equality(&self, index: usize) -> bool {
+        let (lower, upper, _) = self.interval(index);
+        lower == upper
+    }
+
+    /// `transformed = sign · Jᵀ n`.
+    fn transform_normal(&mut self, index: usize, sign: f64) {
+        let n = self.n;
+        if index < n {
+            for (k, t) in self.transformed.iter_mut().enumerate() {
+                *t = sign * self.j[k * n + index];
+            }
+        } else {
+            let row = &self.matrix[(index - n) * n..(index - n + 1) * n];
+            for (k, t) in self.transformed.iter_mut().enumerate() {
+                *t = sign * dot(&self.j[k * n..(k + 1) * n], row);
+            }
+        }
+    }
+
+    /// Adds constraint `(index, sign)` by the Goldfarb–Idnani step loop.
+    fn add_constraint(&mut self, index: usize, sign: f64) -> Result<(), QpError> {
+        let n = self.n;
+        let equality = self.is_equality(index);
+        let rhs = self.rhs(index, sign);
+        let mut added_multiplier = 0.0;
+        loop {
+            self.iterations += 1;
+            if self.iterations > self.max_iterations {
+                return Err(QpError::IterationLimit);
+            }
+            let q = self.active.len();
+            self.transform_normal(index, sign);
+            // Primal direction z = J₂ d₂ and its curvature along the normal, ‖d₂‖².
+            let curvature: f64 = self.transformed[q..].iter().map(|d| d * d).sum();
+            self.step_primal.fill(0.0);
+            for k in q..n {
+                let dk = self.transformed[k];
+                if dk != 0.0 {
+                    let column = &self.j[k * n..(k + 1) * n];
+                    for (z, jv) in self.step_primal.iter_mut().zip(column) {
+                        *z += jv * dk;
+                    }
+                }
+            }
+            // Dual direction r = R⁻¹ d₁.
+            for i in (0..q).rev() {
+                let mut value = self.transformed[i];
+                for k in i + 1..q {
+                    value -= self.r[k * n + i] * self.step_dual[k];
+                }
+                self.step_dual[i] = value / self.r[i * n + i];
+            }
+            // Partial (dual) step length: first active inequality whose multiplier reaches zero.
+            let mut partial = f64::INFINITY;
+            let mut blocking = None;
+            for (position, active) in self.active.iter().enumerate() {
+                let r = self.step_dual[position];
+                if !active.equality && r > 0.0 {
+                    let t = self.multipliers[position] / r;
+                    if t < partial {
+                        partial = t;
+                        blocking = Some(position);
+                    }
+                }
+            }
+            // Full (primal) step length: to satisfy the constraint.
+            let slack = sign * self.normal_dot(index, &self.x).0 - rhs;
+            let norm_transformed: f64 = self.transformed.iter().map(|d| d * d).sum();
+            let independent = curvature > 1e-20 * norm_transformed && curvature > 0.0;
+            let full = if independent {
+                (-slack).max(0.0) / curvature
+            } else {
+                f64::INFINITY
+            };
+            let step = partial.min(full);
+            if step == f64::INFINITY {
+                return Err(QpError::Infeasible);
+            }
+            if !step.is_finite() {
+                return Err(QpError::NonFinite);
+            }
+            for position in 0..q {
+                self.multipliers[position] -= step * self.step_dual[position];
+            }
+            added_multiplier += step;
+            if independent {
+                for (x, z) in self.x.iter_mut().zip(&self.step_primal) {
+                    *x += step * z;
+                }
+            }
+            if independent && full <= partial {
+                self.push_active(Active {
+                    index,
+                    sign,
+                    equality,
+                });
+                self.multipliers[q] = added_multiplier;
+                return Ok(());
+            }
+            let Some(position) = blocking else {
+                return Err(QpError::Infeasible);
+            };
+            self.multipliers[position] = 0.0;
+            self.drop_active(position);
+        }
+    }
+
+    /// Appends an active constraint: rotates `d = Jᵀn` so that `d[q+1..] = 0` and stores
+    /// `d[..=q]` as the new column of `R`.
+    fn push_active(&mut self, active: Active) {
+        let n = self.n;
+        let q = self.active.len();
+        for k in (q + 1..n).rev() {
+            let (a, b) = (self.transformed[k - 1], self.transformed[k]);
+            if b == 0.0 {
+                continue;
+            }
+            let h = a.hypot(b);
+            let (c, s) = (a / h, b / h);
+            self.transformed[k - 1] = h;
+            self.transformed[k] = 0.0;
+            rotate_columns(&mut self.j, n, k - 1, c, s);
+        }
+        for i in 0..=q {
+            self.r[q * n + i] = self.transformed[i];
+        }
+        self.status[active.index] = ACTIVE;
+        self.active.push(active);
+    }
+
+    /// Removes the active constraint at `position`, restoring the triangular `R`.
+    fn drop_active(&mut self, position: usize) {
+        let n = self.n;
+        let q = self.active.len();
+        for col in position..q - 1 {
+            for row in 0..=col + 1 {
+                self.r[col * n + row] = self.r[(col + 1) * n + row];
+            }
+        }
+        for col in position..q.saturating_sub(1) {
+            let (a, b) = (self.r[col * n + col], self.r[col * n + col + 1]);
+            if b == 0.0 {
+                continue;
+            }
+            let h = a.hypot(b);
+            let (c, s) = (a / h, b / h);
+            for k in col..q - 1 {
+                let (x1, x2) = (self.r[k * n + col], self.r[k * n + col + 1]);
+                self.r[k * n + col] = c * x1 + s * x2;
+                self.r[k * n + col + 1] = -s * x1 + c * x2;
+            }
+            self.r[col * n + col + 1] = 0.0;
+            rotate_columns(&mut self.j, n, col, c, s);
+        }
+        self.status[self.active[position].index] = NOT_ACTIVE;
+        self.active.remove(position);
+        for i in position..q - 1 {
+            self.multipliers[i] = self.multipliers[i + 1];
+        }
+    }
+
+    /// First-order residual at `x = 0` of the problem whose gradient is `gradient`, with the
+    /// multipliers `λ` of the last solve: `max(‖g − Σ λᵢ nᵢ‖∞, maxᵢ min(λᵢ, sᵢ(0)))` over the
+    /// active inequalities `i` with slack `sᵢ(0) = −bᵢ` at `x = 0`. `work` needs `n` entries.
+    pub(crate) fn kkt_residual_at_origin(&self, gradient: &[f64], work: &mut [f64]) -> f64 {
+        let n = self.n;
+        work.copy_from_slice(gradient);
+        let mut complementarity: f64 = 0.0;
+        for (position, active) in self.active.iter().enumerate() {
+            let weight = self.multipliers[position] * active.sign;
+            if active.index < n {
+                work[active.index] -= weight;
+            } else {
+                let row = &self.matrix[(active.index - n) * n..(active.index - n + 1) * n];
+                for (w, c) in work.iter_mut().zip(row) {
+                    *w -= weight * c;
+                }
+            }
+            if !active.equality {
+                let slack = (-self.rhs(active.index, active.sign)).max(0.0);
+                complementarity = complementarity.max(self.multipliers[position].min(slack));
+            }
+        }
+        work.iter().fold(complementarity, |m, w| m.max(w.abs()))
+    }
+}
+
+/// Applies the rotation `[c −s; s c]` to columns `k` and `k + 1` of the `n × n` column-major `j`.
+fn rotate_columns(j: &mut [f64], n: usize, k: usize, c: f64, s: f64) {
+    let (left, right) = j[k * n..(k + 2) * n].split_at_mut(n);
+    for (a, b) in left.iter_mut().zip(right.iter_mut()) {
+        let (x1, x2) = (*a, *b);
+        *a = c * x1 + s * x2;
+        *b = -s * x1 + c * x2;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mpc_core::DenseMatrix;
+
+    const INF: f64 = f64::INFINITY;
+
+    fn factored(matrix: &[f64], n: usize) -> DenseCholesky {
+        let mut cholesky = DenseCholesky::new();
+        cholesky.resize(n);
+        assert!(cholesky.factor(matrix, 0.0));
+        cholesky
+    }
+
+    fn qp_for(set: &Constraints) -> DualActiveSetQp {
+        let mut qp = DualActiveSetQp::new();
+        qp.resize(set.dimension(), set.linear_rows());
+        qp.load_matrix(set.linear());
+        qp.load_shifted(set, &vec![0.0; set.dimension()]);
+        qp
+    }
+
+    fn assert_close(actual: &[f64], expected: &[f64], tolerance: f64) {
+        for (a, e) in actual.iter().zip(expected) {
+            assert!((a - e).abs() <= tolerance, "{actual:?} != {expected:?}");
+        }
+    }
+
+    #[test]
+    fn feasible_unconstrained_minimiser_needs_no_iteration() {
+        let set = Constraints::with_bounds(vec![-10.0; 2], vec![10.0; 2]).unwrap();
+        let mut qp = qp_for(&set);
+        let h = factored(&[2.0, 0.0, 0.0, 4.0], 2);
+        qp.solve(QpHessian::Factored(&h), &[-2.0, 4.0]).unwrap();
+        assert_close(qp.solution(), &[1.0, -1.0], 1e-14);
+        assert_eq!(qp.iterations(), 0);
+    }
+
+    #[test]
+    fn quadprog_reference_problem() {
+        // The example of R's quadprog: min −(0,5,0)ᵀx + ½xᵀx s.t. Aᵀx ≥ b with
+        // A = [[−4,2,0],[−3,1,−2],[0,0,1]] (columns), b = (−8, 2, 0). Solution (0.476, 1.048, 2.095).
+        let a = DenseMatrix::from_rows(
+            &[&[-4.0, -3.0, 0.0], &[2.0, 1.0, 0.0], &[0.0, -2.0, 1.0]],
+            3,
+        )
+        .unwrap();
+        let linear =
+            LinearConstraints::new(a, vec![0.0; 3], vec![-8.0, 2.0, 0.0], vec![INF; 3]).unwrap();
+        let set = Constraints::unconstrained(3).with_linear(linear).unwrap();
+        let mut qp = qp_for(&set);
+        qp.solve(QpHessian::Identity, &[0.0, -5.0, 0.0]).unwrap();
+        assert_close(qp.solution(), &[0.4761905, 1.0476190, 2.0952381], 1e-7);
+        let mut work = [0.0; 3];
+        // The residual refers to x = 0 (not the solution), so only check that it is finite.
+        assert!(qp
+            .kkt_residual_at_origin(&[0.0, -5.0, 0.0], &mut work)
+            .is_finite());
+    }
+
+    #[test]
+    fn equality_and_bounds() {
+        // min ½‖x − (2, 2)‖² s.t. x₀ + x₁ = 1, x₀ ≤ 0.25.
+        let a = DenseMatrix::from_rows(&[&[1.0, 1.0]], 2).unwrap();
+        let linear = LinearConstraints::new(a, vec![0.0], vec![1.0], vec![1.0]).unwrap();
+        let set = Constraints::with_bounds(vec![-INF; 2], vec![0.25, INF])
+            .unwrap()
+            .with_linear(linear)
+            .unwrap();
+        let mut qp = qp_for(&set);
+        qp.solve(QpHessian::Identity, &[-2.0, -2.0]).unwrap();
+        assert_close(qp.solution(), &[0.25, 0.75], 1e-14);
+    }
+
+    #[test]
+    fn redundant_constraints_are_handled() {
+        // The same row twice, a scaled copy, and an equality repeated: x₀ + x₁ ≥ 3.
+        let a = DenseMatrix::from_rows(
+            &[
+                &[1.0, 1.0],
+                &[1.0, 1.0],
+                &[2.0, 2.0],
+                &[1.0, -1.0],
+                &[-1.0, 1.0],
+            ],
+            2,
+        )
+        .unwrap();
+        let linear = LinearConstraints::new(
+            a,
+            vec![0.0; 5],
+            vec![3.0, 3.0, 6.0, 0.0, 0.0],
+            vec![INF, INF, INF, 0.0, 0.0],
+        )
+        .unwrap();
+        let set = Constraints::unconstrained(2).with_linear(linear).unwrap();
+        let mut qp = qp_for(&set);
+        qp.solve(QpHessian::Identity, &[0.0, 0.0]).unwrap();
+        assert_close(qp.solution(), &[1.5, 1.5], 1e-12);
+    }
+
+    #[test]
+    fn detects_inconsistent_constraints() {
+        // x₀ + x₁ ≥ 2 and x₀ + x₁ ≤ 1 (as two rows), with 0 ≤ x.
+        let a = DenseMatrix::from_rows(&[&[1.0, 1.0], &[1.0, 1.0]], 2).unwrap();
+        let linear =
+            LinearConstraints::new(a, vec![0.0; 2], vec![2.0, -INF], vec![INF, 1.0]).unwrap();
+        let set = Constraints::with_bounds(vec![0.0; 2], vec![INF; 2])
+            .unwrap()
+            .with_linear(linear)
+            .unwrap();
+        let mut qp = qp_for(&set);
+        assert_eq!(
+            qp.solve(QpHessian::Identity, &[0.0, 0.0]),
+            Err(QpError::Infeasible)
+        );
+        assert_eq!(
+            qp.solve(QpHessian::Identity, &[f64::NAN, 0.0]),
+            Err(QpError::NonFinite)
+        );
+    }
+
+    #[test]
+    fn drops_constraints_with_negative_multipliers() {
+        // min ½‖x − t‖² in the box [0, 1]² with t = (2, −1), then t = (0.5, 0.5): a dual step
+        // sequence that must release bounds added along the way.
+        let set = Constraints::with_bounds(vec![0.0; 2], vec![1.0; 2]).unwrap();
+        let mut qp = qp_for(&set);
+        qp.solve(QpHessian::Identity, &[-2.0, 1.0]).unwrap();
+        assert_close(qp.solution(), &[1.0, 0.0], 1e-14);
+        let h = factored(&[1.0, 0.9, 0.9, 1.0], 2);
+        // Unconstrained minimiser of ½xᵀHx − (1, −1)ᵀx is (10, −10): both bounds active first,
+        // the solution is x = (1, 0).
+        qp.solve(QpHessian::Factored(&h), &[-1.0, 1.0]).unwrap();
+        assert_close(qp.solution(), &[1.0, 0.0], 1e-12);
+        let mut work = [0.0; 2];
+        // At x = 0 the bounds x₀ ≤ 1 is inactive (slack 1) and x₁ ≥ 0 is active (slack 0).
+        let residual = qp.kkt_residual_at_origin(&[-1.0, 1.0], &mut work);
+        assert!(residual > 0.0);
+    }
+}

@@ -1,0 +1,492 @@
+//! SQP on the nonlinear gradient projection method (Nocedal & Wright, 2nd ed., §18.6 / §16.7)
+//! with a dense dual active-set QP: the projected-gradient SQP of the paper.
+
+use std::time::Instant;
+
+use mpc_core::{
+    check_solve_arguments, Constraints, CoreError, Problem, SolveReport, SolveStatus, Solver,
+    SolverSettings,
+};
+
+use crate::curvature_model::CurvatureModel;
+use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
+use crate::line_search::{backtrack, LineSearchOutcome};
+use crate::vectors::{all_finite, dot, norm_inf};
+use crate::{CurvatureSource, PgSqpSettings};
+
+/// Feasible-iterate SQP with a dense dual active-set (Goldfarb–Idnani) QP subproblem.
+///
+/// # Algorithm
+/// 1. The warm start is moved to its Euclidean projection onto the constraint set (bounds are
+///    clamped; with linear constraints the projection QP `min ½‖x − µ₀‖²` is solved by the
+///    in-crate dual active-set method). If that QP fails the status is
+///    [`SolveStatus::InfeasibleStart`] and `µ` is left unchanged.
+/// 2. Each iteration builds the curvature `B` ([`CurvatureSource`]: the problem's curvature,
+///    then Gauss-Newton `JᵀJ`, then damped BFGS; made positive definite by a shift `δI`) and
+///    solves `min ½dᵀBd + gᵀd` s.t. `lo − µ ≤ d ≤ hi − µ`, `l − (Aµ + c) ≤ A d ≤ u − (Aµ + c)`
+///    exactly. If the factorisation or the QP fails, the step is the projected-gradient step
+///    `d = P(µ − g) − µ`.
+/// 3. An Armijo backtracking line search on `f` along `d` (first trial `α = 1`) gives
+///    `µ ← µ + αd`. The constraint set is convex and `µ + d` feasible, so every iterate is
+///    feasible (to the QP's rounding tolerance) and `f` decreases monotonically.
+///
+/// # Termination
+/// - [`SolveStatus::Converged`] when the first-order residual at `µ` is at most
+///   `settings.tolerance · max(1, ‖∇f(µ₀)‖∞)` (µ₀ the projected start) and the violation is at
+///   most `settings.constraint_tolerance`. The residual is the KKT residual with the QP
+///   multipliers `λ`: `max(‖∇f − Σλᵢnᵢ‖∞, maxᵢ min(λᵢ, sᵢ))` over the active inequalities with
+///   slack `sᵢ` at `µ` (`‖∇f − Σλᵢnᵢ‖∞ = ‖Bd‖∞`); after a failed QP it is the projected-gradient
+///   norm `‖P(µ − g) − µ‖∞`. [`SolveReport::optimality`] holds this value.
+/// - [`SolveStatus::Stalled`] when the line search finds no decrease, `gᵀd ≥ 0`, or the accepted
+///   step or decrease is below `settings.step_tolerance` relative to `max(1, ‖µ‖∞)`
+///   (resp. `max(1, |f|)`).
+/// - [`SolveStatus::IterationLimit`], [`SolveStatus::TimeLimit`] (checked once per iteration):
+///   the current iterate, which is the best one, is returned.
+/// - [`SolveStatus::NumericalFailure`] on a non-finite cost or gradient at an accepted point (the
+///   previous iterate is returned), every line-search trial non-finite, or a failed fallback QP.
+///
+/// # Allocation
+/// The first solve of a given `(m, rows)` size allocates the buffers; later solves of that size
+/// do not allocate (see `solvers/tests/no_allocation.rs`).
+///
+/// # Example
+/// ```
+/// use mpc_core::{Constraints, Problem, Solver, SolverSettings, SolveStatus};
+/// use mpc_solvers::PgSqp;
+///
+/// /// f(µ) = Σ (µᵢ − 1)² with µ ≤ 0.5.
+/// struct Shifted(Constraints);
+/// impl Problem for Shifted {
+///     type Workspace = ();
+///     fn dimension(&self) -> usize { 2 }
+///     fn workspace(&self) {}
+///     fn constraints(&self) -> &Constraints { &self.0 }
+///     fn cost(&self, _: &mut (), mu: &[f64]) -> f64 { mu.iter().map(|m| (m - 1.0).powi(2)).sum() }
+///     fn cost_gradient(&self, w: &mut (), mu: &[f64], g: &mut [f64]) -> f64 {
+///         for (g, m) in g.iter_mut().zip(mu) { *g = 2.0 * (m - 1.0); }
+///         self.cost(w, mu)
+///     }
+/// }
+///
+/// let problem = Shifted(Constraints::with_bounds(vec![f64::NEG_INFINITY; 2], vec![0.5; 2])?);
+/// let mut mu = [3.0, -2.0];
+/// let report = PgSqp::new().solve(&problem, &mut (), &mut mu, &SolverSettings::default())?;
+/// assert_eq!(report.status, SolveStatus::Converged);
+/// assert!((mu[0] - 0.5).abs() < 1e-9 && (mu[1] - 0.5).abs() < 1e-9);
+/// # Ok::<(), mpc_core::CoreError>(())
+/// ```
+pub struct PgSqp {
+    settings: PgSqpSettings,
+    qp: DualActiveSetQp,
+    curvature: CurvatureModel,
+    gradient: Vec<f64>,
+    previous_gradient: Vec<f64>,
+    step: Vec<f64>,
+    trial: Vec<f64>,
+    work: Vec<f64>,
+    source: Option<CurvatureSource>,
+}
+
+impl Default for PgSqp {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl PgSqp {
+    /// The solver's stable name, `"pg-sqp"`.
+    pub const NAME: &'static str = "pg-sqp";
+
+    /// A solver with [`PgSqpSettings::default`].
+    ///
+    /// # Allocation
+    /// None; buffers are sized by the first solve.
+    pub fn new() -> Self {
+        Self {
+            settings: PgSqpSettings::default(),
+            qp: DualActiveSetQp::new(),
+            curvature: CurvatureModel::new(),
+            gradient: Vec::new(),
+            previous_gradient: Vec::new(),
+            step: Vec::new(),
+            trial: Vec::new(),
+            work: Vec::new(),
+            source: None,
+        }
+    }
+
+    /// A solver with the given settings.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidSetting`] when `settings` do not validate.
+    pub fn with_settings(settings: PgSqpSettings) -> Result<Self, CoreError> {
+        let mut solver = Self::new();
+        solver.set_settings(settings)?;
+        Ok(solver)
+    }
+
+    /// The solver-specific settings.
+    pub fn settings(&self) -> &PgSqpSettings {
+        &self.settings
+    }
+
+    /// Replaces the solver-specific settings.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidSetting`] when `settings` do not validate (the old ones are kept).
+    pub fn set_settings(&mut self, settings: PgSqpSettings) -> Result<(), CoreError> {
+        settings.validate()?;
+        self.settings = settings;
+        Ok(())
+    }
+
+    /// The curvature source of the last solve (`None` before the first solve or when it stopped
+    /// before evaluating the problem).
+    pub fn curvature_source(&self) -> Option<CurvatureSource> {
+        self.source
+    }
+
+    fn resize(&mut self, n: usize, rows: usize) {
+        for buffer in [
+            &mut self.gradient,
+            &mut self.previous_gradient,
+            &mut self.step,
+            &mut self.trial,
+            &mut self.work,
+        ] {
+            if buffer.len() != n {
+                buffer.clear();
+                buffer.resize(n, 0.0);
+            }
+        }
+        self.qp.resize(n, rows);
+    }
+
+    /// Computes the step `d` into `self.step` at `mu`; returns the first-order residual, or
+    /// `None` when even the projected-gradient QP failed.
+    fn direction(&mut self, set: &Constraints, mu: &[f64]) -> Option<f64> {
+        self.qp.load_shifted(set, mu);
+        if self.curvature.factor(&self.settings.curvature)
+            && self
+                .qp
+                .solve(
+                    QpHessian::Factored(self.curvature.cholesky()),
+                    &self.gradient,
+                )
+                .is_ok()
+        {
+            self.step.copy_from_slice(self.qp.solution());
+            return Some(
+                self.qp
+                    .kkt_residual_at_origin(&self.gradient, &mut self.work),
+            );
+        }
+        self.qp.solve(QpHessian::Identity, &self.gradient).ok()?;
+        self.step.copy_from_slice(self.qp.solution());
+        Some(norm_inf(&self.step))
+    }
+}
+
+impl Solver for PgSqp {
+    fn name(&self) -> &'static str {
+        Self::NAME
+    }
+
+    fn solve<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &mut [f64],
+        settings: &SolverSettings,
+    ) -> Result<SolveReport, CoreError> {
+        check_solve_arguments(problem, mu, settings)?;
+        let start = Instant::now();
+        let set = problem.constraints();
+        let n = problem.dimension();
+        self.resize(n, set.linear_rows());
+        self.qp.configure(
+            self.settings.qp_feasibility_tolerance,
+            self.settings.max_qp_iterations,
+        );
+        self.qp.load_matrix(set.linear());
+        self.source = None;
+        let mut report = SolveReport::new(SolveStatus::Converged);
+
+        self.trial.copy_from_slice(mu);
+        if self.qp.project(set, &mut self.trial).is_err() {
+            report.status = SolveStatus::InfeasibleStart;
+            report.max_violation = set.max_violation(mu);
+            report.elapsed = start.elapsed();
+            return Ok(report);
+        }
+        mu.copy_from_slice(&self.trial);
+
+        self.curvature
+            .prepare(problem, self.settings.curvature.choice);
+        self.source = Some(self.curvature.source());
+        let mut cost = self
+            .curvature
+            .evaluate(problem, workspace, mu, &mut self.gradient);
+        report.gradient_evaluations += 1;
+        report.cost = cost;
+        if !(cost.is_finite() && all_finite(&self.gradient)) {
+            report.status = SolveStatus::NumericalFailure;
+            report.max_violation = set.max_violation(mu);
+            report.elapsed = start.elapsed();
+            return Ok(report);
+        }
+        self.curvature.start(&self.gradient);
+        let tolerance = settings.tolerance * norm_inf(&self.gradient).max(1.0);
+        let mut stalled = false;
+
+        report.status = loop {
+            let Some(optimality) = self.direction(set, mu) else {
+                break SolveStatus::NumericalFailure;
+            };
+            report.optimality = optimality;
+            if optimality <= tolerance && set.max_violation(mu) <= settings.constraint_tolerance {
+                break SolveStatus::Converged;
+            }
+            if stalled {
+                break SolveStatus::Stalled;
+            }
+            if report.iterations >= settings.max_iterations {
+                break SolveStatus::IterationLimit;
+            }
+            if settings
+                .time_limit
+                .is_some_and(|limit| start.elapsed() >= limit)
+            {
+                break SolveStatus::TimeLimit;
+            }
+            let slope = dot(&self.gradient, &self.step);
+            if slope.is_nan() || slope >= 0.0 {
+                break SolveStatus::Stalled;
+            }
+
+            let (trial, step) = (&mut self.trial, &self.step);
+            let mut cost_evaluations = 0;
+            let outcome = backtrack(&self.settings.line_search, cost, slope, |alpha| {
+                for ((t, m), d) in trial.iter_mut().zip(mu.iter()).zip(step) {
+                    *t = m + alpha * d;
+                }
+                set.project_onto_bounds(trial);
+                cost_evaluations += 1;
+                problem.cost(workspace, trial)
+            });
+            report.cost_evaluations += cost_evaluations;
+            match outcome {
+                LineSearchOutcome::Accepted { .. } => {}
+                LineSearchOutcome::NoDecrease => break SolveStatus::Stalled,
+                LineSearchOutcome::NonFinite => break SolveStatus::NumericalFailure,
+            }
+
+            self.previous_gradient.copy_from_slice(&self.gradient);
+            let new_cost =
+                self.curvature
+                    .evaluate(problem, workspace, &self.trial, &mut self.gradient);
+            report.gradient_evaluations += 1;
+            if !(new_cost.is_finite() && all_finite(&self.gradient)) {
+                self.gradient.copy_from_slice(&self.previous_gradient);
+                break SolveStatus::NumericalFailure;
+            }
+            for (((s, t), m), y) in self
+                .step
+                .iter_mut()
+                .zip(&self.trial)
+                .zip(mu.iter())
+                .zip(self.previous_gradient.iter_mut())
+            {
+                *s = t - m;
+                *y = -*y;
+            }
+            for (y, g) in self.previous_gradient.iter_mut().zip(&self.gradient) {
+                *y += g;
+            }
+            self.curvature.update(
+                &self.step,
+                &self.previous_gradient,
+                &self.settings.curvature,
+            );
+            stalled = norm_inf(&self.step) <= settings.step_tolerance * norm_inf(mu).max(1.0)
+                || (cost - new_cost).abs() <= settings.step_tolerance * cost.abs().max(1.0);
+            mu.copy_from_slice(&self.trial);
+            cost = new_cost;
+            report.iterations += 1;
+        };
+        report.cost = cost;
+        report.max_violation = set.max_violation(mu);
+        report.elapsed = start.elapsed();
+        Ok(report)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::Duration;
+
+    use super::*;
+    use crate::test_problems::{
+        cube, empty_set, redundant_rows, simplex_equality, Offer, Poisoned, Quadratic, Rosenbrock,
+        INF,
+    };
+
+    fn solve<P: Problem<Workspace = ()>>(
+        problem: &P,
+        mu: &mut [f64],
+        settings: &SolverSettings,
+    ) -> SolveReport {
+        PgSqp::new().solve(problem, &mut (), mu, settings).unwrap()
+    }
+
+    fn assert_close(actual: &[f64], expected: &[f64], tolerance: f64) {
+        for (a, e) in actual.iter().zip(expected) {
+            assert!((a - e).abs() <= tolerance, "{actual:?} != {expected:?}");
+        }
+    }
+
+    #[test]
+    fn active_bounds_with_every_curvature_source() {
+        for (offer, source) in [
+            (Offer::GradientOnly, CurvatureSource::Bfgs),
+            (Offer::ExactHessian, CurvatureSource::ExactHessian),
+            (Offer::GaussNewton, CurvatureSource::GaussNewton),
+        ] {
+            let problem = Quadratic::new(cube(2, 0.0, 1.0), &[2.0, -3.0]).offering(offer);
+            let mut solver = PgSqp::new();
+            let mut mu = [0.5, 0.5];
+            let report = solver
+                .solve(&problem, &mut (), &mut mu, &SolverSettings::default())
+                .unwrap();
+            assert_eq!(
+                report.status,
+                SolveStatus::Converged,
+                "{offer:?}: {report:?}"
+            );
+            assert_eq!(mu, [1.0, 0.0]);
+            assert_eq!(solver.curvature_source(), Some(source));
+            assert_eq!(report.max_violation, 0.0);
+            assert!(report.gradient_evaluations >= 1 && report.optimality <= 1e-8);
+        }
+    }
+
+    #[test]
+    fn equality_constraint_from_an_infeasible_warm_start() {
+        let problem = Quadratic::new(simplex_equality(), &[2.0, 2.0]);
+        let mut mu = [5.0, -1.0];
+        let report = solve(&problem, &mut mu, &SolverSettings::default());
+        assert_eq!(report.status, SolveStatus::Converged, "{report:?}");
+        assert_close(&mu, &[0.5, 0.5], 1e-9);
+        assert!(report.max_violation <= 1e-12);
+    }
+
+    #[test]
+    fn redundant_constraints() {
+        let problem = Quadratic::new(redundant_rows(), &[0.0, 0.0]).offering(Offer::ExactHessian);
+        let mut mu = [0.0, 0.0];
+        let report = solve(&problem, &mut mu, &SolverSettings::default());
+        assert_eq!(report.status, SolveStatus::Converged, "{report:?}");
+        assert_close(&mu, &[1.5, 1.5], 1e-9);
+    }
+
+    #[test]
+    fn empty_set_is_an_infeasible_start() {
+        let problem = Quadratic::new(empty_set(), &[0.0, 0.0]);
+        let mut mu = [0.25, 0.5];
+        let report = solve(&problem, &mut mu, &SolverSettings::default());
+        assert_eq!(report.status, SolveStatus::InfeasibleStart);
+        assert_eq!(mu, [0.25, 0.5]);
+        assert_eq!(report.gradient_evaluations, 0);
+    }
+
+    #[test]
+    fn non_finite_cost_or_gradient_is_a_numerical_failure_with_finite_mu() {
+        let everywhere = Poisoned {
+            constraints: cube(1, -10.0, 10.0),
+            everywhere: true,
+        };
+        let mut mu = [20.0];
+        let report = solve(&everywhere, &mut mu, &SolverSettings::default());
+        assert_eq!(report.status, SolveStatus::NumericalFailure);
+        assert_eq!(mu, [10.0]);
+
+        let beyond_half = Poisoned {
+            constraints: cube(1, -10.0, 10.0),
+            everywhere: false,
+        };
+        let mut mu = [0.0];
+        let report = solve(&beyond_half, &mut mu, &SolverSettings::default());
+        assert_eq!(report.status, SolveStatus::NumericalFailure);
+        assert!(mu[0].is_finite() && mu[0] <= 0.5, "{mu:?}");
+        assert!(report.cost.is_finite());
+    }
+
+    #[test]
+    fn time_and_iteration_limits_return_a_feasible_iterate() {
+        let problem = Rosenbrock {
+            constraints: cube(2, -2.0, 0.5),
+            offer: Offer::GradientOnly,
+        };
+        let mut mu = [-1.2, 1.0];
+        let settings = SolverSettings::default().with_time_limit(Some(Duration::from_nanos(1)));
+        let report = solve(&problem, &mut mu, &settings);
+        assert_eq!(report.status, SolveStatus::TimeLimit);
+        assert_eq!(report.max_violation, 0.0);
+        assert_eq!(mu, [-1.2, 0.5]);
+
+        let mut mu = [-1.2, 1.0];
+        let report = solve(
+            &problem,
+            &mut mu,
+            &SolverSettings::default().with_max_iterations(2),
+        );
+        assert_eq!(report.status, SolveStatus::IterationLimit);
+        assert_eq!(report.iterations, 2);
+        assert!(report.cost < 24.2 && report.max_violation == 0.0);
+    }
+
+    #[test]
+    fn rosenbrock_with_each_curvature_source() {
+        for offer in [Offer::GradientOnly, Offer::ExactHessian, Offer::GaussNewton] {
+            for (hi, expected) in [(INF, [1.0, 1.0]), (0.5, [0.5, 0.25])] {
+                let problem = Rosenbrock {
+                    constraints: cube(2, -INF, hi),
+                    offer,
+                };
+                let mut mu = [-1.2, 1.0];
+                let settings = SolverSettings::default().with_tolerance(1e-10);
+                let report = solve(&problem, &mut mu, &settings);
+                assert_eq!(
+                    report.status,
+                    SolveStatus::Converged,
+                    "{offer:?} {hi}: {report:?}"
+                );
+                assert_close(&mu, &expected, 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn set_up_mistakes_are_errors() {
+        let problem = Quadratic::new(cube(2, 0.0, 1.0), &[0.0, 0.0]);
+        let mut solver = PgSqp::new();
+        assert!(matches!(
+            solver.solve(&problem, &mut (), &mut [0.0], &SolverSettings::default()),
+            Err(CoreError::DimensionMismatch { .. })
+        ));
+        assert!(matches!(
+            solver.solve(
+                &problem,
+                &mut (),
+                &mut [0.0, 0.0],
+                &SolverSettings::default().with_tolerance(0.0)
+            ),
+            Err(CoreError::InvalidSetting { .. })
+        ));
+        let bad = PgSqpSettings::default().with_max_qp_iterations(0);
+        assert!(PgSqp::with_settings(bad).is_err());
+        assert!(solver.set_settings(bad).is_err());
+        assert_eq!(solver.settings(), &PgSqpSettings::default());
+        assert_eq!(solver.name(), "pg-sqp");
+    }
+}

@@ -1,0 +1,85 @@
+//! Settings specific to the projected-gradient SQP solver.
+
+use mpc_core::{positive, CoreError};
+use serde::{Deserialize, Serialize};
+
+use crate::{CurvatureSettings, LineSearchSettings};
+
+/// Settings of [`crate::PgSqp`] beyond the common [`mpc_core::SolverSettings`].
+///
+/// # Example
+/// ```
+/// use mpc_solvers::{CurvatureChoice, CurvatureSettings, PgSqpSettings};
+/// let settings = PgSqpSettings::default()
+///     .with_max_qp_iterations(200)
+///     .with_curvature(CurvatureSettings::default().with_choice(CurvatureChoice::Bfgs));
+/// assert!(settings.validate().is_ok());
+/// assert!(settings.with_qp_feasibility_tolerance(0.0).validate().is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PgSqpSettings {
+    /// Armijo line search on the cost. Default [`LineSearchSettings::default`].
+    pub line_search: LineSearchSettings,
+    /// Curvature source and regularisation. Default [`CurvatureSettings::default`].
+    pub curvature: CurvatureSettings,
+    /// Cap on the active-set changes of one QP subproblem; a QP that hits it is replaced by a
+    /// projected-gradient step. Default `1000`.
+    pub max_qp_iterations: usize,
+    /// Relative feasibility tolerance of the QP: a constraint `nᵀx ≥ b` counts as violated when
+    /// `b − nᵀx > tol · (1 + |b| + Σᵢ|nᵢxᵢ|)` (unitless, a multiple of the rounding error).
+    /// Default `1e-12`.
+    pub qp_feasibility_tolerance: f64,
+}
+
+impl Default for PgSqpSettings {
+    fn default() -> Self {
+        Self {
+            line_search: LineSearchSettings::default(),
+            curvature: CurvatureSettings::default(),
+            max_qp_iterations: 1000,
+            qp_feasibility_tolerance: 1e-12,
+        }
+    }
+}
+
+impl PgSqpSettings {
+    /// Sets [`PgSqpSettings::line_search`].
+    pub fn with_line_search(mut self, line_search: LineSearchSettings) -> Self {
+        self.line_search = line_search;
+        self
+    }
+
+    /// Sets [`PgSqpSettings::curvature`].
+    pub fn with_curvature(mut self, curvature: CurvatureSettings) -> Self {
+        self.curvature = curvature;
+        self
+    }
+
+    /// Sets [`PgSqpSettings::max_qp_iterations`].
+    pub fn with_max_qp_iterations(mut self, max_qp_iterations: usize) -> Self {
+        self.max_qp_iterations = max_qp_iterations;
+        self
+    }
+
+    /// Sets [`PgSqpSettings::qp_feasibility_tolerance`].
+    pub fn with_qp_feasibility_tolerance(mut self, qp_feasibility_tolerance: f64) -> Self {
+        self.qp_feasibility_tolerance = qp_feasibility_tolerance;
+        self
+    }
+
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidSetting`] naming the first bad field.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        self.line_search.validate()?;
+        self.curvature.validate()?;
+        if self.max_qp_iterations == 0 {
+            return Err(CoreError::InvalidSetting {
+                field: "max_qp_iterations",
+                reason: "must be at least 1".into(),
+            });
+        }
+        positive("qp_feasibility_tolerance", self.qp_feasibility_tolerance)
+    }
+}
