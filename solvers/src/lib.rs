@@ -4,6 +4,25 @@
 
 // --- finite differences and gradient checking (owned by the finite-difference work) ---
 
+mod check_support;
+#[cfg(test)]
+mod check_test_problem;
+mod comparison;
+mod curvature_check;
+mod difference_stencil;
+mod finite_difference;
+mod gauss_newton_check;
+mod gradient_check;
+
+pub use comparison::{ComponentError, Discrepancy, EntryError};
+pub use curvature_check::{check_curvature, CurvatureCheckReport};
+pub use finite_difference::{FiniteDifference, FiniteDifferenceScheme, FiniteDifferenceWorkspace};
+pub use gauss_newton_check::{check_gauss_newton, GaussNewtonCheckReport};
+pub use gradient_check::{
+    check_gradient, DifferenceMethod, GradientCheckOptions, GradientCheckReport, TermCheck,
+    TermSumCheck,
+};
+
 // --- SQP solvers and run-time selection (owned by the SQP work) ---
 
 mod bfgs;
