@@ -11,7 +11,7 @@ use mpc_core::{
 use crate::clarabel_qp::{subproblem_settings, ClarabelOutcome, ClarabelQp};
 use crate::curvature_model::CurvatureModel;
 use crate::dual_active_set_qp::DualActiveSetQp;
-use crate::line_search::{backtrack, LineSearchOutcome};
+use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
 use crate::vectors::{all_finite, dot, norm_inf};
 use crate::{ClarabelSqpSettings, CurvatureSource};
 
@@ -321,10 +321,10 @@ impl Solver for ClarabelSqp {
             penalty = penalty.max(self.settings.penalty_factor * self.qp.multiplier_norm());
             let violation = l1_violation(set, mu, &mut self.row_values);
             let slope = dot(&self.gradient, &self.step) - penalty * violation;
-            if slope.is_nan() || slope >= 0.0 {
+            let merit = cost + penalty * violation;
+            if slope.is_nan() || slope > noise_allowance(&self.settings.line_search, merit) {
                 break Exit::Status(SolveStatus::Stalled);
             }
-            let merit = cost + penalty * violation;
             let (trial, step, rows) = (&mut self.trial, &self.step, &mut self.row_values);
             let mut cost_evaluations = 0;
             let outcome = backtrack(&self.settings.line_search, merit, slope, |alpha| {
@@ -370,8 +370,7 @@ impl Solver for ClarabelSqp {
                 &self.previous_gradient,
                 &self.settings.curvature,
             );
-            stalled = norm_inf(&self.step) <= settings.step_tolerance * norm_inf(mu).max(1.0)
-                || (cost - new_cost).abs() <= settings.step_tolerance * cost.abs().max(1.0);
+            stalled = norm_inf(&self.step) <= settings.step_tolerance * norm_inf(mu).max(1.0);
             mu.copy_from_slice(&self.trial);
             cost = new_cost;
             polished = false;
@@ -407,5 +406,178 @@ impl Solver for ClarabelSqp {
         report.max_violation = set.max_violation(mu);
         report.elapsed = start.elapsed();
         Ok(report)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::Duration;
+
+    use super::*;
+    use crate::test_problems::{
+        cube, empty_set, redundant_rows, simplex_equality, Offer, Poisoned, Quadratic, Rosenbrock,
+        INF,
+    };
+
+    fn solve<P: Problem<Workspace = ()>>(
+        problem: &P,
+        mu: &mut [f64],
+        settings: &SolverSettings,
+    ) -> SolveReport {
+        ClarabelSqp::new()
+            .solve(problem, &mut (), mu, settings)
+            .unwrap()
+    }
+
+    fn assert_close(actual: &[f64], expected: &[f64], tolerance: f64) {
+        for (a, e) in actual.iter().zip(expected) {
+            assert!((a - e).abs() <= tolerance, "{actual:?} != {expected:?}");
+        }
+    }
+
+    #[test]
+    fn active_bounds_with_every_curvature_source() {
+        for (offer, source) in [
+            (Offer::GradientOnly, CurvatureSource::Bfgs),
+            (Offer::ExactHessian, CurvatureSource::ExactHessian),
+            (Offer::GaussNewton, CurvatureSource::GaussNewton),
+        ] {
+            let problem = Quadratic::new(cube(2, 0.0, 1.0), &[2.0, -3.0]).offering(offer);
+            let mut solver = ClarabelSqp::new();
+            let mut mu = [0.5, 0.5];
+            let report = solver
+                .solve(&problem, &mut (), &mut mu, &SolverSettings::default())
+                .unwrap();
+            assert_eq!(
+                report.status,
+                SolveStatus::Converged,
+                "{offer:?}: {report:?}"
+            );
+            assert_close(&mu, &[1.0, 0.0], 1e-9);
+            assert!(report.max_violation <= 1e-9);
+            assert_eq!(solver.curvature_source(), Some(source));
+        }
+    }
+
+    #[test]
+    fn equality_constraint_from_an_infeasible_warm_start() {
+        let problem = Quadratic::new(simplex_equality(), &[2.0, 2.0]);
+        let mut mu = [5.0, -1.0];
+        let report = solve(&problem, &mut mu, &SolverSettings::default());
+        assert_eq!(report.status, SolveStatus::Converged, "{report:?}");
+        assert_close(&mu, &[0.5, 0.5], 1e-8);
+        assert!(report.max_violation <= 1e-9);
+    }
+
+    #[test]
+    fn redundant_constraints() {
+        let problem = Quadratic::new(redundant_rows(), &[0.0, 0.0]).offering(Offer::ExactHessian);
+        let mut mu = [0.0, 0.0];
+        let report = solve(&problem, &mut mu, &SolverSettings::default());
+        assert_eq!(report.status, SolveStatus::Converged, "{report:?}");
+        assert_close(&mu, &[1.5, 1.5], 1e-8);
+        assert!(report.max_violation <= 1e-9);
+    }
+
+    #[test]
+    fn empty_set_is_an_infeasible_start() {
+        let problem = Quadratic::new(empty_set(), &[0.0, 0.0]);
+        let mut mu = [0.25, 0.5];
+        let report = solve(&problem, &mut mu, &SolverSettings::default());
+        assert_eq!(report.status, SolveStatus::InfeasibleStart);
+        assert_eq!(mu, [0.25, 0.5]);
+    }
+
+    #[test]
+    fn non_finite_cost_or_gradient_is_a_numerical_failure_with_finite_mu() {
+        let everywhere = Poisoned {
+            constraints: cube(1, -10.0, 10.0),
+            everywhere: true,
+        };
+        let mut mu = [3.0];
+        let report = solve(&everywhere, &mut mu, &SolverSettings::default());
+        assert_eq!(report.status, SolveStatus::NumericalFailure);
+        assert_eq!(mu, [3.0]);
+
+        let beyond_half = Poisoned {
+            constraints: cube(1, -10.0, 10.0),
+            everywhere: false,
+        };
+        let mut mu = [0.0];
+        let report = solve(&beyond_half, &mut mu, &SolverSettings::default());
+        assert_eq!(report.status, SolveStatus::NumericalFailure);
+        assert!(mu[0].is_finite() && mu[0] <= 0.5, "{mu:?}");
+    }
+
+    #[test]
+    fn time_and_iteration_limits_return_a_feasible_iterate() {
+        let problem = Rosenbrock {
+            constraints: cube(2, -2.0, 0.5),
+            offer: Offer::GradientOnly,
+        };
+        let mut mu = [-1.2, 1.0];
+        let settings = SolverSettings::default().with_time_limit(Some(Duration::from_nanos(1)));
+        let report = solve(&problem, &mut mu, &settings);
+        assert_eq!(report.status, SolveStatus::TimeLimit);
+        assert!(report.max_violation <= 1e-9);
+
+        let mut mu = [-1.2, 1.0];
+        let report = solve(
+            &problem,
+            &mut mu,
+            &SolverSettings::default().with_max_iterations(2),
+        );
+        assert_eq!(report.status, SolveStatus::IterationLimit);
+        assert_eq!(report.iterations, 2);
+        assert!(report.max_violation <= 1e-9);
+    }
+
+    #[test]
+    fn rosenbrock_with_each_curvature_source_reusing_the_qp() {
+        for offer in [Offer::GradientOnly, Offer::ExactHessian, Offer::GaussNewton] {
+            for (hi, expected) in [(INF, [1.0, 1.0]), (0.5, [0.5, 0.25])] {
+                let problem = Rosenbrock {
+                    constraints: cube(2, -INF, hi),
+                    offer,
+                };
+                let mut solver = ClarabelSqp::new();
+                let settings = SolverSettings::default().with_tolerance(1e-10);
+                for _ in 0..2 {
+                    let mut mu = [-1.2, 1.0];
+                    let report = solver.solve(&problem, &mut (), &mut mu, &settings).unwrap();
+                    assert_eq!(
+                        report.status,
+                        SolveStatus::Converged,
+                        "{offer:?} {hi}: {report:?}"
+                    );
+                    assert_close(&mu, &expected, 1e-6);
+                }
+                assert_eq!(solver.qp_setups(), 1);
+            }
+        }
+    }
+
+    #[test]
+    fn set_up_mistakes_are_errors() {
+        let problem = Quadratic::new(cube(2, 0.0, 1.0), &[0.0, 0.0]);
+        let mut solver = ClarabelSqp::new();
+        assert!(matches!(
+            solver.solve(&problem, &mut (), &mut [0.0], &SolverSettings::default()),
+            Err(CoreError::DimensionMismatch { .. })
+        ));
+        assert!(matches!(
+            solver.solve(
+                &problem,
+                &mut (),
+                &mut [f64::NAN, 0.0],
+                &SolverSettings::default()
+            ),
+            Err(CoreError::NonFinite { .. })
+        ));
+        let bad = ClarabelSqpSettings::default().with_qp_tolerance(-1.0);
+        assert!(ClarabelSqp::with_settings(bad).is_err());
+        assert!(solver.set_settings(bad).is_err());
+        assert_eq!(solver.settings(), &ClarabelSqpSettings::default());
+        assert_eq!(solver.name(), "clarabel-sqp");
     }
 }

@@ -10,6 +10,11 @@ use serde::{Deserialize, Serialize};
 /// `φ(α)`, clamped to `[shrink_min · α, shrink_max · α]` (a non-finite `φ(α)` gives
 /// `shrink_max · α`).
 ///
+/// Near a solution the predicted decrease `α|φ'(0)|` falls below the rounding noise of `φ`, and
+/// the Armijo test then fails by noise alone; a trial is therefore also accepted when the
+/// predicted decrease is below `noise_level · max(1, |φ(0)|)` and `φ` does not grow by more than
+/// that amount (so `φ` is monotone up to rounding).
+///
 /// # Example
 /// ```
 /// use mpc_solvers::LineSearchSettings;
@@ -28,6 +33,9 @@ pub struct LineSearchSettings {
     /// Trial steps before the search gives up (the solver then reports
     /// [`mpc_core::SolveStatus::Stalled`]). Default `40`.
     pub max_trials: usize,
+    /// Relative rounding noise of the merit function, `≥ 0` (`0` disables the allowance).
+    /// Default `4e-15` (≈ 18 ε).
+    pub noise_level: f64,
 }
 
 impl Default for LineSearchSettings {
@@ -37,6 +45,7 @@ impl Default for LineSearchSettings {
             shrink_min: 0.1,
             shrink_max: 0.5,
             max_trials: 40,
+            noise_level: 4e-15,
         }
     }
 }
@@ -66,6 +75,12 @@ impl LineSearchSettings {
         self
     }
 
+    /// Sets [`LineSearchSettings::noise_level`].
+    pub fn with_noise_level(mut self, noise_level: f64) -> Self {
+        self.noise_level = noise_level;
+        self
+    }
+
     /// Checks every field.
     ///
     /// # Errors
@@ -88,6 +103,13 @@ impl LineSearchSettings {
                 field: "line_search.max_trials",
                 reason: "must be at least 1".into(),
             });
+        }
+        if !(self.noise_level.is_finite() && self.noise_level >= 0.0) {
+            return Err(invalid(
+                "line_search.noise_level",
+                "must be finite and ≥ 0",
+                self.noise_level,
+            ));
         }
         Ok(())
     }
@@ -116,8 +138,13 @@ pub(crate) enum LineSearchOutcome {
     NonFinite,
 }
 
-/// Backtracks from `α = 1` on `φ` with `φ(0) = value` and `φ'(0) = slope < 0`; `trial(α)`
-/// evaluates `φ(α)`.
+/// The rounding allowance `noise_level · max(1, |value|)` of a merit value.
+pub(crate) fn noise_allowance(settings: &LineSearchSettings, value: f64) -> f64 {
+    settings.noise_level * value.abs().max(1.0)
+}
+
+/// Backtracks from `α = 1` on `φ` with `φ(0) = value` and `φ'(0) = slope` (negative, or at most
+/// the rounding allowance); `trial(α)` evaluates `φ(α)`.
 pub(crate) fn backtrack(
     settings: &LineSearchSettings,
     value: f64,
@@ -126,11 +153,13 @@ pub(crate) fn backtrack(
 ) -> LineSearchOutcome {
     let mut step = 1.0;
     let mut any_finite = false;
+    let allowance = noise_allowance(settings, value);
     for _ in 0..settings.max_trials {
         let trial_value = trial(step);
         if trial_value.is_finite() {
             any_finite = true;
-            if trial_value <= value + settings.armijo * step * slope {
+            let within_noise = -slope * step <= allowance && trial_value <= value + allowance;
+            if trial_value <= value + settings.armijo * step * slope || within_noise {
                 return LineSearchOutcome::Accepted {
                     step,
                     value: trial_value,
@@ -219,7 +248,35 @@ mod tests {
     }
 
     #[test]
+    fn accepts_noise_level_changes_when_the_predicted_decrease_is_below_rounding() {
+        let settings = LineSearchSettings::default();
+        // Predicted decrease 1e-20 on φ = 10: a rounding-level increase is accepted...
+        assert!(matches!(
+            backtrack(&settings, 10.0, -1e-20, |_| 10.0 + 1e-14),
+            LineSearchOutcome::Accepted { step, .. } if step == 1.0
+        ));
+        // ...a real one is not, and neither is any increase without the allowance.
+        assert_eq!(
+            backtrack(&settings.with_max_trials(3), 10.0, -1e-20, |_| 10.0 + 1e-12),
+            LineSearchOutcome::NoDecrease
+        );
+        assert_eq!(
+            backtrack(
+                &settings.with_noise_level(0.0).with_max_trials(3),
+                10.0,
+                -1e-20,
+                |_| 10.0 + 1e-14
+            ),
+            LineSearchOutcome::NoDecrease
+        );
+    }
+
+    #[test]
     fn validation_names_the_field() {
+        assert!(LineSearchSettings::default()
+            .with_noise_level(-1.0)
+            .validate()
+            .is_err());
         let bad = LineSearchSettings::default().with_shrink_min(0.0);
         assert!(matches!(
             bad.validate(),

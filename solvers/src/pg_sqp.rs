@@ -10,7 +10,7 @@ use mpc_core::{
 
 use crate::curvature_model::CurvatureModel;
 use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
-use crate::line_search::{backtrack, LineSearchOutcome};
+use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
 use crate::vectors::{all_finite, dot, norm_inf};
 use crate::{CurvatureSource, PgSqpSettings};
 
@@ -28,7 +28,8 @@ use crate::{CurvatureSource, PgSqpSettings};
 ///    `d = P(µ − g) − µ`.
 /// 3. An Armijo backtracking line search on `f` along `d` (first trial `α = 1`) gives
 ///    `µ ← µ + αd`. The constraint set is convex and `µ + d` feasible, so every iterate is
-///    feasible (to the QP's rounding tolerance) and `f` decreases monotonically.
+///    feasible (to the QP's rounding tolerance) and `f` decreases monotonically (up to the
+///    rounding allowance of the line search).
 ///
 /// # Termination
 /// - [`SolveStatus::Converged`] when the first-order residual at `µ` is at most
@@ -37,9 +38,10 @@ use crate::{CurvatureSource, PgSqpSettings};
 ///   multipliers `λ`: `max(‖∇f − Σλᵢnᵢ‖∞, maxᵢ min(λᵢ, sᵢ))` over the active inequalities with
 ///   slack `sᵢ` at `µ` (`‖∇f − Σλᵢnᵢ‖∞ = ‖Bd‖∞`); after a failed QP it is the projected-gradient
 ///   norm `‖P(µ − g) − µ‖∞`. [`SolveReport::optimality`] holds this value.
-/// - [`SolveStatus::Stalled`] when the line search finds no decrease, `gᵀd ≥ 0`, or the accepted
-///   step or decrease is below `settings.step_tolerance` relative to `max(1, ‖µ‖∞)`
-///   (resp. `max(1, |f|)`).
+/// - [`SolveStatus::Stalled`] when the line search finds no decrease (beyond the rounding
+///   allowance of [`crate::LineSearchSettings::noise_level`]), `gᵀd` is positive beyond that
+///   allowance (rounding at the solution can make it slightly positive), or the accepted step
+///   `‖αd‖∞` is below `settings.step_tolerance · max(1, ‖µ‖∞)`.
 /// - [`SolveStatus::IterationLimit`], [`SolveStatus::TimeLimit`] (checked once per iteration):
 ///   the current iterate, which is the best one, is returned.
 /// - [`SolveStatus::NumericalFailure`] on a non-finite cost or gradient at an accepted point (the
@@ -260,7 +262,7 @@ impl Solver for PgSqp {
                 break SolveStatus::TimeLimit;
             }
             let slope = dot(&self.gradient, &self.step);
-            if slope.is_nan() || slope >= 0.0 {
+            if slope.is_nan() || slope > noise_allowance(&self.settings.line_search, cost) {
                 break SolveStatus::Stalled;
             }
 
@@ -308,8 +310,7 @@ impl Solver for PgSqp {
                 &self.previous_gradient,
                 &self.settings.curvature,
             );
-            stalled = norm_inf(&self.step) <= settings.step_tolerance * norm_inf(mu).max(1.0)
-                || (cost - new_cost).abs() <= settings.step_tolerance * cost.abs().max(1.0);
+            stalled = norm_inf(&self.step) <= settings.step_tolerance * norm_inf(mu).max(1.0);
             mu.copy_from_slice(&self.trial);
             cost = new_cost;
             report.iterations += 1;
