@@ -61,7 +61,8 @@ pub(crate) struct ClarabelQp {
     q: Vec<f64>,
     b: Vec<f64>,
     row_values: Vec<f64>,
-    solver: Option<DefaultSolver<f64>>,
+    /// Boxed: Clarabel's solver is large, and the owning solver lives inside `AnySolver`.
+    solver: Option<Box<DefaultSolver<f64>>>,
     setups: usize,
 }
 
@@ -136,7 +137,8 @@ impl ClarabelQp {
             self.setups += 1;
             self.solver =
                 DefaultSolver::new(&self.p, &self.q, &self.a, &self.b, &cones, settings.clone())
-                    .ok();
+                    .ok()
+                    .map(Box::new);
         }
         let Some(solver) = self.solver.as_mut() else {
             return ClarabelOutcome::Failed;

@@ -81,7 +81,8 @@ use crate::{ClarabelSqpSettings, CurvatureSource};
 pub struct ClarabelSqp {
     settings: ClarabelSqpSettings,
     qp: ClarabelQp,
-    projection: DualActiveSetQp,
+    /// Boxed so that the variants of `AnySolver` have similar sizes.
+    projection: Box<DualActiveSetQp>,
     curvature: CurvatureModel,
     gradient: Vec<f64>,
     previous_gradient: Vec<f64>,
@@ -117,7 +118,7 @@ impl ClarabelSqp {
         Self {
             settings: ClarabelSqpSettings::default(),
             qp: ClarabelQp::new(),
-            projection: DualActiveSetQp::new(),
+            projection: Box::new(DualActiveSetQp::new()),
             curvature: CurvatureModel::new(),
             gradient: Vec::new(),
             previous_gradient: Vec::new(),

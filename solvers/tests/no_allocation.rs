@@ -135,8 +135,8 @@ impl Curvature for Quartic {
         hessian: &mut DenseMatrix,
     ) -> f64 {
         hessian.fill_zero();
-        for i in 0..M {
-            hessian.set(i, i, 1.0 + 1.5 * (mu[i] - self.target[i]).powi(2));
+        for (i, (m, t)) in mu.iter().zip(&self.target).enumerate() {
+            hessian.set(i, i, 1.0 + 1.5 * (m - t).powi(2));
         }
         self.cost_gradient(ws, mu, gradient)
     }
@@ -152,8 +152,8 @@ impl GaussNewton for Quartic {
     }
     fn residuals(&self, _: &mut (), mu: &[f64], r: &mut [f64], j: &mut DenseMatrix) {
         j.fill_zero();
-        for i in 0..M {
-            let e = mu[i] - self.target[i];
+        for (i, (m, t)) in mu.iter().zip(&self.target).enumerate() {
+            let e = m - t;
             r[i] = e;
             r[M + i] = 0.5 * e * e;
             j.set(i, i, 1.0);
