@@ -129,17 +129,28 @@ impl ClarabelQp {
                     && solver.update_b(&self.b).is_ok()
                     && solver.update_settings(settings.clone()).is_ok()
             });
-        if !updated {
-            let cones = [
-                SupportedConeT::ZeroConeT(self.equalities),
-                SupportedConeT::NonnegativeConeT(self.layout.len() - self.equalities),
-            ];
-            self.setups += 1;
-            self.solver =
-                DefaultSolver::new(&self.p, &self.q, &self.a, &self.b, &cones, settings.clone())
-                    .ok()
-                    .map(Box::new);
+        if updated {
+            let outcome = self.run();
+            // An updated solver keeps the equilibration of its first data; when the data have
+            // drifted far from it Clarabel may fail, and a fresh setup re-equilibrates.
+            if outcome != ClarabelOutcome::Failed {
+                return outcome;
+            }
         }
+        let cones = [
+            SupportedConeT::ZeroConeT(self.equalities),
+            SupportedConeT::NonnegativeConeT(self.layout.len() - self.equalities),
+        ];
+        self.setups += 1;
+        self.solver =
+            DefaultSolver::new(&self.p, &self.q, &self.a, &self.b, &cones, settings.clone())
+                .ok()
+                .map(Box::new);
+        self.run()
+    }
+
+    /// Runs the current solver and classifies its status.
+    fn run(&mut self) -> ClarabelOutcome {
         let Some(solver) = self.solver.as_mut() else {
             return ClarabelOutcome::Failed;
         };

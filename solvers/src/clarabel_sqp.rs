@@ -247,8 +247,10 @@ impl Solver for ClarabelSqp {
         }
         self.curvature.start(&self.gradient);
         let tolerance = settings.tolerance * norm_inf(&self.gradient).max(1.0);
-        let mut qp_settings: DefaultSettings<f64> =
-            subproblem_settings(self.settings.qp_tolerance, self.settings.max_qp_iterations);
+        let mut qp_settings: DefaultSettings<f64> = subproblem_settings(
+            self.settings.qp_tolerance.min(0.1 * tolerance),
+            self.settings.max_qp_iterations,
+        );
         let mut penalty: f64 = 0.0;
         let mut stalled = false;
         let mut polished = false;

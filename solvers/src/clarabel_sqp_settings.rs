@@ -24,7 +24,9 @@ pub struct ClarabelSqpSettings {
     /// with `z` the QP multipliers. Default `2`.
     pub penalty_factor: f64,
     /// Clarabel's absolute and relative gap and feasibility tolerances for each QP subproblem
-    /// (`tol_gap_abs`, `tol_gap_rel`, `tol_feas`, `tol_ktratio`). Default `1e-10`.
+    /// (`tol_gap_abs`, `tol_gap_rel`, `tol_feas`, `tol_ktratio`); a solve uses the smaller of this
+    /// and a tenth of its scaled optimality tolerance, so that the multipliers are accurate enough
+    /// to certify it. Default `1e-10`.
     pub qp_tolerance: f64,
     /// Clarabel's interior-point iteration cap per QP subproblem. Default `100`.
     pub max_qp_iterations: u32,
