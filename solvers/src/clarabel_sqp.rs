@@ -24,8 +24,11 @@ use crate::{ClarabelSqpSettings, CurvatureSource};
 /// to Clarabel (upper-triangular `P` in CSC form, `NonnegativeConeT` rows for finite sides,
 /// `ZeroConeT` rows for `l = u`), and backtracks (Armijo, first trial `α = 1`) on the merit
 /// `φ(µ) = f(µ) + ν · ‖violation(µ)‖₁` along the step, with `ν ← max(ν, ρ‖z‖∞)` from the QP
-/// multipliers `z` and directional derivative `gᵀd − ν‖violation(µ)‖₁`. The warm start is used as
-/// given; iterates may be infeasible until a full step is taken.
+/// multipliers `z` and directional derivative `gᵀd − ν‖violation(µ)‖₁`. From an iterate within
+/// the bounds, trial points are clamped into them (Clarabel's interior-point steps may overshoot
+/// them by its tolerance, and a bound violation never lowers the merit). The warm start is used as given; iterates may
+/// violate the linear constraints (and, from an infeasible warm start, the bounds) until a full
+/// step is taken.
 ///
 /// The Clarabel solver and its CSC sparsity pattern are built once per row layout (problem size
 /// and set of finite constraint sides) and updated in place with `update_P`/`update_q`/
@@ -328,11 +331,15 @@ impl Solver for ClarabelSqp {
             if slope.is_nan() || slope > noise_allowance(&self.settings.line_search, merit) {
                 break Exit::Status(SolveStatus::Stalled);
             }
+            let clamp = set.bound_violation(mu) == 0.0;
             let (trial, step, rows) = (&mut self.trial, &self.step, &mut self.row_values);
             let mut cost_evaluations = 0;
             let outcome = backtrack(&self.settings.line_search, merit, slope, |alpha| {
                 for ((t, m), d) in trial.iter_mut().zip(mu.iter()).zip(step) {
                     *t = m + alpha * d;
+                }
+                if clamp {
+                    set.project_onto_bounds(trial);
                 }
                 cost_evaluations += 1;
                 problem.cost(workspace, trial) + penalty * l1_violation(set, trial, rows)
