@@ -652,6 +652,86 @@ mod tests {
         );
     }
 
+    /// A small linear congruential generator in [-1, 1).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+    }
+
+    #[test]
+    fn random_feasible_qps_satisfy_the_kkt_conditions() {
+        let (n, rows) = (6, 5);
+        let mut rng = Lcg(7);
+        for trial in 0..200 {
+            // A feasible point x_f; bounds and rows around it, some equalities and one-sided rows.
+            let feasible: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+            let lower: Vec<f64> = feasible
+                .iter()
+                .map(|x| x - 0.5 * (rng.next() + 1.0))
+                .collect();
+            let upper: Vec<f64> = feasible
+                .iter()
+                .map(|x| x + 0.5 * (rng.next() + 1.0))
+                .collect();
+            let entries: Vec<Vec<f64>> = (0..rows)
+                .map(|_| (0..n).map(|_| rng.next()).collect())
+                .collect();
+            let row_refs: Vec<&[f64]> = entries.iter().map(Vec::as_slice).collect();
+            let a = DenseMatrix::from_rows(&row_refs, n).unwrap();
+            let mut values = vec![0.0; rows];
+            a.mul_vec(&feasible, &mut values);
+            let (mut row_lower, mut row_upper) = (vec![-INF; rows], vec![INF; rows]);
+            for (r, value) in values.iter().enumerate() {
+                match r % 3 {
+                    0 if trial % 2 == 0 => (row_lower[r], row_upper[r]) = (*value, *value),
+                    0 | 1 => row_lower[r] = value - 0.1 * (rng.next() + 1.0),
+                    _ => row_upper[r] = value + 0.1 * (rng.next() + 1.0),
+                }
+            }
+            let linear = LinearConstraints::new(a, vec![0.0; rows], row_lower, row_upper).unwrap();
+            let set = Constraints::with_bounds(lower, upper)
+                .unwrap()
+                .with_linear(linear)
+                .unwrap();
+            // H = MᵀM + 0.1 I and a gradient that pushes the minimiser outside the set.
+            let m: Vec<f64> = (0..n * n).map(|_| rng.next()).collect();
+            let mut h = vec![0.0; n * n];
+            for i in 0..n {
+                for j in 0..n {
+                    h[j * n + i] = (0..n).map(|k| m[i * n + k] * m[j * n + k]).sum::<f64>()
+                        + if i == j { 0.1 } else { 0.0 };
+                }
+            }
+            let g: Vec<f64> = (0..n).map(|_| 5.0 * rng.next()).collect();
+            let cholesky = factored(&h, n);
+            let mut qp = qp_for(&set);
+            qp.solve(QpHessian::Factored(&cholesky), &g).unwrap();
+            let x = qp.solution().to_vec();
+            assert!(set.max_violation(&x) <= 1e-10, "trial {trial}: {x:?}");
+            // KKT certificate at x: the QP shifted to x with gradient H x + g has the solution 0
+            // and a zero first-order residual at 0.
+            let shifted: Vec<f64> = (0..n)
+                .map(|i| g[i] + (0..n).map(|j| h[j * n + i] * x[j]).sum::<f64>())
+                .collect();
+            qp.load_shifted(&set, &x);
+            qp.solve(QpHessian::Factored(&cholesky), &shifted).unwrap();
+            assert!(
+                qp.solution().iter().all(|d| d.abs() < 1e-9),
+                "trial {trial}"
+            );
+            let mut work = vec![0.0; n];
+            let residual = qp.kkt_residual_at_origin(&shifted, &mut work);
+            assert!(residual < 1e-9, "trial {trial}: residual {residual:e}");
+        }
+    }
+
     #[test]
     fn drops_constraints_with_negative_multipliers() {
         // min ½‖x − t‖² in the box [0, 1]² with t = (2, −1), then t = (0.5, 0.5): a dual step
