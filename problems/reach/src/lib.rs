@@ -90,7 +90,8 @@
 //! # Ok::<(), mpc_reach::ReachError>(())
 //! ```
 //!
-//! `examples/reach.rs` runs the problem in closed loop with [`ModeLoop`](mpc_core::ModeLoop).
+//! `examples/reach.rs` runs the problem in closed loop with [`ModeLoop`](mpc_core::ModeLoop) and
+//! the SQP solvers of `mpc-solvers`.
 
 #![warn(missing_docs)]
 

@@ -1,10 +1,12 @@
 //! Analytic gradients (per term and total) and Gauss-Newton residuals against central finite
-//! differences at random points, states and mode assignments.
+//! differences at random points, states and mode assignments: first with a finite-difference loop
+//! written out here, then with the framework's checkers from mpc-solvers.
 
 mod common;
 
 use mpc_core::{CostTerms, DenseMatrix, Problem};
 use mpc_reach::{ReachProblem, ReachWorkspace, TERM_NAMES};
+use mpc_solvers::{check_gauss_newton, check_gradient, GradientCheckOptions};
 
 const POINTS: usize = 250;
 const STEP: f64 = 1e-6;
@@ -120,5 +122,28 @@ fn gauss_newton_residuals_reproduce_cost_and_gradient() {
                 .collect();
             assert_close("Jacobian column", point, jacobian.column(col), &fd, 1e-6);
         }
+    }
+}
+
+#[test]
+fn the_framework_checkers_pass() {
+    let mut rng = common::rng(5);
+    let options = GradientCheckOptions::default();
+    for point in 0..POINTS {
+        let problem = common::random_problem(&mut rng);
+        let mut ws = problem.workspace();
+        let mu = common::random_vector(&mut rng, problem.dimension(), 4.0);
+        let report = check_gradient(&problem, &mut ws, &mu, &options).unwrap();
+        assert!(report.passed, "point {point}: {report}");
+        assert_eq!(
+            report.terms.len(),
+            TERM_NAMES.len(),
+            "every term is checked"
+        );
+        assert!(report.unchecked.is_empty());
+        let report = check_gauss_newton(&problem, &mut ws, &mu, &options)
+            .unwrap()
+            .expect("reach offers Gauss-Newton residuals");
+        assert!(report.passed, "point {point}: {report}");
     }
 }
