@@ -211,7 +211,7 @@ impl Constraints {
         self.linear.as_ref().map_or(0, LinearConstraints::rows)
     }
 
-    /// Whether any bound is finite or any linear constraint exists.
+    /// Whether the set is all of Rᵐ: every bound infinite and no linear constraint.
     pub fn is_unconstrained(&self) -> bool {
         self.linear.is_none()
             && self.lower.iter().all(|l| *l == f64::NEG_INFINITY)
