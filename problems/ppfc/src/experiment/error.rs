@@ -1,0 +1,104 @@
+//! Typed errors of the simulated experiment.
+
+use thiserror::Error;
+
+use crate::error::PathError;
+
+/// What is wrong with an experiment parameter or input of the simulated bioprinting experiment.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ExperimentError {
+    /// A configuration field is out of range.
+    #[error("invalid {section} parameter `{field}`: {reason}")]
+    InvalidParameter {
+        /// The configuration the field belongs to (`surface`, `raster`, `calibration`, …).
+        section: &'static str,
+        /// The field's name, as in the configuration file.
+        field: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An input that needs at least one element is empty.
+    #[error("`{which}` is empty")]
+    Empty {
+        /// Which input (`source`, `target`, `values`, …).
+        which: &'static str,
+    },
+    /// An input contains a NaN or infinite value.
+    #[error("`{which}`: element {index} is not finite")]
+    NonFinite {
+        /// Which input.
+        which: &'static str,
+        /// Index of the offending element (0-based).
+        index: usize,
+    },
+    /// A slice that must be sorted in ascending order is not.
+    #[error("`{which}` is not sorted in ascending order at element {index}")]
+    NotSorted {
+        /// Which input.
+        which: &'static str,
+        /// Index of the first element smaller than its predecessor.
+        index: usize,
+    },
+    /// Fewer elements than needed.
+    #[error("`{which}` needs at least {needed} elements, got {found}")]
+    TooFew {
+        /// Which input.
+        which: &'static str,
+        /// Minimum count.
+        needed: usize,
+        /// Count given.
+        found: usize,
+    },
+    /// The singular value decomposition of a rigid fit did not converge.
+    #[error("the SVD of the 3 × 3 cross-covariance matrix did not converge")]
+    SvdFailed,
+    /// A generated or transformed path is not a valid desired path.
+    #[error(transparent)]
+    Path(#[from] PathError),
+}
+
+/// Shorthand for [`ExperimentError::InvalidParameter`].
+pub(crate) fn invalid(
+    section: &'static str,
+    field: &'static str,
+    reason: String,
+) -> ExperimentError {
+    ExperimentError::InvalidParameter {
+        section,
+        field,
+        reason,
+    }
+}
+
+/// Checks that `value` is finite and strictly positive.
+pub(crate) fn check_positive(
+    section: &'static str,
+    field: &'static str,
+    value: f64,
+) -> Result<(), ExperimentError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(
+            section,
+            field,
+            format!("must be finite and > 0, got {value}"),
+        ))
+    }
+}
+
+/// Checks that every entry of `values` is finite.
+pub(crate) fn check_finite(
+    section: &'static str,
+    field: &'static str,
+    values: &[f64],
+) -> Result<(), ExperimentError> {
+    match values.iter().find(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(bad) => Err(invalid(
+            section,
+            field,
+            format!("must be finite, got {bad}"),
+        )),
+    }
+}
