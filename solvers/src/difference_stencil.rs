@@ -14,6 +14,7 @@
 //!
 //! When a finite bound leaves less than the stencil's reach on one side, the one-sided variant
 //! of the same order is used on the other side, with the step shrunk to the room available there.
+//! A coordinate already outside its bounds is differenced as if unbounded.
 
 /// Which family of difference quotient to build.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -37,8 +38,9 @@ pub(crate) struct Stencil {
 
 impl Stencil {
     /// The stencil of `formula` at `x` with step `step`, kept inside `[lower, upper]` when
-    /// `respect_bounds`; `None` when the bounds leave no room at all (`lower = upper = x`) or the
-    /// step vanishes next to `x` in floating point.
+    /// `respect_bounds` and `x` lies in the interval (outside, the function is evidently defined
+    /// at `x` and the bounds are ignored); `None` when the bounds leave no room at all
+    /// (`lower = upper = x`) or the step vanishes next to `x` in floating point.
     pub(crate) fn new(
         formula: Formula,
         x: f64,
@@ -47,6 +49,7 @@ impl Stencil {
         step: f64,
         respect_bounds: bool,
     ) -> Option<Self> {
+        let respect_bounds = respect_bounds && (lower..=upper).contains(&x);
         let (room_down, room_up) = if respect_bounds {
             ((x - lower).max(0.0), (upper - x).max(0.0))
         } else {
@@ -222,6 +225,8 @@ mod tests {
         }
         assert!((apply(&stencil, |t| 3.0 * t + t * t, 0.0) - 3.0).abs() < 1e-6);
         assert!(Stencil::new(Formula::Forward, 2.0, 2.0, 2.0, 1e-3, true).is_none());
+        let outside = Stencil::new(Formula::Central, -1.0, 2.0, 50.0, 1e-3, true).unwrap();
+        assert!((apply(&outside, |t| t * t, -1.0) + 2.0).abs() < 1e-9);
         assert!(Stencil::new(Formula::Central, 2.0, 2.0, 2.0, 1e-3, false).is_some());
     }
 }

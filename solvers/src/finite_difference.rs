@@ -37,7 +37,8 @@ impl FiniteDifferenceScheme {
 /// the quotient turns one-sided, pointing away from the bound — backward for the forward scheme,
 /// the three-point formula `(−3f(µ) + 4f(µ ± hᵢeᵢ) − f(µ ± 2hᵢeᵢ)) / ±2hᵢ` (also second order) for
 /// the central scheme — with `hᵢ` shrunk to the room there if necessary. A variable fixed by
-/// `lo = hi` gets a zero gradient component.
+/// `lo = hi` gets a zero gradient component. A component already outside its bounds (the cost
+/// at µ is evaluated there anyway) is differenced as if unbounded.
 ///
 /// # Cost
 /// One gradient costs `m + 1` cost evaluations (forward) or `2m + 1` (central: `2m` for the

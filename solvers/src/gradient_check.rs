@@ -45,17 +45,23 @@ impl DifferenceMethod {
 /// residual and Hessian columns, `|f|` is the largest residual or gradient entry).
 ///
 /// # What a difference quotient can achieve
-/// With `hᵢ = h·max(1, |µᵢ|)`, the central quotient errs by about `h²|f'''|/6` (truncation) plus
-/// `ε|f|/h` (rounding of the two cost values); at the default `h = ε^(1/3) ≈ 6e-6` both are near
-/// `ε^(2/3) ≈ 4e-11` for a well-scaled cost. The rounding part is proportional to `|f|`, not to
-/// the gradient: a component that is small next to a large cost can only be checked to about
-/// `1e-10·|f|` absolutely — hence the cost-scaled absolute tolerance. The defaults `rtol = 1e-6`,
-/// `atol = 1e-8` leave four orders of magnitude of margin for badly scaled third derivatives,
+/// With `hᵢ = h·max(1, |µᵢ|)`, the central quotient errs by about `hᵢ²|f'''|/6` (truncation)
+/// plus `ε|f|/hᵢ` (rounding of the two cost values); at the default `h = ε^(1/3) ≈ 6e-6` that is
+/// `6e-12·|f'''| + 4e-11·|f|`. Neither part scales with the gradient itself:
+/// - the rounding part is proportional to `|f|`, so a component that is small next to a large
+///   cost can only be checked to about `1e-10·|f|` — hence the cost-scaled absolute tolerance;
+/// - the truncation part needs room where the gradient vanishes but the third derivative does
+///   not: at the minimum of Rosenbrock's function (`f = 0`, `∇f = 0`, `f''' = 2400`) the exact
+///   central quotient is `1.5e-8`, not 0.
+///
+/// The defaults `rtol = 1e-6`, `atol = 1e-6` therefore accept third derivatives up to about `1e5`
+/// (times the cost scale) at a vanishing gradient and relative agreement to `1e-6` elsewhere,
 /// while a wrong gradient (a missing factor, a sign, a forgotten term) errs by O(1) relatively.
 /// Richardson extrapolation ([`GradientCheckOptions::richardson`]) errs by about
-/// `ε^(4/5) ≈ 3e-13` and supports `rtol = 1e-9` for the tightest checks. Next to a bound (with
+/// `hᵢ⁴|f⁽⁵⁾|/30 + 3ε|f|/hᵢ ≈ 1e-14·|f⁽⁵⁾| + 1e-12·|f|` at its default `h = ε^(1/5) ≈ 7e-4` and
+/// supports `rtol = atol = 1e-9` for the tightest checks. Next to a bound (with
 /// [`GradientCheckOptions::respect_bounds`]) the quotients are one-sided and somewhat less
-/// accurate.
+/// accurate (the same order, larger constants; O(h³) for the one-sided Richardson formula).
 ///
 /// Identities that hold up to rounding (terms summing to the total, `½‖r‖² + c = f`, `Jᵀr = ∇f`,
 /// symmetry) are checked with the relative [`GradientCheckOptions::consistency_tolerance`].
@@ -78,14 +84,15 @@ pub struct GradientCheckOptions {
     pub step: Option<f64>,
     /// `rtol` of the acceptance test. Default `1e-6`.
     pub relative_tolerance: f64,
-    /// `atol` of the acceptance test. Default `1e-8`.
+    /// `atol` of the acceptance test. Default `1e-6`.
     pub absolute_tolerance: f64,
     /// Whether `atol` is multiplied by `max(1, |f(µ)|)` (see the acceptance test). Default `true`.
     pub scale_absolute_tolerance: bool,
     /// Relative tolerance of identities that hold up to rounding. Default `1e-10`.
     pub consistency_tolerance: f64,
     /// Whether the cost is only evaluated inside the bounds `lo ≤ µ ≤ hi` (one-sided quotients
-    /// next to a bound; components fixed by `lo = hi` are left unchecked). Default `true`.
+    /// next to a bound; components fixed by `lo = hi` are left unchecked; a component of µ
+    /// already outside its bounds is differenced as if unbounded). Default `true`.
     pub respect_bounds: bool,
 }
 
@@ -95,7 +102,7 @@ impl Default for GradientCheckOptions {
             method: DifferenceMethod::Central,
             step: None,
             relative_tolerance: 1e-6,
-            absolute_tolerance: 1e-8,
+            absolute_tolerance: 1e-6,
             scale_absolute_tolerance: true,
             consistency_tolerance: 1e-10,
             respect_bounds: true,
@@ -104,12 +111,12 @@ impl Default for GradientCheckOptions {
 }
 
 impl GradientCheckOptions {
-    /// Richardson extrapolation with tight tolerances: `rtol = 1e-9`, `atol = 1e-10`.
+    /// Richardson extrapolation with tight tolerances: `rtol = 1e-9`, `atol = 1e-9`.
     pub fn richardson() -> Self {
         Self {
             method: DifferenceMethod::Richardson,
             relative_tolerance: 1e-9,
-            absolute_tolerance: 1e-10,
+            absolute_tolerance: 1e-9,
             ..Self::default()
         }
     }
@@ -717,7 +724,7 @@ mod tests {
             .with_step(Some(1e-4));
         let report = check(&problem, &POINTS[2], &options);
         let worst = report.worst.unwrap();
-        let expected = 1e-8 + 1e-6 * worst.analytic.abs().max(worst.numeric.abs());
+        let expected = 1e-6 + 1e-6 * worst.analytic.abs().max(worst.numeric.abs());
         assert_eq!(worst.tolerance, expected);
     }
 }

@@ -1,0 +1,427 @@
+//! The gradient-check suite: every problem of the workspace registers a [`GradientCase`], and
+//! `tests/tests/gradient_checks.rs` runs every case over many seeds.
+//!
+//! A case draws a random problem instance and point from its seed (for problems with
+//! [`DiscreteModes`], also a random mode assignment, see [`random_modes`]), then runs
+//! [`check_point`]: [`check_gradient`] with its per-term checks, and [`check_gauss_newton`] /
+//! [`check_curvature`] where the problem offers those capabilities. A failure is a message
+//! naming the case, the sample (seed), the point, and — through the checkers' reports — the
+//! faulty term and component.
+//!
+//! # Registering a problem
+//! Add one line to [`registry`], usually a [`ProblemCase`] whose closure builds the problem and
+//! draws the point from the case's random generator:
+//!
+//! ```
+//! use mpc_core::Problem;
+//! use mpc_tests::gradient_suite::{sample_in_bounds, GradientCase, ProblemCase};
+//! use mpc_tests::rosenbrock::Rosenbrock;
+//!
+//! // In `registry()`: `cases.push(Box::new(ProblemCase::new("my problem", |rng| { … })));`
+//! let case = ProblemCase::new("rosenbrock n=3", |rng| {
+//!     let problem = Rosenbrock::new(3).map_err(|e| e.to_string())?;
+//!     let mu = sample_in_bounds(problem.constraints(), &problem.start(), 1.0, 0.0, rng);
+//!     Ok((problem, mu))
+//! });
+//! assert_eq!(case.name(), "rosenbrock n=3");
+//! for seed in 0..5 {
+//!     case.check(seed)?;
+//! }
+//! # Ok::<(), String>(())
+//! ```
+//!
+//! For a problem with discrete modes, call [`random_modes`] on the problem inside the closure
+//! before returning it. A problem that needs more than a closure (e.g. its own sample kinds) can
+//! implement [`GradientCase`] directly and call [`check_point`].
+
+use mpc_core::{Constraints, DiscreteModes, Problem};
+use mpc_solvers::{check_curvature, check_gauss_newton, check_gradient, GradientCheckOptions};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::hock_schittkowski;
+use crate::rosenbrock::Rosenbrock;
+
+/// One problem of the suite, checked at a random sample per seed.
+pub trait GradientCase {
+    /// A name that identifies the case in failure messages.
+    fn name(&self) -> String;
+
+    /// Draws sample `seed` and checks every derivative the problem offers there.
+    ///
+    /// # Errors
+    /// A readable message naming the case, the sample, the point, and the failing check with
+    /// its term and component.
+    fn check(&self, seed: u64) -> Result<(), String>;
+}
+
+/// Draws a problem instance and a point µ from a seeded random generator.
+type Generator<P> = Box<dyn Fn(&mut ChaCha8Rng) -> Result<(P, Vec<f64>), String>>;
+
+/// A [`GradientCase`] made from a closure that builds a problem and a point from a
+/// [`ChaCha8Rng`] seeded with the sample's seed.
+pub struct ProblemCase<P> {
+    name: String,
+    generate: Generator<P>,
+    options: GradientCheckOptions,
+}
+
+impl<P: Problem> ProblemCase<P> {
+    /// A case named `name` whose samples `generate` draws, checked with the default
+    /// [`GradientCheckOptions`].
+    pub fn new(
+        name: impl Into<String>,
+        generate: impl Fn(&mut ChaCha8Rng) -> Result<(P, Vec<f64>), String> + 'static,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            generate: Box::new(generate),
+            options: GradientCheckOptions::default(),
+        }
+    }
+
+    /// Checks with `options` instead of the defaults.
+    pub fn with_options(mut self, options: GradientCheckOptions) -> Self {
+        self.options = options;
+        self
+    }
+}
+
+impl<P: Problem> GradientCase for ProblemCase<P> {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    fn check(&self, seed: u64) -> Result<(), String> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let (problem, mu) = (self.generate)(&mut rng)
+            .map_err(|e| format!("{}, sample {seed}: cannot draw the sample: {e}", self.name))?;
+        let mut workspace = problem.workspace();
+        check_point(&problem, &mut workspace, &mu, &self.options)
+            .map_err(|e| format!("{}, sample {seed}, µ = {mu:?}:\n{e}", self.name))
+    }
+}
+
+/// Runs every check `problem` offers at `mu`: the gradient (with its cost terms), the
+/// Gauss-Newton residuals and the curvature.
+///
+/// # Errors
+/// The reports of the failing checks (each names its term and component), or the checker's
+/// error for a bad `mu`.
+pub fn check_point<P: Problem>(
+    problem: &P,
+    workspace: &mut P::Workspace,
+    mu: &[f64],
+    options: &GradientCheckOptions,
+) -> Result<(), String> {
+    let mut failures = Vec::new();
+    let gradient = check_gradient(problem, workspace, mu, options).map_err(|e| e.to_string())?;
+    if !gradient.passed {
+        failures.push(gradient.to_string());
+    }
+    let gauss_newton =
+        check_gauss_newton(problem, workspace, mu, options).map_err(|e| e.to_string())?;
+    if let Some(report) = gauss_newton.filter(|r| !r.passed) {
+        failures.push(report.to_string());
+    }
+    let curvature = check_curvature(problem, workspace, mu, options).map_err(|e| e.to_string())?;
+    if let Some(report) = curvature.filter(|r| !r.passed) {
+        failures.push(report.to_string());
+    }
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(failures.join("\n"))
+    }
+}
+
+/// A random point in the bounds near `centre`: coordinate `i` is uniform on
+/// `[max(loᵢ, cᵢ − rᵢ), min(hiᵢ, cᵢ + rᵢ)]` with `rᵢ = radius · max(1, |cᵢ|)` and `cᵢ` clamped
+/// into the bounds, shrunk by the fraction `margin` of its width at both ends (to keep away from
+/// singularities on a bound).
+pub fn sample_in_bounds(
+    constraints: &Constraints,
+    centre: &[f64],
+    radius: f64,
+    margin: f64,
+    rng: &mut ChaCha8Rng,
+) -> Vec<f64> {
+    let bounds = constraints.lower().iter().zip(constraints.upper());
+    centre
+        .iter()
+        .zip(bounds)
+        .map(|(c, (lower, upper))| {
+            let c = c.clamp(*lower, *upper);
+            let r = radius * c.abs().max(1.0);
+            let (a, b) = ((c - r).max(*lower), (c + r).min(*upper));
+            let shrink = margin.clamp(0.0, 0.5) * (b - a);
+            let (a, b) = (a + shrink, b - shrink);
+            if a < b {
+                rng.random_range(a..=b)
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
+/// Freezes a random mode assignment, every mode uniform on `0..values`.
+///
+/// # Errors
+/// `values = 0`, or the problem's rejection of the assignment.
+pub fn random_modes<P: DiscreteModes>(
+    problem: &mut P,
+    values: usize,
+    rng: &mut ChaCha8Rng,
+) -> Result<(), String> {
+    if values == 0 {
+        return Err("random_modes needs at least one mode value".into());
+    }
+    let modes: Vec<usize> = (0..problem.mode_count())
+        .map(|_| rng.random_range(0..values))
+        .collect();
+    problem.set_modes(&modes).map_err(|e| e.to_string())
+}
+
+/// A Hock–Schittkowski problem sampled around its start, away from its bounds.
+fn hock_schittkowski_case(
+    problem: hock_schittkowski::HsProblem,
+) -> ProblemCase<hock_schittkowski::HsProblem> {
+    let name = problem.name().to_owned();
+    ProblemCase::new(name, move |rng| {
+        let mu = sample_in_bounds(problem.constraints(), problem.start(), 1.0, 0.05, rng);
+        Ok((problem.clone(), mu))
+    })
+}
+
+/// A Rosenbrock problem sampled in `[−2, 2]ⁿ` intersected with its bounds.
+fn rosenbrock_case(
+    name: &str,
+    build: impl Fn() -> Result<Rosenbrock, mpc_core::CoreError> + 'static,
+) -> ProblemCase<Rosenbrock> {
+    ProblemCase::new(name, move |rng| {
+        let problem = build().map_err(|e| e.to_string())?;
+        let centre = vec![0.0; problem.dimension()];
+        let mu = sample_in_bounds(problem.constraints(), &centre, 2.0, 0.0, rng);
+        Ok((problem, mu))
+    })
+}
+
+/// Every registered case: all Hock–Schittkowski problems and Rosenbrock variants (the robot and
+/// tutorial problems are added here by their authors, one line each).
+pub fn registry() -> Vec<Box<dyn GradientCase>> {
+    let mut cases: Vec<Box<dyn GradientCase>> = Vec::new();
+    for problem in hock_schittkowski::all() {
+        cases.push(Box::new(hock_schittkowski_case(problem)));
+    }
+    cases.push(Box::new(rosenbrock_case(
+        "rosenbrock n=2, exact Hessian",
+        || Ok(Rosenbrock::new(2)?.with_exact_hessian()),
+    )));
+    cases.push(Box::new(rosenbrock_case(
+        "rosenbrock n=7, µ ≤ 0.5",
+        || Rosenbrock::bounded(7, 0.5),
+    )));
+    cases.push(Box::new(rosenbrock_case(
+        "rosenbrock n=12, no Gauss-Newton",
+        || Ok(Rosenbrock::new(12)?.without_gauss_newton()),
+    )));
+    cases
+}
+
+#[cfg(test)]
+mod tests {
+    use mpc_core::{CoreError, DenseMatrix, GaussNewton};
+
+    use super::*;
+
+    #[test]
+    fn samples_stay_in_the_shrunk_window_and_are_reproducible() {
+        let constraints = Constraints::with_bounds(
+            vec![0.0, f64::NEG_INFINITY, 2.0, 1.0],
+            vec![10.0, f64::INFINITY, 2.0, 3.0],
+        )
+        .unwrap();
+        let centre = [20.0, -5.0, 2.0, 2.0];
+        let draw = |seed| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            sample_in_bounds(&constraints, &centre, 1.0, 0.1, &mut rng)
+        };
+        for seed in 0..50 {
+            let mu = draw(seed);
+            assert_eq!(mu, draw(seed));
+            // Window [0, 10] (centre clamped to 10, radius 10), shrunk by 1 at both ends.
+            assert!((1.0..=9.0).contains(&mu[0]), "{mu:?}");
+            assert!((-9.0..=-1.0).contains(&mu[1]), "{mu:?}");
+            assert_eq!(mu[2], 2.0);
+            assert!((1.2..=2.8).contains(&mu[3]), "{mu:?}");
+        }
+        assert_ne!(draw(0), draw(1));
+    }
+
+    #[test]
+    fn the_registry_has_unique_names_and_every_problem() {
+        let names: Vec<String> = registry().iter().map(|c| c.name()).collect();
+        let mut unique = names.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), names.len());
+        assert_eq!(names.len(), hock_schittkowski::all().len() + 3);
+        assert!(names.contains(&"HS110".to_owned()));
+    }
+
+    /// ½(µ₀µ₁ − 1)², with a Jacobian wrong in entry (0, 1).
+    struct WrongJacobian(Constraints);
+
+    impl Problem for WrongJacobian {
+        type Workspace = ();
+        fn dimension(&self) -> usize {
+            2
+        }
+        fn workspace(&self) {}
+        fn constraints(&self) -> &Constraints {
+            &self.0
+        }
+        fn cost(&self, _: &mut (), mu: &[f64]) -> f64 {
+            0.5 * (mu[0] * mu[1] - 1.0).powi(2)
+        }
+        fn cost_gradient(&self, ws: &mut (), mu: &[f64], g: &mut [f64]) -> f64 {
+            let r = mu[0] * mu[1] - 1.0;
+            g[0] = r * mu[1];
+            g[1] = r * mu[0];
+            self.cost(ws, mu)
+        }
+        fn gauss_newton(&self) -> Option<&dyn GaussNewton<Workspace = ()>> {
+            Some(self)
+        }
+    }
+
+    impl GaussNewton for WrongJacobian {
+        type Workspace = ();
+        fn residual_count(&self) -> usize {
+            1
+        }
+        fn cost_offset(&self) -> f64 {
+            0.0
+        }
+        fn residuals(&self, _: &mut (), mu: &[f64], r: &mut [f64], j: &mut DenseMatrix) {
+            r[0] = mu[0] * mu[1] - 1.0;
+            j.set(0, 0, mu[1]);
+            j.set(0, 1, 2.0 * mu[0]);
+        }
+    }
+
+    #[test]
+    fn a_failing_case_names_itself_the_sample_and_the_entry() {
+        let case = ProblemCase::new("wrong jacobian", |rng| {
+            let problem = WrongJacobian(Constraints::unconstrained(2));
+            let mu = sample_in_bounds(problem.constraints(), &[1.0, 1.0], 1.0, 0.1, rng);
+            Ok((problem, mu))
+        });
+        let message = case.check(7).unwrap_err();
+        assert!(
+            message.starts_with("wrong jacobian, sample 7, µ = ["),
+            "{message}"
+        );
+        assert!(message.contains("Gauss-Newton check FAILED"), "{message}");
+        assert!(message.contains("entry (0, 1)"), "{message}");
+        let failing = ProblemCase::new(
+            "no sample",
+            |_| -> Result<(WrongJacobian, Vec<f64>), String> { Err("nothing to draw".into()) },
+        );
+        assert!(failing
+            .check(0)
+            .unwrap_err()
+            .contains("cannot draw the sample"));
+        let wrong_length = ProblemCase::new("wrong length", |_| {
+            Ok((WrongJacobian(Constraints::unconstrained(2)), vec![1.0]))
+        });
+        assert!(wrong_length
+            .check(0)
+            .unwrap_err()
+            .contains("dimension mismatch"));
+    }
+
+    /// A problem with one mode per variable, each selecting a target 0..3.
+    struct Targets {
+        constraints: Constraints,
+        modes: Vec<usize>,
+    }
+
+    impl Problem for Targets {
+        type Workspace = ();
+        fn dimension(&self) -> usize {
+            self.modes.len()
+        }
+        fn workspace(&self) {}
+        fn constraints(&self) -> &Constraints {
+            &self.constraints
+        }
+        fn cost(&self, _: &mut (), mu: &[f64]) -> f64 {
+            mu.iter()
+                .zip(&self.modes)
+                .map(|(m, k)| (m - *k as f64).powi(2))
+                .sum()
+        }
+        fn cost_gradient(&self, ws: &mut (), mu: &[f64], g: &mut [f64]) -> f64 {
+            for ((g, m), k) in g.iter_mut().zip(mu).zip(&self.modes) {
+                *g = 2.0 * (m - *k as f64);
+            }
+            self.cost(ws, mu)
+        }
+    }
+
+    impl DiscreteModes for Targets {
+        fn mode_count(&self) -> usize {
+            self.modes.len()
+        }
+        fn modes(&self) -> &[usize] {
+            &self.modes
+        }
+        fn set_modes(&mut self, modes: &[usize]) -> Result<(), CoreError> {
+            if let Some(index) = modes.iter().position(|m| *m > 2) {
+                return Err(CoreError::InvalidMode {
+                    index,
+                    value: modes[index],
+                    reason: "only targets 0..3".into(),
+                });
+            }
+            self.modes.copy_from_slice(modes);
+            Ok(())
+        }
+        fn modes_for(&self, _: &mut (), mu: &[f64], modes: &mut [usize]) {
+            for (k, m) in modes.iter_mut().zip(mu) {
+                *k = m.round().clamp(0.0, 2.0) as usize;
+            }
+        }
+    }
+
+    #[test]
+    fn random_modes_cover_the_values_and_report_rejections() {
+        let mut problem = Targets {
+            constraints: Constraints::unconstrained(40),
+            modes: vec![0; 40],
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        random_modes(&mut problem, 3, &mut rng).unwrap();
+        for value in 0..3 {
+            assert!(problem.modes().contains(&value));
+        }
+        assert!(random_modes(&mut problem, 0, &mut rng).is_err());
+        let error = random_modes(&mut problem, 50, &mut rng).unwrap_err();
+        assert!(error.contains("invalid value"), "{error}");
+        let case = ProblemCase::new("targets", |rng| {
+            let mut problem = Targets {
+                constraints: Constraints::unconstrained(4),
+                modes: vec![0; 4],
+            };
+            random_modes(&mut problem, 3, rng)?;
+            let mu = sample_in_bounds(problem.constraints(), &[1.0; 4], 2.0, 0.0, rng);
+            Ok((problem, mu))
+        })
+        .with_options(GradientCheckOptions::richardson());
+        for seed in 0..20 {
+            case.check(seed).unwrap();
+        }
+    }
+}
