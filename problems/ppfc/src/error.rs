@@ -103,6 +103,9 @@ pub enum PpfcError {
     /// The path is invalid.
     #[error(transparent)]
     Path(#[from] PathError),
+    /// The simulated experiment's set-up or evaluation failed.
+    #[error(transparent)]
+    Experiment(#[from] crate::experiment::ExperimentError),
     /// A framework error (dimensions, constraints).
     #[error(transparent)]
     Core(#[from] mpc_core::CoreError),

@@ -38,21 +38,47 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod closed_loop;
+mod controller;
 mod cost_term;
+mod decoupling;
 mod error;
+mod external_controller;
+mod initial_configuration;
+mod limit_stage;
+mod metrics;
 mod parameters;
 mod path;
 mod path_csv;
+mod plant;
+mod plots;
 mod prediction;
 mod problem;
+mod report;
 mod rotation;
+mod scenario;
 mod workspace;
 
+pub mod experiment;
+
+pub use closed_loop::{run_closed_loop, ClosedLoopLog, CycleRecord, Plant};
+pub use controller::{ControllerSettings, PpfcController, StepReport};
 pub use cost_term::{CostTerm, TermMask};
+pub use decoupling::{normal_translation, pseudo_inverse_apply, remove_normal_translation};
 pub use error::{PathError, PpfcError};
+pub use external_controller::{ExternalController, LayerHeightController};
+pub use initial_configuration::place_tool;
+pub use limit_stage::{LimitAction, LimitStage};
+pub use metrics::{evaluate_run, LimitViolations, RunMetrics, SolveTimeStatistics};
 pub use parameters::PpfcParameters;
 pub use path::{DesiredPath, Segment, DUPLICATE_DISTANCE};
+pub use plant::{PlantConfig, SimulatedRobot};
+pub use plots::{write_plots, PlotSeries};
 pub use prediction::Prediction;
 pub use problem::PpfcProblem;
+pub use report::{log_csv, paper, table_one, table_two, RmsMax, RmsStdMax, Summary};
 pub use rotation::rotate;
+pub use scenario::{
+    run_scenario, RobotConfig, RunConfig, ScenarioConfig, ScenarioOutcome, SolverConfig,
+};
 pub use workspace::PpfcWorkspace;

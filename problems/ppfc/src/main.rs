@@ -1,1 +1,145 @@
-fn main() {}
+//! `ppfc`: the simulated bioprinting experiment of Section V (the default command) and friends.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use ppfc::{
+    log_csv, run_scenario, table_one, table_two, write_plots, PlotSeries, ScenarioConfig, Summary,
+};
+
+/// The decoupled predictive path following controller (PPFC), in simulation.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run the simulated bioprinting experiment (the default).
+    Simulate(SimulateArgs),
+}
+
+#[derive(Debug, Default, clap::Args)]
+struct SimulateArgs {
+    /// A TOML scenario (every scenario, controller and solver parameter).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Print the scenario (defaults, or the loaded config with overrides) as TOML and exit.
+    #[arg(long)]
+    print_config: bool,
+    /// A URDF to use instead of the embedded Panda.
+    #[arg(long)]
+    robot: Option<PathBuf>,
+    /// A path CSV (x,y,z,nx,ny,nz per line, m, base frame) instead of the generated raster.
+    #[arg(long)]
+    path: Option<PathBuf>,
+    /// Solver name: pg-sqp or clarabel-sqp.
+    #[arg(long)]
+    solver: Option<String>,
+    /// Prediction horizon h_p.
+    #[arg(long)]
+    horizon: Option<usize>,
+    /// Seed of every random draw (noise, dropouts, calibration error).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output directory.
+    #[arg(long, default_value = "ppfc-out")]
+    out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let args = match cli.command {
+        Some(Command::Simulate(args)) => args,
+        None => SimulateArgs {
+            out: PathBuf::from("ppfc-out"),
+            ..SimulateArgs::default()
+        },
+    };
+    match simulate(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn simulate(args: &SimulateArgs) -> Result<(), String> {
+    let mut config = match &args.config {
+        Some(file) => ScenarioConfig::from_toml_file(file).map_err(|e| e.to_string())?,
+        None => ScenarioConfig::default(),
+    };
+    if let Some(robot) = &args.robot {
+        config.robot.urdf = Some(robot.clone());
+    }
+    if let Some(path) = &args.path {
+        config.run.path_csv = Some(path.clone());
+    }
+    if let Some(solver) = &args.solver {
+        config.solver.name = solver.clone();
+    }
+    if let Some(horizon) = args.horizon {
+        config.controller.horizon = horizon;
+    }
+    if let Some(seed) = args.seed {
+        config.plant.seed = seed;
+        config.sensor.seed = seed;
+        config.calibration.seed = seed;
+    }
+    if args.print_config {
+        print!("{}", config.to_toml_string());
+        return Ok(());
+    }
+    config.solver_kind().map_err(|e| e.to_string())?;
+    println!("{}", table_one(&config.controller, &config.layer_height));
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(1000)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} printing [{bar:40}] {percent:>3}% {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let outcome = run_scenario(&config, &mut |fraction| {
+        bar.set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
+    })
+    .map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let summary = Summary::new(
+        &outcome.metrics,
+        &outcome.solver,
+        config.controller.horizon,
+        outcome.wall_time,
+    );
+    println!("{}", table_two(&summary));
+
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| format!("cannot create {}: {e}", args.out.display()))?;
+    let write = |name: &str, text: String| {
+        let file = args.out.join(name);
+        std::fs::write(&file, text).map_err(|e| format!("cannot write {}: {e}", file.display()))
+    };
+    write(
+        "summary.json",
+        serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?,
+    )?;
+    write("log.csv", log_csv(&outcome.log))?;
+    write("config.toml", config.to_toml_string())?;
+    let series = PlotSeries::from_outcome(&outcome);
+    write_plots(&args.out, &outcome.log, &series).map_err(|e| e.to_string())?;
+    println!(
+        "wrote summary.json, log.csv, config.toml and path.svg, errors.svg, layer_height.svg, solve_time.svg to {}/ ({:.1} s wall time)",
+        args.out.display(),
+        outcome.wall_time
+    );
+    Ok(())
+}

@@ -342,10 +342,9 @@ mod tests {
     #[test]
     fn algorithm_1_walks_forward_and_clamps() {
         let path = straight(5, 0.001);
-        assert_eq!(
-            path.closest_segment(&Vector3::new(0.0025, 0.0, 0.0), 0),
-            (2, 0.0005000000000000004)
-        );
+        let (k, lambda) = path.closest_segment(&Vector3::new(0.0025, 0.0, 0.0), 0);
+        assert_eq!(k, 2);
+        assert!((lambda - 0.0005).abs() < 1e-15);
         // Behind the first segment: λ < 0 stays on segment 0, unclamped.
         let (k, lambda) = path.closest_segment(&Vector3::new(-0.001, 0.0, 0.0), 0);
         assert_eq!(k, 0);

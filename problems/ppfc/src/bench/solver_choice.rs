@@ -1,0 +1,137 @@
+//! The solvers a benchmark compares, by name, and their run-time dispatch.
+
+use std::fmt;
+use std::str::FromStr;
+
+use mpc_core::{CoreError, Problem, SolveReport, Solver, SolverSettings};
+use mpc_solvers::{AnySolver, SolverKind};
+use serde::{Deserialize, Serialize};
+
+#[cfg(feature = "panoc")]
+use crate::bench::PanocSolver;
+use crate::bench::BenchError;
+
+/// A benchmarked solver: the SQP solvers of `mpc-solvers` and, with the `panoc` feature, OpEn's
+/// PANOC.
+///
+/// # Example
+/// ```
+/// use ppfc::bench::BenchSolver;
+/// let solver: BenchSolver = "clarabel-sqp".parse()?;
+/// assert_eq!(solver, BenchSolver::ClarabelSqp);
+/// assert_eq!(BenchSolver::PgSqp.to_string(), "pg-sqp");
+/// assert!("ipopt".parse::<BenchSolver>().is_err());
+/// # Ok::<(), ppfc::bench::BenchError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BenchSolver {
+    /// [`mpc_solvers::PgSqp`], `"pg-sqp"`.
+    PgSqp,
+    /// [`mpc_solvers::ClarabelSqp`], `"clarabel-sqp"`.
+    ClarabelSqp,
+    /// [`PanocSolver`] (OpEn's PANOC inside its augmented Lagrangian method), `"panoc"`.
+    #[cfg(feature = "panoc")]
+    Panoc,
+}
+
+impl BenchSolver {
+    /// Every solver compiled in, in a stable order.
+    #[cfg(feature = "panoc")]
+    pub const ALL: &'static [BenchSolver] = &[
+        BenchSolver::PgSqp,
+        BenchSolver::ClarabelSqp,
+        BenchSolver::Panoc,
+    ];
+
+    /// Every solver compiled in, in a stable order.
+    #[cfg(not(feature = "panoc"))]
+    pub const ALL: &'static [BenchSolver] = &[BenchSolver::PgSqp, BenchSolver::ClarabelSqp];
+
+    /// The stable name.
+    pub fn name(self) -> &'static str {
+        match self {
+            BenchSolver::PgSqp => SolverKind::PgSqp.name(),
+            BenchSolver::ClarabelSqp => SolverKind::ClarabelSqp.name(),
+            #[cfg(feature = "panoc")]
+            BenchSolver::Panoc => PanocSolver::NAME,
+        }
+    }
+
+    /// A fresh solver of this kind with its default settings.
+    pub fn instance(self) -> BenchSolverInstance {
+        match self {
+            BenchSolver::PgSqp => BenchSolverInstance::Sqp(AnySolver::new(SolverKind::PgSqp)),
+            BenchSolver::ClarabelSqp => {
+                BenchSolverInstance::Sqp(AnySolver::new(SolverKind::ClarabelSqp))
+            }
+            #[cfg(feature = "panoc")]
+            BenchSolver::Panoc => BenchSolverInstance::Panoc(Box::new(PanocSolver::new())),
+        }
+    }
+}
+
+impl fmt::Display for BenchSolver {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for BenchSolver {
+    type Err = BenchError;
+
+    /// Parses a stable name (exact, case-sensitive).
+    ///
+    /// # Errors
+    /// [`BenchError::InvalidOption`] listing the solvers compiled in.
+    fn from_str(name: &str) -> Result<Self, Self::Err> {
+        BenchSolver::ALL
+            .iter()
+            .copied()
+            .find(|solver| solver.name() == name)
+            .ok_or_else(|| BenchError::InvalidOption {
+                option: "solvers",
+                reason: format!(
+                    "unknown solver `{name}`; valid: {}",
+                    BenchSolver::ALL
+                        .iter()
+                        .map(|s| s.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            })
+    }
+}
+
+/// A solver of any [`BenchSolver`] kind; implements [`Solver`] by dispatch.
+pub enum BenchSolverInstance {
+    /// One of the SQP solvers.
+    Sqp(AnySolver),
+    /// OpEn's PANOC.
+    #[cfg(feature = "panoc")]
+    Panoc(Box<PanocSolver>),
+}
+
+impl Solver for BenchSolverInstance {
+    fn name(&self) -> &'static str {
+        match self {
+            BenchSolverInstance::Sqp(solver) => solver.name(),
+            #[cfg(feature = "panoc")]
+            BenchSolverInstance::Panoc(solver) => solver.name(),
+        }
+    }
+
+    fn solve<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &mut [f64],
+        settings: &SolverSettings,
+    ) -> Result<SolveReport, CoreError> {
+        match self {
+            BenchSolverInstance::Sqp(solver) => solver.solve(problem, workspace, mu, settings),
+            #[cfg(feature = "panoc")]
+            BenchSolverInstance::Panoc(solver) => solver.solve(problem, workspace, mu, settings),
+        }
+    }
+}

@@ -1,0 +1,260 @@
+//! The overall control scheme of Fig. 4.
+
+use std::time::{Duration, Instant};
+
+use mpc_core::{
+    ModeLoop, ModeLoopReport, ModeLoopSettings, Problem, SolveStatus, Solver, SolverSettings,
+};
+use mpc_kinematics::KinematicsWorkspace;
+
+use crate::decoupling::{normal_translation, remove_normal_translation};
+use crate::error::PpfcError;
+use crate::external_controller::ExternalController;
+use crate::limit_stage::{LimitAction, LimitStage};
+use crate::{PpfcProblem, PpfcWorkspace};
+
+/// Settings of the control scheme around the OCP.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerSettings {
+    /// Settings of each inner solve (its `time_limit` bounds the whole Algorithm 2 loop).
+    pub solver: SolverSettings,
+    /// Settings of the Algorithm 2 loop.
+    pub mode_loop: ModeLoopSettings,
+    /// Fraction of each joint limit the final limit stage allows. Default 0.98.
+    pub limit_margin: f64,
+    /// Distance (m) before the last path point at which the path counts as completed.
+    /// Default 20 µm.
+    pub completion_tolerance: f64,
+}
+
+impl Default for ControllerSettings {
+    fn default() -> Self {
+        Self {
+            solver: SolverSettings::default()
+                .with_tolerance(1e-6)
+                .with_max_iterations(50)
+                .with_time_limit(Some(Duration::from_millis(8))),
+            mode_loop: ModeLoopSettings::default().with_step_tolerance(1e-6),
+            limit_margin: 0.98,
+            completion_tolerance: 20e-6,
+        }
+    }
+}
+
+/// What one control cycle did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// The Algorithm 2 report (`None` when the solve returned a set-up error).
+    pub mode_loop: Option<ModeLoopReport>,
+    /// Wall time of the OCP solve, Algorithm 2 loop included.
+    pub solve_time: Duration,
+    /// Whether the shifted previous solution replaced an unusable solve.
+    pub fallback: bool,
+    /// The segment k0 tracked after Algorithm 1 on the measured tool position.
+    pub tracked_segment: usize,
+    /// λ of the measured tool position on the tracked segment (m).
+    pub abscissa: f64,
+    /// Whether the end of the path has been reached.
+    pub completed: bool,
+    /// The tool speed along n commanded by the external controller (m/s).
+    pub normal_speed: f64,
+    /// What the limit stage did.
+    pub limit_action: LimitAction,
+}
+
+/// The scheme of Fig. 4 around a [`PpfcProblem`] and any [`Solver`]:
+/// (a) the PPFC solved from the measured state through Algorithm 2, warm-started from the shifted
+/// previous solution; (b) u₁ integrated into q̇′_f; (c) q̇′_f projected so that nᵀJ_p q̇_f = 0;
+/// (d) an [`ExternalController`] moving the tool along n only; then the final [`LimitStage`].
+///
+/// The OCP's initial state is x₀ = [q_measured; q̇_f,prev]: the measured joint positions and the
+/// velocity the PPFC itself last commanded (the integrator state of block (b)); the external
+/// controller's velocity is not the PPFC's to compensate, and the joint velocity measurement is
+/// neither needed nor noise-free.
+///
+/// # Allocation
+/// Buffers of the problem's size at construction; [`PpfcController::step`] does not allocate
+/// (solvers allocate only on their first solve of a size).
+pub struct PpfcController<S: Solver> {
+    problem: PpfcProblem,
+    workspace: PpfcWorkspace,
+    solver: S,
+    mode_loop: ModeLoop,
+    settings: ControllerSettings,
+    external: Box<dyn ExternalController>,
+    limit_stage: LimitStage,
+    kinematics: KinematicsWorkspace,
+    mu: Vec<f64>,
+    fallback_mu: Vec<f64>,
+    ppfc_velocity: Vec<f64>,
+    previous_input: Vec<f64>,
+    external_velocity: Vec<f64>,
+    scratch: Vec<f64>,
+    command: Vec<f64>,
+    k0: usize,
+}
+
+impl<S: Solver> PpfcController<S> {
+    /// Builds the scheme. The robot starts at rest on segment 0.
+    ///
+    /// # Errors
+    /// [`PpfcError::InvalidParameter`] for a limit margin outside (0, 1] or bad solver settings.
+    pub fn new(
+        problem: PpfcProblem,
+        solver: S,
+        external: Box<dyn ExternalController>,
+        settings: ControllerSettings,
+    ) -> Result<Self, PpfcError> {
+        if !(settings.limit_margin > 0.0 && settings.limit_margin <= 1.0) {
+            return Err(PpfcError::InvalidParameter {
+                field: "limit_margin",
+                reason: format!("must be in (0, 1], got {}", settings.limit_margin),
+            });
+        }
+        settings.solver.validate()?;
+        settings.mode_loop.validate()?;
+        let n = problem.dof();
+        let m = problem.dimension();
+        Ok(Self {
+            workspace: problem.workspace(),
+            kinematics: problem.chain().workspace(),
+            limit_stage: LimitStage::new(problem.chain().limits().clone(), settings.limit_margin),
+            problem,
+            solver,
+            mode_loop: ModeLoop::new(),
+            settings,
+            external,
+            mu: vec![0.0; m],
+            fallback_mu: vec![0.0; m],
+            ppfc_velocity: vec![0.0; n],
+            previous_input: vec![0.0; n],
+            external_velocity: vec![0.0; n],
+            scratch: vec![0.0; n],
+            command: vec![0.0; n],
+            k0: 0,
+        })
+    }
+
+    /// The OCP.
+    pub fn problem(&self) -> &PpfcProblem {
+        &self.problem
+    }
+
+    /// The solver.
+    pub fn solver(&self) -> &S {
+        &self.solver
+    }
+
+    /// The joint velocity command of the last step (rad/s).
+    pub fn command(&self) -> &[f64] {
+        &self.command
+    }
+
+    /// The PPFC's part q̇_f of the last command, after block (c) (rad/s).
+    pub fn ppfc_velocity(&self) -> &[f64] {
+        &self.ppfc_velocity
+    }
+
+    /// The last solution µ* (rad/s²).
+    pub fn solution(&self) -> &[f64] {
+        &self.mu
+    }
+
+    /// One control cycle from the measured joint positions `q` (rad) and the external
+    /// controller's feedback (here the measured layer height h_m in m, `None` on a dropout).
+    /// The command to send is [`PpfcController::command`].
+    ///
+    /// # Errors
+    /// [`PpfcError::InvalidState`] when `q` has the wrong length or a non-finite entry; the
+    /// previous command is then kept.
+    pub fn step(&mut self, q: &[f64], feedback: Option<f64>) -> Result<StepReport, PpfcError> {
+        let dt = self.problem.parameters().dt;
+        let chain = self.problem.chain();
+        if q.len() != chain.dof() || q.iter().any(|v| !v.is_finite()) {
+            return Err(PpfcError::InvalidState {
+                what: "measured q",
+                reason: format!("expected {} finite entries", chain.dof()),
+            });
+        }
+        chain
+            .update(q, &mut self.kinematics)
+            .map_err(|e| PpfcError::InvalidState {
+                what: "measured q",
+                reason: e.to_string(),
+            })?;
+        let position = *self.kinematics.position();
+        let axis = self.kinematics.tool_axis();
+        let path = self.problem.path();
+        let (k0, abscissa) = path.closest_segment(&position, self.k0);
+        self.k0 = k0;
+        let last = path.segment_count() - 1;
+        let completed = k0 == last
+            && abscissa >= path.segment(last).length - self.settings.completion_tolerance;
+
+        // (a) the OCP from x0 = [q; q̇_f,prev], warm-started from the shifted solution.
+        self.problem
+            .set_state(q, &self.ppfc_velocity, &self.previous_input, k0)?;
+        self.problem.shift_warm_start(&mut self.mu);
+        self.fallback_mu.copy_from_slice(&self.mu);
+        let start = Instant::now();
+        let outcome = self.mode_loop.run(
+            &mut self.problem,
+            &mut self.workspace,
+            &mut self.solver,
+            &mut self.mu,
+            &self.settings.solver,
+            &self.settings.mode_loop,
+        );
+        let solve_time = start.elapsed();
+        let usable = matches!(&outcome, Ok(r) if r.solve.status.is_usable()
+            && r.solve.status != SolveStatus::InfeasibleStart)
+            && self.mu.iter().all(|v| v.is_finite());
+        if !usable {
+            self.mu.copy_from_slice(&self.fallback_mu);
+        }
+        let n = self.command.len();
+        // (b) integrate u₁, (c) remove the translation along n.
+        for l in 0..n {
+            self.previous_input[l] = self.mu[l];
+            self.ppfc_velocity[l] += self.mu[l] * dt;
+        }
+        let decoupled = remove_normal_translation(
+            &self.kinematics,
+            &axis,
+            &mut self.ppfc_velocity,
+            &mut self.scratch,
+        );
+        // (d) the external controller, along n only.
+        let normal_speed = self.external.normal_speed(feedback, dt);
+        let resolved = normal_translation(
+            &self.kinematics,
+            &axis,
+            normal_speed,
+            &mut self.external_velocity,
+        );
+        if !(decoupled && resolved) {
+            self.ppfc_velocity.fill(0.0);
+            self.external_velocity.fill(0.0);
+        }
+        for l in 0..n {
+            self.command[l] = self.ppfc_velocity[l] + self.external_velocity[l];
+        }
+        let limit_action = self.limit_stage.apply(q, dt, &mut self.command);
+        if limit_action != LimitAction::default() {
+            // Anti-windup: the integrator follows what was really sent.
+            for l in 0..n {
+                self.ppfc_velocity[l] = self.command[l] - self.external_velocity[l];
+            }
+        }
+        Ok(StepReport {
+            mode_loop: outcome.ok(),
+            solve_time,
+            fallback: !usable,
+            tracked_segment: k0,
+            abscissa,
+            completed,
+            normal_speed,
+            limit_action,
+        })
+    }
+}

@@ -1,0 +1,113 @@
+//! Block (d) of Fig. 4: the external controller that owns the tool translation along n.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::PpfcError;
+
+/// An external controller: from its feedback signal, the tool speed along the tool axis n (m/s,
+/// positive along n). The scheme turns it into joint velocities that translate the tool along n
+/// only ([`crate::normal_translation`]). Implement it to plug in a force or distance controller
+/// without touching the PPFC.
+pub trait ExternalController {
+    /// A short name for logs.
+    fn name(&self) -> &str;
+
+    /// The commanded speed along n (m/s) for this cycle, given the feedback (`None` when the
+    /// sensor gave no reading) and the control period `dt` (s).
+    fn normal_speed(&mut self, feedback: Option<f64>, dt: f64) -> f64;
+}
+
+/// The layer-height law (22): ṗ_ec = n k_lh (h_m − h_d), with n pointing from the nozzle into the
+/// surface, so a nozzle too far from the surface (h_m > h_d) moves towards it.
+///
+/// On a sensor dropout the last measurement is held for at most `hold_cycles` cycles, then the
+/// speed is zero.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LayerHeightController {
+    /// Gain k_lh (1/s). Table I: 4.0.
+    pub gain: f64,
+    /// Desired layer height h_d (m). Section V: 0.8 mm.
+    pub desired_height: f64,
+    /// Largest speed along n (m/s). Default 20 mm/s.
+    pub max_speed: f64,
+    /// Cycles a reading is held through dropouts. Default 5.
+    pub hold_cycles: usize,
+    #[serde(skip)]
+    last: Option<(f64, usize)>,
+}
+
+impl Default for LayerHeightController {
+    fn default() -> Self {
+        Self {
+            gain: 4.0,
+            desired_height: 0.8e-3,
+            max_speed: 0.02,
+            hold_cycles: 5,
+            last: None,
+        }
+    }
+}
+
+impl LayerHeightController {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`PpfcError::InvalidParameter`] naming the bad field.
+    pub fn validate(&self) -> Result<(), PpfcError> {
+        for (field, value) in [
+            ("gain", self.gain),
+            ("desired_height", self.desired_height),
+            ("max_speed", self.max_speed),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(PpfcError::InvalidParameter {
+                    field,
+                    reason: format!("must be finite and ≥ 0, got {value}"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl ExternalController for LayerHeightController {
+    fn name(&self) -> &str {
+        "layer height (22)"
+    }
+
+    fn normal_speed(&mut self, feedback: Option<f64>, _dt: f64) -> f64 {
+        let height = match (feedback.filter(|h| h.is_finite()), self.last) {
+            (Some(h), _) => {
+                self.last = Some((h, 0));
+                h
+            }
+            (None, Some((h, held))) if held < self.hold_cycles => {
+                self.last = Some((h, held + 1));
+                h
+            }
+            (None, _) => return 0.0,
+        };
+        (self.gain * (height - self.desired_height)).clamp(-self.max_speed, self.max_speed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn law_22_with_dropout_hold() {
+        let mut c = LayerHeightController {
+            hold_cycles: 2,
+            ..Default::default()
+        };
+        assert!((c.normal_speed(Some(1.8e-3), 0.01) - 4.0e-3).abs() < 1e-15);
+        assert!((c.normal_speed(None, 0.01) - 4.0e-3).abs() < 1e-15);
+        assert!((c.normal_speed(None, 0.01) - 4.0e-3).abs() < 1e-15);
+        assert_eq!(c.normal_speed(None, 0.01), 0.0);
+        assert!(c.normal_speed(Some(0.3e-3), 0.01) < 0.0);
+        assert_eq!(c.normal_speed(Some(1.0), 0.01), 0.02);
+        assert_eq!(c.normal_speed(Some(f64::NAN), 0.01), 0.02);
+    }
+}

@@ -1,0 +1,173 @@
+//! The final limit stage before the robot: joint position, velocity, acceleration and jerk.
+
+use mpc_kinematics::JointLimits;
+
+/// What the limit stage had to do to a command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LimitAction {
+    /// The change of the command was scaled down to respect the limits.
+    pub scaled: bool,
+    /// Some joint had to be clamped on its own (the limits could not all hold together).
+    pub clamped: bool,
+    /// The requested command was not finite and was replaced by a controlled stop.
+    pub non_finite: bool,
+}
+
+/// Makes a joint velocity command (rad/s) safe to send: within ±q̇_max (times a margin), with an
+/// acceleration within ±q̈_max and a jerk within ±jerk_max with respect to the previous commands,
+/// and such that q + q̇ ∆t stays within the position limits.
+///
+/// The change from the previous command is scaled uniformly when possible, so the direction of the
+/// joint motion is kept; only when the previous command itself lies outside the admissible set
+/// (e.g. after a limit change) is each joint clamped on its own. Never outputs a non-finite value.
+///
+/// # Allocation
+/// Buffers of n entries at construction; [`LimitStage::apply`] does not allocate.
+#[derive(Debug, Clone)]
+pub struct LimitStage {
+    limits: JointLimits,
+    margin: f64,
+    previous: Vec<f64>,
+    previous_acceleration: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+}
+
+impl LimitStage {
+    /// A limit stage for `limits`, using `margin` ∈ (0, 1] of each limit; starts at rest.
+    pub fn new(limits: JointLimits, margin: f64) -> Self {
+        let n = limits.velocity_max.len();
+        Self {
+            limits,
+            margin: margin.clamp(f64::EPSILON, 1.0),
+            previous: vec![0.0; n],
+            previous_acceleration: vec![0.0; n],
+            lower: vec![0.0; n],
+            upper: vec![0.0; n],
+        }
+    }
+
+    /// Restarts from a known command and acceleration (e.g. at rest: zeros).
+    pub fn reset(&mut self, command: &[f64]) {
+        self.previous.copy_from_slice(command);
+        self.previous_acceleration.fill(0.0);
+    }
+
+    /// The last command sent (rad/s).
+    pub fn previous(&self) -> &[f64] {
+        &self.previous
+    }
+
+    /// Limits `command` in place for joint positions `q` (rad) and period `dt` (s).
+    // Joint-indexed loops over five parallel tables read clearer than nested zips.
+    #[allow(clippy::needless_range_loop)]
+    pub fn apply(&mut self, q: &[f64], dt: f64, command: &mut [f64]) -> LimitAction {
+        let mut action = LimitAction::default();
+        if command.iter().any(|c| !c.is_finite()) {
+            action.non_finite = true;
+            command.fill(0.0);
+        }
+        let m = self.margin;
+        let l = &self.limits;
+        for j in 0..command.len() {
+            let a_prev = self.previous_acceleration[j];
+            let jerk = m * l.jerk_max[j] * dt;
+            let a_lo = (a_prev - jerk).max(-m * l.acceleration_max[j]);
+            let a_hi = (a_prev + jerk).min(m * l.acceleration_max[j]);
+            let v = m * l.velocity_max[j];
+            let p_lo = (l.position_min[j] - q[j]) / dt;
+            let p_hi = (l.position_max[j] - q[j]) / dt;
+            self.lower[j] = (self.previous[j] + a_lo * dt).max(-v).max(p_lo);
+            self.upper[j] = (self.previous[j] + a_hi * dt).min(v).min(p_hi);
+        }
+        let previous_admissible = self
+            .previous
+            .iter()
+            .zip(self.lower.iter().zip(&self.upper))
+            .all(|(p, (lo, hi))| lo <= hi && *lo <= *p && *p <= *hi);
+        if previous_admissible {
+            let mut scale: f64 = 1.0;
+            for j in 0..command.len() {
+                let delta = command[j] - self.previous[j];
+                if delta > 0.0 && self.previous[j] + delta > self.upper[j] {
+                    scale = scale.min((self.upper[j] - self.previous[j]) / delta);
+                } else if delta < 0.0 && self.previous[j] + delta < self.lower[j] {
+                    scale = scale.min((self.lower[j] - self.previous[j]) / delta);
+                }
+            }
+            if scale < 1.0 {
+                action.scaled = true;
+                for (c, p) in command.iter_mut().zip(&self.previous) {
+                    *c = p + scale * (*c - p);
+                }
+            }
+        } else {
+            for j in 0..command.len() {
+                let (lo, hi) = (self.lower[j], self.upper[j]);
+                let clamped = if lo <= hi {
+                    command[j].clamp(lo, hi)
+                } else {
+                    // Conflicting limits: hold position and velocity bounds first.
+                    let v = m * self.limits.velocity_max[j];
+                    command[j].clamp(-v, v)
+                };
+                action.clamped |= clamped != command[j];
+                command[j] = clamped;
+            }
+        }
+        for j in 0..command.len() {
+            self.previous_acceleration[j] = (command[j] - self.previous[j]) / dt;
+            self.previous[j] = command[j];
+        }
+        action
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn limits() -> JointLimits {
+        JointLimits {
+            position_min: vec![-1.0, -1.0],
+            position_max: vec![1.0, 1.0],
+            velocity_max: vec![2.0, 2.0],
+            acceleration_max: vec![10.0, 10.0],
+            jerk_max: vec![5000.0, 5000.0],
+        }
+    }
+
+    #[test]
+    fn adversarial_commands_stay_within_every_limit() {
+        let mut stage = LimitStage::new(limits(), 1.0);
+        let dt = 0.01;
+        let mut q = [0.0, 0.5];
+        let mut previous = [0.0, 0.0];
+        let mut previous_acceleration = [0.0, 0.0];
+        let requests = [[100.0, -100.0], [f64::NAN, 1.0], [-50.0, 50.0], [3.0, 3.0]];
+        for step in 0..400 {
+            let mut command = requests[step % requests.len()];
+            stage.apply(&q, dt, &mut command);
+            for j in 0..2 {
+                let acceleration = (command[j] - previous[j]) / dt;
+                assert!(command[j].is_finite());
+                assert!(command[j].abs() <= 2.0 + 1e-12);
+                assert!(acceleration.abs() <= 10.0 + 1e-9);
+                assert!((acceleration - previous_acceleration[j]).abs() <= 5000.0 * dt + 1e-9);
+                q[j] += command[j] * dt;
+                assert!((-1.0 - 1e-12..=1.0 + 1e-12).contains(&q[j]), "q = {q:?}");
+                previous_acceleration[j] = acceleration;
+                previous[j] = command[j];
+            }
+        }
+    }
+
+    #[test]
+    fn the_direction_of_a_feasible_change_is_kept() {
+        let mut stage = LimitStage::new(limits(), 1.0);
+        let mut command = [1.0, 0.5];
+        let action = stage.apply(&[0.0, 0.0], 0.01, &mut command);
+        assert!(action.scaled);
+        assert!((command[0] - 0.1).abs() < 1e-12 && (command[1] - 0.05).abs() < 1e-12);
+    }
+}

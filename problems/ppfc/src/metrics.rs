@@ -1,0 +1,165 @@
+//! Table II-style results of a closed-loop run.
+
+use mpc_kinematics::JointLimits;
+use nalgebra::{Isometry3, Vector3};
+
+use crate::error::PpfcError;
+use serde::Serialize;
+
+use crate::closed_loop::ClosedLoopLog;
+use crate::experiment::{apply_to_path, icp, percentile, ErrorStatistics, PolylineDistance};
+use crate::DesiredPath;
+
+/// Solve-time statistics (µs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SolveTimeStatistics {
+    /// Mean (µs).
+    pub mean: f64,
+    /// Standard deviation (µs).
+    pub std: f64,
+    /// Median (µs).
+    pub p50: f64,
+    /// 99th percentile (µs).
+    pub p99: f64,
+    /// Maximum (µs).
+    pub max: f64,
+}
+
+/// Largest excess over each joint limit (0 when every limit held).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LimitViolations {
+    /// Joint position beyond [q_min, q_max] (rad).
+    pub joint_position: f64,
+    /// Commanded joint speed beyond q̇_max (rad/s).
+    pub joint_velocity: f64,
+    /// Commanded joint acceleration beyond q̈_max (rad/s²).
+    pub joint_acceleration: f64,
+}
+
+/// The metrics of Table II and the run's health, in SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunMetrics {
+    /// Whether the end of the path was reached.
+    pub path_completed: bool,
+    /// Control cycles run.
+    pub cycles: usize,
+    /// Distance from each executed point to the registered desired polyline (m).
+    pub position_error: ErrorStatistics,
+    /// Angle between n and the registered interpolated normal n_{d,t} (rad).
+    pub angle_error: ErrorStatistics,
+    /// True nozzle-to-surface distance minus h_d after the first second (m).
+    pub layer_height_error: ErrorStatistics,
+    /// Solve times.
+    pub solve_time: SolveTimeStatistics,
+    /// Limit violations.
+    pub max_violation: LimitViolations,
+    /// Fraction of cycles whose solve converged.
+    pub converged_fraction: f64,
+    /// Cycles that used the fallback.
+    pub fallbacks: usize,
+    /// The ICP transform d_T_r mapping the desired path onto the executed one.
+    pub registration: Isometry3<f64>,
+    /// The registered desired path P_r.
+    pub registered_path: DesiredPath,
+    /// Positioning error of every cycle (m).
+    pub position_errors: Vec<f64>,
+    /// Angular error of every cycle (rad).
+    pub angle_errors: Vec<f64>,
+}
+
+/// Computes [`RunMetrics`] as in Section V: the executed tool path P (forward kinematics of the
+/// measured joints, every cycle) is registered to the desired path P_d by ICP (the desired path
+/// is moved onto P), then the errors are measured against the registered polyline P_r.
+///
+/// # Errors
+/// [`PpfcError::Experiment`] for an empty log or a failed registration.
+pub fn evaluate_run(
+    log: &ClosedLoopLog,
+    path: &DesiredPath,
+    limits: &JointLimits,
+    desired_height: f64,
+) -> Result<RunMetrics, PpfcError> {
+    let executed: Vec<Vector3<f64>> = log.cycles.iter().map(|c| c.tool_position).collect();
+    // Register P onto P_d (robust when only part of the path was printed), then move P_d by the
+    // inverse so that the errors are measured in the executed path's frame.
+    let registration = icp(&executed, path.points(), 100, 1e-12)?
+        .transform
+        .inverse();
+    let registered = apply_to_path(path, &registration)?;
+    let polyline = PolylineDistance::from_path(&registered);
+    let mut position_errors = Vec::with_capacity(executed.len());
+    let mut angle_errors = Vec::with_capacity(executed.len());
+    for record in &log.cycles {
+        let nearest = polyline.distance(&record.tool_position)?;
+        position_errors.push(nearest.distance);
+        let normal = registered
+            .segment(nearest.segment)
+            .interpolated_normal(nearest.lambda);
+        angle_errors.push(record.tool_axis.angle(&normal));
+    }
+    let settle = (1.0 / log.dt).round() as usize;
+    let height_errors: Vec<f64> = log
+        .cycles
+        .iter()
+        .skip(settle)
+        .filter_map(|c| c.true_layer_height.map(|h| h - desired_height))
+        .collect();
+    let mut times: Vec<f64> = log.cycles.iter().map(|c| c.solve_time_us).collect();
+    let time_stats = ErrorStatistics::from_values(&times)?;
+    times.sort_by(f64::total_cmp);
+    Ok(RunMetrics {
+        path_completed: log.completed,
+        cycles: log.cycles.len(),
+        position_error: ErrorStatistics::from_values(&position_errors)?,
+        angle_error: ErrorStatistics::from_values(&angle_errors)?,
+        layer_height_error: ErrorStatistics::from_values(&height_errors)?,
+        solve_time: SolveTimeStatistics {
+            mean: time_stats.mean,
+            std: time_stats.std,
+            p50: percentile(&times, 50.0)?,
+            p99: percentile(&times, 99.0)?,
+            max: time_stats.max,
+        },
+        max_violation: limit_violations(log, limits),
+        converged_fraction: log.cycles.iter().filter(|c| c.converged).count() as f64
+            / log.cycles.len().max(1) as f64,
+        fallbacks: log.cycles.iter().filter(|c| c.fallback).count(),
+        registration,
+        registered_path: registered,
+        position_errors,
+        angle_errors,
+    })
+}
+
+fn limit_violations(log: &ClosedLoopLog, limits: &JointLimits) -> LimitViolations {
+    let n = log.dof;
+    let mut worst = LimitViolations {
+        joint_position: 0.0,
+        joint_velocity: 0.0,
+        joint_acceleration: 0.0,
+    };
+    for (c, (q, v)) in log
+        .joint_positions
+        .chunks(n)
+        .zip(log.joint_commands.chunks(n))
+        .enumerate()
+    {
+        for j in 0..n {
+            let position = (limits.position_min[j] - q[j]).max(q[j] - limits.position_max[j]);
+            worst.joint_position = worst.joint_position.max(position);
+            worst.joint_velocity = worst
+                .joint_velocity
+                .max(v[j].abs() - limits.velocity_max[j]);
+            let previous = if c == 0 {
+                0.0
+            } else {
+                log.joint_commands[(c - 1) * n + j]
+            };
+            let acceleration = (v[j] - previous) / log.dt;
+            worst.joint_acceleration = worst
+                .joint_acceleration
+                .max(acceleration.abs() - limits.acceleration_max[j]);
+        }
+    }
+    worst
+}

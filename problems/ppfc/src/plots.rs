@@ -1,0 +1,221 @@
+//! The run's plots (SVG, with `plotters`): desired vs executed path, errors along the path, layer
+//! height over time and the solve-time histogram.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::closed_loop::ClosedLoopLog;
+use crate::error::PpfcError;
+
+/// Per-cycle errors the plots show, in display units.
+#[derive(Debug, Clone, Default)]
+pub struct PlotSeries {
+    /// Arc length along the path (mm).
+    pub arc_length_mm: Vec<f64>,
+    /// Positioning error (mm).
+    pub position_error_mm: Vec<f64>,
+    /// Angular error (deg).
+    pub angle_error_deg: Vec<f64>,
+    /// The registered desired path, projected on the base x–y plane (mm).
+    pub desired_xy_mm: Vec<(f64, f64)>,
+}
+
+impl PlotSeries {
+    /// The series of a finished run.
+    pub fn from_outcome(outcome: &crate::ScenarioOutcome) -> Self {
+        Self {
+            arc_length_mm: outcome
+                .log
+                .cycles
+                .iter()
+                .map(|c| c.arc_length * 1e3)
+                .collect(),
+            position_error_mm: outcome
+                .metrics
+                .position_errors
+                .iter()
+                .map(|e| e * 1e3)
+                .collect(),
+            angle_error_deg: outcome
+                .metrics
+                .angle_errors
+                .iter()
+                .map(|e| e.to_degrees())
+                .collect(),
+            desired_xy_mm: outcome
+                .metrics
+                .registered_path
+                .points()
+                .iter()
+                .map(|p| (p.x * 1e3, p.y * 1e3))
+                .collect(),
+        }
+    }
+}
+
+fn plot_error(e: impl std::fmt::Display) -> PpfcError {
+    PpfcError::InvalidParameter {
+        field: "out",
+        reason: format!("cannot draw a plot: {e}"),
+    }
+}
+
+fn range(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
+    let lo = values.clone().fold(f64::INFINITY, f64::min);
+    let hi = values.fold(f64::NEG_INFINITY, f64::max);
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9);
+    (lo - pad, hi + pad)
+}
+
+/// Writes `path.svg`, `errors.svg`, `layer_height.svg` and `solve_time.svg` into `dir`.
+///
+/// # Errors
+/// [`PpfcError::InvalidParameter`] (field `out`) when a file cannot be drawn.
+pub fn write_plots(dir: &Path, log: &ClosedLoopLog, series: &PlotSeries) -> Result<(), PpfcError> {
+    let executed: Vec<(f64, f64)> = log
+        .cycles
+        .iter()
+        .map(|c| (c.tool_position.x * 1e3, c.tool_position.y * 1e3))
+        .collect();
+    {
+        let file = dir.join("path.svg");
+        let root = SVGBackend::new(&file, (900, 700)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let all = executed.iter().chain(&series.desired_xy_mm);
+        let (x0, x1) = range(all.clone().map(|p| p.0));
+        let (y0, y1) = range(all.map(|p| p.1));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                "desired (registered) vs executed path, base x-y (mm)",
+                ("sans-serif", 20),
+            )
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("x (mm)")
+            .y_desc("y (mm)")
+            .draw()
+            .map_err(plot_error)?;
+        chart
+            .draw_series(LineSeries::new(series.desired_xy_mm.iter().copied(), &BLUE))
+            .map_err(plot_error)?
+            .label("desired P_r");
+        chart
+            .draw_series(LineSeries::new(executed.iter().copied(), &RED))
+            .map_err(plot_error)?
+            .label("executed P");
+        chart
+            .configure_series_labels()
+            .border_style(BLACK)
+            .draw()
+            .map_err(plot_error)?;
+        root.present().map_err(plot_error)?;
+    }
+    {
+        let file = dir.join("errors.svg");
+        let root = SVGBackend::new(&file, (900, 700)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let (top, bottom) = root.split_vertically(350);
+        let (s0, s1) = range(series.arc_length_mm.iter().copied());
+        for (area, values, label) in [
+            (&top, &series.position_error_mm, "positioning error (mm)"),
+            (&bottom, &series.angle_error_deg, "angular error (deg)"),
+        ] {
+            let (_, v1) = range(values.iter().copied());
+            let mut chart = ChartBuilder::on(area)
+                .caption(label, ("sans-serif", 18))
+                .margin(10)
+                .x_label_area_size(35)
+                .y_label_area_size(55)
+                .build_cartesian_2d(s0..s1, 0.0..v1.max(1e-6))
+                .map_err(plot_error)?;
+            chart
+                .configure_mesh()
+                .x_desc("arc length (mm)")
+                .draw()
+                .map_err(plot_error)?;
+            chart
+                .draw_series(LineSeries::new(
+                    series
+                        .arc_length_mm
+                        .iter()
+                        .copied()
+                        .zip(values.iter().copied()),
+                    &RED,
+                ))
+                .map_err(plot_error)?;
+        }
+        root.present().map_err(plot_error)?;
+    }
+    {
+        let file = dir.join("layer_height.svg");
+        let root = SVGBackend::new(&file, (900, 450)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let points: Vec<(f64, f64)> = log
+            .cycles
+            .iter()
+            .filter_map(|c| c.true_layer_height.map(|h| (c.time, h * 1e3)))
+            .collect();
+        let (t0, t1) = range(points.iter().map(|p| p.0));
+        let (h0, h1) = range(points.iter().map(|p| p.1));
+        let mut chart = ChartBuilder::on(&root)
+            .caption("true layer height (mm)", ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d(t0..t1, h0..h1)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .draw()
+            .map_err(plot_error)?;
+        chart
+            .draw_series(LineSeries::new(points, &BLUE))
+            .map_err(plot_error)?;
+        root.present().map_err(plot_error)?;
+    }
+    {
+        let file = dir.join("solve_time.svg");
+        let root = SVGBackend::new(&file, (900, 450)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let times: Vec<f64> = log.cycles.iter().map(|c| c.solve_time_us).collect();
+        let (_, t1) = range(times.iter().copied());
+        let bins = 60usize;
+        let width = t1.max(1.0) / bins as f64;
+        let mut counts = vec![0u32; bins];
+        for t in &times {
+            counts[((t / width) as usize).min(bins - 1)] += 1;
+        }
+        let top = counts.iter().copied().max().unwrap_or(1).max(1);
+        let mut chart = ChartBuilder::on(&root)
+            .caption("solve time histogram (µs)", ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d(0.0..t1.max(1.0), 0u32..top + 1)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("µs")
+            .y_desc("cycles")
+            .draw()
+            .map_err(plot_error)?;
+        chart
+            .draw_series(counts.iter().enumerate().map(|(b, c)| {
+                let x = b as f64 * width;
+                Rectangle::new([(x, 0), (x + width, *c)], BLUE.filled())
+            }))
+            .map_err(plot_error)?;
+        root.present().map_err(plot_error)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,275 @@
+//! Printing and writing the results of a run: Table I, a Table II-style table, `summary.json`
+//! and the per-cycle CSV log.
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use crate::closed_loop::ClosedLoopLog;
+use crate::metrics::{LimitViolations, RunMetrics, SolveTimeStatistics};
+use crate::{LayerHeightController, PpfcParameters};
+
+/// The paper's Table II and solve-time figures (real robot, i7-7820HQ).
+pub mod paper {
+    /// Positioning error RMS (mm).
+    pub const POSITION_RMS_MM: f64 = 0.266;
+    /// Positioning error standard deviation (mm).
+    pub const POSITION_STD_MM: f64 = 0.114;
+    /// Angular error RMS (deg).
+    pub const ANGLE_RMS_DEG: f64 = 0.595;
+    /// Angular error standard deviation (deg).
+    pub const ANGLE_STD_DEG: f64 = 0.308;
+    /// Mean solve time (µs).
+    pub const SOLVE_MEAN_US: f64 = 1050.0;
+    /// Solve time standard deviation (µs).
+    pub const SOLVE_STD_US: f64 = 1060.0;
+}
+
+/// RMS, standard deviation and maximum in display units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RmsStdMax {
+    /// Root mean square.
+    pub rms: f64,
+    /// Standard deviation.
+    pub std: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+/// RMS and maximum in display units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RmsMax {
+    /// Root mean square.
+    pub rms: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+/// The content of `summary.json` (units in the field names).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Whether the end of the path was reached.
+    pub path_completed: bool,
+    /// Control cycles run.
+    pub cycles: usize,
+    /// Solver name.
+    pub solver: String,
+    /// Prediction horizon.
+    pub horizon: usize,
+    /// Positioning error against the registered desired path (mm).
+    pub position_error_mm: RmsStdMax,
+    /// Angular error (deg).
+    pub angle_error_deg: RmsStdMax,
+    /// Layer-height error after the first second (mm).
+    pub layer_height_error_mm: RmsMax,
+    /// Solve times (µs).
+    pub solve_time_us: SolveTimeStatistics,
+    /// Limit violations (rad, rad/s, rad/s²; 0 within limits).
+    pub max_violation: LimitViolations,
+    /// Fraction of cycles whose solve converged.
+    pub converged_fraction: f64,
+    /// Cycles that fell back to the shifted previous solution.
+    pub fallbacks: usize,
+    /// Wall time of the whole run (s).
+    pub wall_time_s: f64,
+}
+
+impl Summary {
+    /// Builds the summary from the metrics.
+    pub fn new(metrics: &RunMetrics, solver: &str, horizon: usize, wall_time_s: f64) -> Self {
+        let to = |s: &crate::experiment::ErrorStatistics, k: f64| RmsStdMax {
+            rms: s.rms * k,
+            std: s.std * k,
+            max: s.max * k,
+        };
+        Self {
+            path_completed: metrics.path_completed,
+            cycles: metrics.cycles,
+            solver: solver.to_owned(),
+            horizon,
+            position_error_mm: to(&metrics.position_error, 1e3),
+            angle_error_deg: to(&metrics.angle_error, 180.0 / std::f64::consts::PI),
+            layer_height_error_mm: RmsMax {
+                rms: metrics.layer_height_error.rms * 1e3,
+                max: metrics.layer_height_error.max * 1e3,
+            },
+            solve_time_us: metrics.solve_time,
+            max_violation: LimitViolations {
+                joint_position: metrics.max_violation.joint_position.max(0.0),
+                joint_velocity: metrics.max_violation.joint_velocity.max(0.0),
+                joint_acceleration: metrics.max_violation.joint_acceleration.max(0.0),
+            },
+            converged_fraction: metrics.converged_fraction,
+            fallbacks: metrics.fallbacks,
+            wall_time_s,
+        }
+    }
+}
+
+/// Table I: the controller parameters used, in the paper's notation.
+pub fn table_one(parameters: &PpfcParameters, layer_height: &LayerHeightController) -> String {
+    let mut out = String::from("Table I — control parameters\n");
+    let rows = [
+        (
+            "h_p",
+            format!("{}", parameters.horizon),
+            "ṗ_d",
+            format!("{:.1e} m/s", parameters.desired_speed),
+        ),
+        (
+            "∆t",
+            format!("{:.1} ms", parameters.dt * 1e3),
+            "k_lh",
+            format!("{:.1} 1/s", layer_height.gain),
+        ),
+        (
+            "k_u",
+            format!("{:.1e}", parameters.k_u),
+            "k_d",
+            format!("{:.1e}", parameters.k_d),
+        ),
+        (
+            "k_a",
+            format!("{:.1e}", parameters.k_a),
+            "k_v",
+            format!("{:.1e}", parameters.k_v),
+        ),
+        (
+            "k_q̇",
+            format!("{:.1}", parameters.k_qdot),
+            "k_du",
+            format!("{:.1}", parameters.k_du),
+        ),
+    ];
+    for (a, va, b, vb) in rows {
+        let _ = writeln!(out, "  {a:<5} {va:>12}    {b:<5} {vb:>12}");
+    }
+    out
+}
+
+/// A Table II-style comparison of this run with the paper.
+pub fn table_two(summary: &Summary) -> String {
+    let mut out =
+        String::from("Table II — errors and solve times (simulation vs. the paper's robot)\n");
+    let _ = writeln!(out, "  {:<34} {:>14} {:>14}", "", "this run", "paper");
+    let rows = [
+        (
+            "positioning error RMS (mm)",
+            summary.position_error_mm.rms,
+            Some(paper::POSITION_RMS_MM),
+        ),
+        (
+            "positioning error std (mm)",
+            summary.position_error_mm.std,
+            Some(paper::POSITION_STD_MM),
+        ),
+        (
+            "positioning error max (mm)",
+            summary.position_error_mm.max,
+            None,
+        ),
+        (
+            "angular error RMS (deg)",
+            summary.angle_error_deg.rms,
+            Some(paper::ANGLE_RMS_DEG),
+        ),
+        (
+            "angular error std (deg)",
+            summary.angle_error_deg.std,
+            Some(paper::ANGLE_STD_DEG),
+        ),
+        ("angular error max (deg)", summary.angle_error_deg.max, None),
+        (
+            "layer height error RMS (mm, t>1 s)",
+            summary.layer_height_error_mm.rms,
+            None,
+        ),
+        (
+            "layer height error max (mm, t>1 s)",
+            summary.layer_height_error_mm.max,
+            None,
+        ),
+        (
+            "solve time mean (µs)",
+            summary.solve_time_us.mean,
+            Some(paper::SOLVE_MEAN_US),
+        ),
+        (
+            "solve time std (µs)",
+            summary.solve_time_us.std,
+            Some(paper::SOLVE_STD_US),
+        ),
+        ("solve time p50 (µs)", summary.solve_time_us.p50, None),
+        ("solve time p99 (µs)", summary.solve_time_us.p99, None),
+        ("solve time max (µs)", summary.solve_time_us.max, None),
+    ];
+    for (name, ours, theirs) in rows {
+        let theirs = theirs.map_or_else(|| "—".to_owned(), |v| format!("{v:.3}"));
+        let _ = writeln!(out, "  {name:<34} {ours:>14.3} {theirs:>14}");
+    }
+    let _ = writeln!(
+        out,
+        "  path completed: {}, cycles: {}, converged: {:.1} %, fallbacks: {}",
+        summary.path_completed,
+        summary.cycles,
+        100.0 * summary.converged_fraction,
+        summary.fallbacks
+    );
+    let v = &summary.max_violation;
+    let _ = writeln!(
+        out,
+        "  max limit violation: position {:.2e} rad, velocity {:.2e} rad/s, acceleration {:.2e} rad/s²",
+        v.joint_position, v.joint_velocity, v.joint_acceleration
+    );
+    out
+}
+
+/// The per-cycle log as CSV (SI units; a header names every column).
+pub fn log_csv(log: &ClosedLoopLog) -> String {
+    let mut out = String::from(
+        "time_s,x_m,y_m,z_m,nx,ny,nz,true_x_m,true_y_m,true_z_m,true_layer_height_m,measured_layer_height_m,segment,arc_length_m,solve_time_us,outer_iterations,iterations,converged,fallback,normal_speed_m_s,limited",
+    );
+    for j in 0..log.dof {
+        let _ = write!(out, ",q{j}_rad");
+    }
+    for j in 0..log.dof {
+        let _ = write!(out, ",qdot_cmd{j}_rad_s");
+    }
+    out.push('\n');
+    let optional = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.9e}"));
+    for (c, r) in log.cycles.iter().enumerate() {
+        let _ = write!(
+            out,
+            "{:.4},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{},{:.9e},{:.2},{},{},{},{},{:.6e},{}",
+            r.time,
+            r.tool_position.x,
+            r.tool_position.y,
+            r.tool_position.z,
+            r.tool_axis.x,
+            r.tool_axis.y,
+            r.tool_axis.z,
+            r.true_position.x,
+            r.true_position.y,
+            r.true_position.z,
+            optional(r.true_layer_height),
+            optional(r.measured_layer_height),
+            r.tracked_segment,
+            r.arc_length,
+            r.solve_time_us,
+            r.outer_iterations,
+            r.iterations,
+            r.converged,
+            r.fallback,
+            r.normal_speed,
+            r.limited
+        );
+        for v in &log.joint_positions[c * log.dof..(c + 1) * log.dof] {
+            let _ = write!(out, ",{v:.9e}");
+        }
+        for v in &log.joint_commands[c * log.dof..(c + 1) * log.dof] {
+            let _ = write!(out, ",{v:.9e}");
+        }
+        out.push('\n');
+    }
+    out
+}
