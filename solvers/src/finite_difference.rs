@@ -501,7 +501,7 @@ mod tests {
         let f = problem.cost_gradient(&mut workspace, &[2.0], &mut gradient);
         assert!((f - 0.49).abs() < 1e-15);
         assert!((gradient[0] + 1.4).abs() < 1e-9);
-        workspace.inner_mut();
+        assert_eq!(problem.inner().cost(workspace.inner_mut(), &[2.0]), f);
         assert_eq!(workspace.inner(), &());
     }
 
