@@ -3,13 +3,19 @@
 //! `min ½dᵀPd + qᵀd` s.t. `A d + s = b`, `s ∈ {0}ᵉ × R₊ᵏ`, where `P` is the full upper triangle
 //! of the (shifted) curvature, and the rows are, equalities first: `dᵢ = hiᵢ − µᵢ` for fixed
 //! variables, `aⱼd = uⱼ − (Aµ + c)ⱼ` for equality rows; then `dᵢ ≤ hiᵢ − µᵢ`, `−dᵢ ≤ µᵢ − loᵢ`,
-//! `aⱼd ≤ uⱼ − (Aµ + c)ⱼ`, `−aⱼd ≤ (Aµ + c)ⱼ − lⱼ` for every finite side. `A` keeps every entry of
-//! the constraint matrix (zeros included), so its pattern depends only on which sides are finite.
+//! `aⱼd ≤ uⱼ − (Aµ + c)ⱼ`, `−aⱼd ≤ (Aµ + c)ⱼ − lⱼ` for every finite side.
+//!
+//! The pattern of `A` holds the nonzero entries of the (dense-stored) constraint matrix, not all
+//! of them: the rows of an MPC prediction map are block-triangular and mostly zero (PPFC: at most
+//! 8 of 56 entries per row), and a dense pattern makes Clarabel's KKT factor dense — about 0.7 ms
+//! per interior-point iteration instead of a few µs. Entries that were nonzero once stay in the
+//! pattern (as explicit zeros when they vanish), so a matrix that changes its values but not its
+//! sparsity keeps the solver.
 //!
 //! Clarabel 0.11 allows `update_P`, `update_q`, `update_A`, `update_b` on an existing solver when
 //! presolve is off and structural zeros are kept; the solver is therefore built once per row
-//! layout and updated in place afterwards (the equilibration computed at setup is reapplied to
-//! the new data).
+//! layout and pattern and updated in place afterwards (the equilibration computed at setup is
+//! reapplied to the new data).
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -61,6 +67,9 @@ pub(crate) struct ClarabelQp {
     q: Vec<f64>,
     b: Vec<f64>,
     row_values: Vec<f64>,
+    /// Column-major `rows × n` flags: whether entry `(row, col)` of the linear constraint matrix
+    /// is in the pattern of `A`.
+    linear_pattern: Vec<bool>,
     /// Boxed: Clarabel's solver is large, and the owning solver lives inside `AnySolver`.
     solver: Option<Box<DefaultSolver<f64>>>,
     setups: usize,
@@ -79,6 +88,7 @@ impl ClarabelQp {
             q: Vec::new(),
             b: Vec::new(),
             row_values: Vec::new(),
+            linear_pattern: Vec::new(),
             solver: None,
             setups: 0,
         }
@@ -111,14 +121,15 @@ impl ClarabelQp {
     ) -> ClarabelOutcome {
         let n = mu.len();
         self.build_layout(set, n);
+        let same_size = self.n == n && self.row_values.len() == set.linear_rows();
         let reuse = self.solver.is_some()
-            && self.n == n
-            && self.row_values.len() == set.linear_rows()
-            && self.scratch_layout == self.layout;
+            && same_size
+            && self.scratch_layout == self.layout
+            && self.pattern_covers(set);
         if !reuse {
             std::mem::swap(&mut self.layout, &mut self.scratch_layout);
             self.n = n;
-            self.build_patterns(set);
+            self.build_patterns(set, same_size);
         }
         self.fill_values(set, mu, curvature, shift, gradient);
         let updated = reuse
@@ -211,9 +222,37 @@ impl ClarabelQp {
         debug_assert!(layout.iter().all(|row| row.index < n + set.linear_rows()));
     }
 
-    /// Builds the CSC patterns of `P` (dense upper triangle) and `A` for the current layout.
-    fn build_patterns(&mut self, set: &Constraints) {
+    /// Whether every nonzero entry of the linear constraint matrix is in the pattern of `A`.
+    fn pattern_covers(&self, set: &Constraints) -> bool {
+        set.linear().is_none_or(|linear| {
+            linear
+                .matrix()
+                .as_slice()
+                .iter()
+                .zip(&self.linear_pattern)
+                .all(|(value, &kept)| kept || *value == 0.0)
+        })
+    }
+
+    /// Builds the CSC patterns of `P` (dense upper triangle) and `A` for the current layout: the
+    /// nonzero entries of the linear constraint matrix, together with the previous pattern when
+    /// `keep_pattern` (same sizes).
+    fn build_patterns(&mut self, set: &Constraints, keep_pattern: bool) {
         let n = self.n;
+        let linear_rows = set.linear_rows();
+        if !keep_pattern || self.linear_pattern.len() != linear_rows * n {
+            self.linear_pattern.clear();
+            self.linear_pattern.resize(linear_rows * n, false);
+        }
+        if let Some(linear) = set.linear() {
+            for (kept, value) in self
+                .linear_pattern
+                .iter_mut()
+                .zip(linear.matrix().as_slice())
+            {
+                *kept |= *value != 0.0;
+            }
+        }
         let mut colptr = Vec::with_capacity(n + 1);
         let mut rowval = Vec::with_capacity(n * (n + 1) / 2);
         colptr.push(0);
@@ -230,7 +269,12 @@ impl ClarabelQp {
         colptr.push(0);
         for col in 0..n {
             for (r, row) in self.layout.iter().enumerate() {
-                if row.index >= n || row.index == col {
+                let kept = if row.index < n {
+                    row.index == col
+                } else {
+                    self.linear_pattern[col * linear_rows + row.index - n]
+                };
+                if kept {
                     rowval.push(r);
                 }
             }
@@ -264,6 +308,7 @@ impl ClarabelQp {
         if let Some(linear) = set.linear() {
             linear.apply(mu, &mut self.row_values);
         }
+        let linear_rows = set.linear_rows();
         let mut k = 0;
         for col in 0..n {
             for row in &self.layout {
@@ -274,7 +319,7 @@ impl ClarabelQp {
                 if row.index == col {
                     self.a.nzval[k] = sign;
                     k += 1;
-                } else if row.index >= n {
+                } else if row.index >= n && self.linear_pattern[col * linear_rows + row.index - n] {
                     let coefficient = set
                         .linear()
                         .map_or(0.0, |linear| linear.matrix().get(row.index - n, col));
@@ -283,6 +328,7 @@ impl ClarabelQp {
                 }
             }
         }
+        debug_assert_eq!(k, self.a.nzval.len());
         for (b, row) in self.b.iter_mut().zip(&self.layout) {
             let (lower, upper, value) = if row.index < n {
                 (
@@ -404,6 +450,49 @@ mod tests {
         let mut work = [0.0; 2];
         assert!(qp.kkt_residual_at_origin(&gradient, &mut work).is_finite());
         assert!(qp.multiplier_norm() > 0.0);
+    }
+
+    #[test]
+    fn the_pattern_of_a_holds_only_nonzero_entries_and_grows_when_needed() {
+        // Two variables, two rows: [1e-4, 0] (one-sided) and [0, 0.01] (two-sided).
+        let rows = |second: f64| {
+            Constraints::with_bounds(vec![-1.0; 2], vec![1.0; 2])
+                .unwrap()
+                .with_linear(
+                    mpc_core::LinearConstraints::new(
+                        mpc_core::DenseMatrix::from_rows(&[&[1e-4, 0.0], &[second, 0.01]], 2)
+                            .unwrap(),
+                        vec![0.0, 0.0],
+                        vec![-INF, -1.0],
+                        vec![1.0, 1.0],
+                    )
+                    .unwrap(),
+                )
+                .unwrap()
+        };
+        let settings = subproblem_settings(1e-10, 100);
+        let (curvature, gradient) = ([2.0, 0.0, 0.0, 2.0], [1.0, -1.0]);
+        let mut qp = ClarabelQp::new();
+        let sparse = rows(0.0);
+        assert_eq!(
+            qp.solve(&sparse, &[0.0; 2], &curvature, 0.0, &gradient, &settings),
+            ClarabelOutcome::Solved
+        );
+        // 4 bound rows, 1 + 2 entries of the linear rows (zeros left out).
+        assert_eq!(qp.a.nzval.len(), 4 + 3);
+        // A new nonzero rebuilds with the grown pattern, and the result matches a fresh solve.
+        let dense = rows(0.5);
+        let outcome = qp.solve(&dense, &[0.0; 2], &curvature, 0.0, &gradient, &settings);
+        assert_eq!(outcome, ClarabelOutcome::Solved);
+        assert_eq!((qp.setups(), qp.a.nzval.len()), (2, 4 + 5));
+        let (fresh, _) = solve_fresh(&dense, &[0.0; 2], &curvature, &gradient);
+        for (a, b) in qp.solution().iter().zip(&fresh) {
+            assert!((a - b).abs() < 1e-8);
+        }
+        // Back to the zero entry: the grown pattern is kept (an explicit zero), no rebuild.
+        let outcome = qp.solve(&sparse, &[0.0; 2], &curvature, 0.0, &gradient, &settings);
+        assert_eq!(outcome, ClarabelOutcome::Solved);
+        assert_eq!(qp.setups(), 2);
     }
 
     #[test]
