@@ -10,7 +10,7 @@ use mpc_core::{
 
 use crate::clarabel_qp::{subproblem_settings, ClarabelOutcome, ClarabelQp};
 use crate::curvature_model::CurvatureModel;
-use crate::dual_active_set_qp::DualActiveSetQp;
+use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
 use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
 use crate::vectors::{all_finite, dot, norm_inf};
 use crate::{ClarabelSqpSettings, CurvatureSource};
@@ -38,7 +38,11 @@ use crate::{ClarabelSqpSettings, CurvatureSource};
 /// # Termination
 /// As [`crate::PgSqp`], with the KKT residual
 /// `max(‖∇f + Aᵀz‖∞, max_r min(z_r, s_r))` from Clarabel's multipliers (`s_r` the slack of row
-/// `r` at `µ`), scaled by `max(1, ‖∇f(µ₀)‖∞)`. When that residual is small but the violation
+/// `r` at `µ`), scaled by `max(1, ‖∇f(µ₀)‖∞)`. Before each QP, an iterate within
+/// `constraint_tolerance` is also tested with the projected-gradient residual
+/// `‖P(µ − ∇f) − µ‖∞` of [`crate::PgSqp`] (the in-crate dual active-set projection, microseconds
+/// instead of an interior-point solve); when it meets the tolerance the solve converges without a
+/// QP and [`SolveReport::optimality`] holds it. When the KKT residual is small but the violation
 /// exceeds `constraint_tolerance`, the iterate is polished by its Euclidean projection onto the
 /// feasible set (the dual active-set projection of [`crate::PgSqp`]) and the test repeated. The
 /// usable non-converged statuses (`Stalled`, `IterationLimit`, `TimeLimit`) also return a
@@ -196,6 +200,27 @@ impl ClarabelSqp {
     }
 }
 
+impl ClarabelSqp {
+    /// The projected-gradient residual `‖P(µ − ∇f) − µ‖∞` (the first-order measure of
+    /// [`crate::PgSqp`] without a QP), computed by the dual active-set projection; `None` when `µ`
+    /// violates the constraints by more than `constraint_tolerance` or the projection fails.
+    fn projected_gradient_residual(
+        &mut self,
+        set: &Constraints,
+        mu: &[f64],
+        settings: &SolverSettings,
+    ) -> Option<f64> {
+        if set.max_violation(mu) > settings.constraint_tolerance {
+            return None;
+        }
+        self.projection.load_shifted(set, mu);
+        self.projection
+            .solve(QpHessian::Identity, &self.gradient)
+            .ok()?;
+        Some(norm_inf(self.projection.solution()))
+    }
+}
+
 /// `‖violation(µ)‖₁` over bounds and linear rows; `rows` holds `A µ + c` afterwards.
 fn l1_violation(set: &Constraints, mu: &[f64], rows: &mut [f64]) -> f64 {
     let bounds: f64 = mu
@@ -259,6 +284,15 @@ impl Solver for ClarabelSqp {
         let mut polished = false;
 
         let exit = loop {
+            // A feasible iterate whose projected gradient already meets the tolerance needs no
+            // interior-point solve to certify it (the final check costs one QP per solve
+            // otherwise, often a third of the solve time).
+            if let Some(residual) = self.projected_gradient_residual(set, mu, settings) {
+                if residual <= tolerance {
+                    report.optimality = residual;
+                    break Exit::Status(SolveStatus::Converged);
+                }
+            }
             if !self.curvature.factor(&self.settings.curvature) {
                 break Exit::Status(SolveStatus::NumericalFailure);
             }
