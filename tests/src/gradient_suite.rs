@@ -266,8 +266,17 @@ mod tests {
         unique.sort();
         unique.dedup();
         assert_eq!(unique.len(), names.len());
-        assert_eq!(names.len(), hock_schittkowski::all().len() + 3);
-        assert!(names.contains(&"HS110".to_owned()));
+        for problem in hock_schittkowski::all() {
+            assert!(
+                names.iter().any(|n| n == problem.name()),
+                "{}",
+                problem.name()
+            );
+        }
+        assert_eq!(
+            names.iter().filter(|n| n.starts_with("rosenbrock")).count(),
+            3
+        );
     }
 
     /// ½(µ₀µ₁ − 1)², with a Jacobian wrong in entry (0, 1).
