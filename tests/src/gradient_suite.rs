@@ -226,6 +226,7 @@ pub fn registry() -> Vec<Box<dyn GradientCase>> {
         "rosenbrock n=12, no Gauss-Newton",
         || Ok(Rosenbrock::new(12)?.without_gauss_newton()),
     )));
+    cases.push(Box::new(crate::ppfc_gradient_case::PpfcGradientCase));
     cases
 }
 
