@@ -25,6 +25,10 @@ pub struct ControllerSettings {
     /// Distance (m) before the last path point at which the path counts as completed.
     /// Default 20 µm.
     pub completion_tolerance: f64,
+    /// Whether block (c) removes the PPFC's tool translation along n. Default `true`; switch it
+    /// off only to study its effect (without it the k_q̇ term lets the tool dive into the
+    /// surface, see the errata's notes).
+    pub project_normal_translation: bool,
 }
 
 impl Default for ControllerSettings {
@@ -37,6 +41,7 @@ impl Default for ControllerSettings {
             mode_loop: ModeLoopSettings::default().with_step_tolerance(1e-6),
             limit_margin: 0.98,
             completion_tolerance: 20e-6,
+            project_normal_translation: true,
         }
     }
 }
@@ -218,12 +223,13 @@ impl<S: Solver> PpfcController<S> {
             self.previous_input[l] = self.mu[l];
             self.ppfc_velocity[l] += self.mu[l] * dt;
         }
-        let decoupled = remove_normal_translation(
-            &self.kinematics,
-            &axis,
-            &mut self.ppfc_velocity,
-            &mut self.scratch,
-        );
+        let decoupled = !self.settings.project_normal_translation
+            || remove_normal_translation(
+                &self.kinematics,
+                &axis,
+                &mut self.ppfc_velocity,
+                &mut self.scratch,
+            );
         // (d) the external controller, along n only.
         let normal_speed = self.external.normal_speed(feedback, dt);
         let resolved = normal_translation(

@@ -79,6 +79,7 @@ pub use problem::PpfcProblem;
 pub use report::{log_csv, paper, table_one, table_two, RmsMax, RmsStdMax, Summary};
 pub use rotation::rotate;
 pub use scenario::{
-    run_scenario, RobotConfig, RunConfig, ScenarioConfig, ScenarioOutcome, SolverConfig,
+    run_scenario, RobotConfig, RunConfig, ScenarioConfig, ScenarioOutcome, SchemeConfig,
+    SolverConfig,
 };
 pub use workspace::PpfcWorkspace;

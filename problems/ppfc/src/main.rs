@@ -134,10 +134,11 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
     )?;
     write("log.csv", log_csv(&outcome.log))?;
     write("config.toml", config.to_toml_string())?;
+    write("path.csv", outcome.path.to_csv_string())?;
     let series = PlotSeries::from_outcome(&outcome);
     write_plots(&args.out, &outcome.log, &series).map_err(|e| e.to_string())?;
     println!(
-        "wrote summary.json, log.csv, config.toml and path.svg, errors.svg, layer_height.svg, solve_time.svg to {}/ ({:.1} s wall time)",
+        "wrote summary.json, log.csv, config.toml, path.csv and path.svg, errors.svg, layer_height.svg, solve_time.svg to {}/ ({:.1} s wall time)",
         args.out.display(),
         outcome.wall_time
     );

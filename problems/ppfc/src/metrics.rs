@@ -7,7 +7,7 @@ use crate::error::PpfcError;
 use serde::Serialize;
 
 use crate::closed_loop::ClosedLoopLog;
-use crate::experiment::{apply_to_path, icp, percentile, ErrorStatistics, PolylineDistance};
+use crate::experiment::{apply_to_path, icp, percentile, ErrorStatistics, PolylineQuery};
 use crate::DesiredPath;
 
 /// Solve-time statistics (µs).
@@ -45,7 +45,8 @@ pub struct RunMetrics {
     pub cycles: usize,
     /// Distance from each executed point to the registered desired polyline (m).
     pub position_error: ErrorStatistics,
-    /// Angle between n and the registered interpolated normal n_{d,t} (rad).
+    /// Angle between n and the desired interpolated normal n_{d,t} (7) of N_d (not rotated by the
+    /// registration: Table II compares {N, N_d}) at the registered closest point (rad).
     pub angle_error: ErrorStatistics,
     /// True nozzle-to-surface distance minus h_d after the first second (m).
     pub layer_height_error: ErrorStatistics,
@@ -69,7 +70,10 @@ pub struct RunMetrics {
 
 /// Computes [`RunMetrics`] as in Section V: the executed tool path P (forward kinematics of the
 /// measured joints, every cycle) is registered to the desired path P_d by ICP (the desired path
-/// is moved onto P), then the errors are measured against the registered polyline P_r.
+/// is moved onto P), then the positioning errors are measured against the registered polyline
+/// P_r ({P, P_r} of Table II) and the angular errors against the desired normals N_d at the
+/// registered closest point ({N, N_d}). The closest point is sought near the segment the
+/// controller tracked (see `ASSOCIATION_WINDOW`).
 ///
 /// # Errors
 /// [`PpfcError::Experiment`] for an empty log or a failed registration.
@@ -86,13 +90,14 @@ pub fn evaluate_run(
         .transform
         .inverse();
     let registered = apply_to_path(path, &registration)?;
-    let polyline = PolylineDistance::from_path(&registered);
     let mut position_errors = Vec::with_capacity(executed.len());
     let mut angle_errors = Vec::with_capacity(executed.len());
     for record in &log.cycles {
-        let nearest = polyline.distance(&record.tool_position)?;
+        let nearest = nearest_on_window(&registered, &record.tool_position, record.tracked_segment);
         position_errors.push(nearest.distance);
-        let normal = registered
+        // Table II compares N with N_d itself: the normals the controller was given, at the
+        // point of the path the executed point is registered to.
+        let normal = path
             .segment(nearest.segment)
             .interpolated_normal(nearest.lambda);
         angle_errors.push(record.tool_axis.angle(&normal));
@@ -129,6 +134,41 @@ pub fn evaluate_run(
         position_errors,
         angle_errors,
     })
+}
+
+/// Segments on either side of the tracked one searched for the closest point (±10 mm of path at
+/// the default 0.25 mm spacing).
+const ASSOCIATION_WINDOW: usize = 40;
+
+/// The closest point of the registered path to `p` among the segments within
+/// [`ASSOCIATION_WINDOW`] of the segment the controller tracked. On a raster whose lines are
+/// 1 mm apart, the unrestricted closest point can lie on the neighbouring line; the window keeps
+/// each executed point associated with the part of the path it was printing.
+fn nearest_on_window(path: &DesiredPath, p: &Vector3<f64>, tracked: usize) -> PolylineQuery {
+    let last = path.segment_count() - 1;
+    let first = tracked.saturating_sub(ASSOCIATION_WINDOW);
+    let end = (tracked + ASSOCIATION_WINDOW).min(last);
+    let mut best = PolylineQuery {
+        distance: f64::INFINITY,
+        segment: first,
+        lambda: 0.0,
+        closest: path.segment(first).start,
+    };
+    for k in first..=end {
+        let segment = path.segment(k);
+        let lambda = segment.abscissa(p).clamp(0.0, segment.length);
+        let closest = segment.start + segment.direction * lambda;
+        let distance = (p - closest).norm();
+        if distance < best.distance {
+            best = PolylineQuery {
+                distance,
+                segment: k,
+                lambda,
+                closest,
+            };
+        }
+    }
+    best
 }
 
 fn limit_violations(log: &ClosedLoopLog, limits: &JointLimits) -> LimitViolations {

@@ -82,6 +82,26 @@ impl Default for RobotConfig {
     }
 }
 
+/// The control scheme around the OCP (Fig. 4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SchemeConfig {
+    /// Whether block (c) removes the PPFC's translation along n. Default `true`.
+    pub project_normal_translation: bool,
+    /// Fraction of each joint limit the final limit stage allows. Default 0.98.
+    pub limit_margin: f64,
+}
+
+impl Default for SchemeConfig {
+    fn default() -> Self {
+        let controller = ControllerSettings::default();
+        Self {
+            project_normal_translation: controller.project_normal_translation,
+            limit_margin: controller.limit_margin,
+        }
+    }
+}
+
 /// Run-level settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -114,6 +134,8 @@ pub struct ScenarioConfig {
     pub layer_height: LayerHeightController,
     /// The solver.
     pub solver: SolverConfig,
+    /// The control scheme.
+    pub scheme: SchemeConfig,
     /// The robot.
     pub robot: RobotConfig,
     /// The simulated robot's dynamics and noise.
@@ -195,6 +217,8 @@ impl ScenarioConfig {
             mode_loop: ModeLoopSettings::default()
                 .with_max_outer_iterations(s.max_outer_iterations)
                 .with_step_tolerance(s.step_tolerance),
+            limit_margin: self.scheme.limit_margin,
+            project_normal_translation: self.scheme.project_normal_translation,
             ..ControllerSettings::default()
         })
     }
