@@ -59,6 +59,7 @@ mod rotation;
 mod scenario;
 mod workspace;
 
+pub mod bench;
 pub mod experiment;
 
 pub use closed_loop::{run_closed_loop, ClosedLoopLog, CycleRecord, Plant};

@@ -4,8 +4,8 @@ use std::cell::{Cell, RefCell};
 use std::time::Instant;
 
 use mpc_core::{
-    check_solve_arguments, CoreError, LinearConstraints, Problem, SolveReport, SolveStatus,
-    Solver, SolverSettings,
+    check_solve_arguments, CoreError, LinearConstraints, Problem, SolveReport, SolveStatus, Solver,
+    SolverSettings,
 };
 use optimization_engine::alm::{AlmCache, AlmOptimizer, AlmProblem, NO_MAPPING};
 use optimization_engine::constraints::{BallInf, Rectangle};
@@ -81,33 +81,46 @@ impl PanocSolver {
         })
     }
 
+    /// A solver with [`PanocSettings::for_horizon`] (valid by construction).
+    pub fn for_horizon(horizon: usize) -> Self {
+        Self {
+            settings: PanocSettings::for_horizon(horizon),
+            ..Self::default()
+        }
+    }
+
     /// The settings.
     pub fn settings(&self) -> &PanocSettings {
         &self.settings
     }
+}
 
-    fn prepare(&mut self, dimension: usize, rows: usize) {
-        let s = &self.settings;
-        let fits = self.cache.as_ref().is_some_and(|c| {
-            (c.dimension, c.rows, c.tolerance, c.lbfgs_memory)
-                == (dimension, rows, s.tolerance, s.lbfgs_memory)
-        });
-        if !fits {
-            let panoc = PANOCCache::new(dimension, s.tolerance, s.lbfgs_memory);
-            self.cache = Some(SizedCache {
-                dimension,
-                rows,
-                tolerance: s.tolerance,
-                lbfgs_memory: s.lbfgs_memory,
-                alm: AlmCache::new(panoc, rows, 0),
-            });
-        }
-        self.zeros.clear();
-        self.zeros.resize(rows, 0.0);
-        let scratch = self.scratch.get_mut();
-        scratch.residual.resize(rows, 0.0);
-        scratch.pullback.resize(dimension, 0.0);
+/// The ALM cache of `slot`, rebuilt when the size or the cache-level settings changed.
+fn sized_cache<'c>(
+    slot: &'c mut Option<SizedCache>,
+    dimension: usize,
+    rows: usize,
+    settings: &PanocSettings,
+) -> &'c mut AlmCache {
+    let fits = slot.as_ref().is_some_and(|c| {
+        (c.dimension, c.rows, c.tolerance, c.lbfgs_memory)
+            == (dimension, rows, settings.tolerance, settings.lbfgs_memory)
+    });
+    if !fits {
+        *slot = None;
     }
+    let sized = slot.get_or_insert_with(|| SizedCache {
+        dimension,
+        rows,
+        tolerance: settings.tolerance,
+        lbfgs_memory: settings.lbfgs_memory,
+        alm: AlmCache::new(
+            PANOCCache::new(dimension, settings.tolerance, settings.lbfgs_memory),
+            rows,
+            0,
+        ),
+    });
+    &mut sized.alm
 }
 
 /// `t = Aµ + c + y/c_pen` and `t − Π_[l,u](t)` into `residual`; returns ‖t − Π(t)‖².
@@ -154,7 +167,11 @@ impl Solver for PanocSolver {
         let constraints = problem.constraints();
         let linear = constraints.linear();
         let (dimension, rows) = (problem.dimension(), constraints.linear_rows());
-        self.prepare(dimension, rows);
+        self.zeros.clear();
+        self.zeros.resize(rows, 0.0);
+        let buffers = self.scratch.get_mut();
+        buffers.residual.resize(rows, 0.0);
+        buffers.pullback.resize(dimension, 0.0);
         self.start.clear();
         self.start.extend_from_slice(mu);
         constraints.project_onto_bounds(mu);
@@ -202,13 +219,11 @@ impl Solver for PanocSolver {
         let set_c = linear.map(|l| Rectangle::new(Some(l.lower()), Some(l.upper())));
         let set_y = linear.map(|_| BallInf::new(None, MULTIPLIER_BOUND));
         let bounds = Rectangle::new(Some(constraints.lower()), Some(constraints.upper()));
-        let alm_problem = AlmProblem::new(bounds, set_c, set_y, psi, d_psi, f1, NO_MAPPING, rows, 0);
+        let alm_problem =
+            AlmProblem::new(bounds, set_c, set_y, psi, d_psi, f1, NO_MAPPING, rows, 0);
 
         let s = self.settings;
-        let cache = match self.cache.as_mut() {
-            Some(cache) => &mut cache.alm,
-            None => unreachable!("prepare sized the cache"),
-        };
+        let cache = sized_cache(&mut self.cache, dimension, rows, &s);
         let mut optimizer = AlmOptimizer::new(cache, alm_problem)
             .with_max_outer_iterations(s.max_outer_iterations)
             .with_max_inner_iterations(s.max_inner_iterations)

@@ -7,14 +7,15 @@ use mpc_core::{positive, CoreError};
 /// PANOC's termination test is its own (the fixed-point residual ‖µ − T_γ(µ)‖/γ of the
 /// forward-backward envelope, absolute) and not comparable to the SQP solvers' scaled first-order
 /// residual, so it has its own tolerance: the default is tight enough that PANOC reaches the cost
-/// the SQP solvers reach on the PPFC states (relative cost gap ≤ 1e-6).
+/// the SQP solvers reach on the PPFC states at h_p = 8 (relative cost gap ≤ 1e-6); see
+/// [`PanocSettings::for_horizon`] for other horizons.
 ///
 /// The wall-time budget and the iteration caps of [`mpc_core::SolverSettings`] still apply:
 /// `time_limit` bounds the augmented Lagrangian loop, `max_iterations` is not used (PANOC counts
 /// inner iterations in the thousands; see [`PanocSettings::max_inner_iterations`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PanocSettings {
-    /// Target ε of the inner PANOC solves (absolute fixed-point residual). Default `1e-4`.
+    /// Target ε of the inner PANOC solves (absolute fixed-point residual). Default `1e-5`.
     pub tolerance: f64,
     /// δ of the augmented Lagrangian loop: the accepted infeasibility of `l ≤ Aµ + c ≤ u`
     /// (rad, rad/s). Default `1e-6`.
@@ -34,7 +35,7 @@ pub struct PanocSettings {
 impl Default for PanocSettings {
     fn default() -> Self {
         Self {
-            tolerance: 1e-4,
+            tolerance: 1e-5,
             constraint_tolerance: 1e-6,
             lbfgs_memory: 10,
             max_inner_iterations: 5000,
@@ -46,6 +47,16 @@ impl Default for PanocSettings {
 }
 
 impl PanocSettings {
+    /// The settings the benchmark uses at horizon `horizon`: the defaults with the tolerance
+    /// `1e-5 · (8 / h_p)²`, the loosest of that form that reaches the SQP solvers' cost on the
+    /// default scenario's states (mean relative cost gap ≤ 1e-6) at h_p = 4 … 32: PANOC's
+    /// absolute fixed-point residual must shrink as the horizon (and the conditioning of the
+    /// OCP) grows.
+    pub fn for_horizon(horizon: usize) -> Self {
+        let ratio = 8.0 / horizon.max(1) as f64;
+        Self::default().with_tolerance(1e-5 * ratio * ratio)
+    }
+
     /// Sets [`PanocSettings::tolerance`].
     pub fn with_tolerance(mut self, tolerance: f64) -> Self {
         self.tolerance = tolerance;

@@ -7,9 +7,9 @@ use mpc_core::{CoreError, Problem, SolveReport, Solver, SolverSettings};
 use mpc_solvers::{AnySolver, SolverKind};
 use serde::{Deserialize, Serialize};
 
+use crate::bench::BenchError;
 #[cfg(feature = "panoc")]
 use crate::bench::PanocSolver;
-use crate::bench::BenchError;
 
 /// A benchmarked solver: the SQP solvers of `mpc-solvers` and, with the `panoc` feature, OpEn's
 /// PANOC.
@@ -58,15 +58,21 @@ impl BenchSolver {
         }
     }
 
-    /// A fresh solver of this kind with its default settings.
-    pub fn instance(self) -> BenchSolverInstance {
+    /// A fresh solver of this kind with its default settings (for PANOC, those of
+    /// [`crate::bench::PanocSettings::for_horizon`]).
+    #[cfg_attr(not(feature = "panoc"), allow(unused_variables))]
+    pub fn instance(self, horizon: usize) -> BenchSolverInstance {
         match self {
-            BenchSolver::PgSqp => BenchSolverInstance::Sqp(AnySolver::new(SolverKind::PgSqp)),
+            BenchSolver::PgSqp => {
+                BenchSolverInstance::Sqp(Box::new(AnySolver::new(SolverKind::PgSqp)))
+            }
             BenchSolver::ClarabelSqp => {
-                BenchSolverInstance::Sqp(AnySolver::new(SolverKind::ClarabelSqp))
+                BenchSolverInstance::Sqp(Box::new(AnySolver::new(SolverKind::ClarabelSqp)))
             }
             #[cfg(feature = "panoc")]
-            BenchSolver::Panoc => BenchSolverInstance::Panoc(Box::new(PanocSolver::new())),
+            BenchSolver::Panoc => {
+                BenchSolverInstance::Panoc(Box::new(PanocSolver::for_horizon(horizon)))
+            }
         }
     }
 }
@@ -106,7 +112,7 @@ impl FromStr for BenchSolver {
 /// A solver of any [`BenchSolver`] kind; implements [`Solver`] by dispatch.
 pub enum BenchSolverInstance {
     /// One of the SQP solvers.
-    Sqp(AnySolver),
+    Sqp(Box<AnySolver>),
     /// OpEn's PANOC.
     #[cfg(feature = "panoc")]
     Panoc(Box<PanocSolver>),

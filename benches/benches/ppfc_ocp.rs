@@ -1,0 +1,168 @@
+//! Criterion benchmarks of the PPFC's OCP on states recorded along the default scenario's closed
+//! loop: cost, cost + gradient (analytic, central finite differences) and one full OCP solve
+//! (Algorithm 2 included) for every solver, horizon and gradient.
+//!
+//! Each benchmark cycles through the recorded states, one state per iteration. Run with
+//! `cargo bench -p mpc-benches` (filter with e.g. `-- solve/pg-sqp`); nothing is asserted.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use mpc_benches::{Fixture, HorizonStates};
+use mpc_core::{DiscreteModes, ModeLoop, Problem};
+use mpc_solvers::{FiniteDifference, FiniteDifferenceScheme};
+use ppfc::bench::{BenchSolver, GradientKind};
+
+const HORIZONS: [usize; 4] = [4, 8, 16, 32];
+const STATES: usize = 16;
+
+fn fixture() -> Fixture {
+    match Fixture::new(&HORIZONS, STATES) {
+        Ok(fixture) => fixture,
+        Err(error) => panic!("cannot record the benchmark states: {error}"),
+    }
+}
+
+fn finite_difference(states: &HorizonStates) -> Vec<FiniteDifference<ppfc::PpfcProblem>> {
+    states
+        .problems
+        .iter()
+        .map(|p| FiniteDifference::new(p.clone(), FiniteDifferenceScheme::Central))
+        .collect()
+}
+
+fn evaluations(c: &mut Criterion, fixture: &Fixture) {
+    let mut group = c.benchmark_group("eval");
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(2));
+    for states in &fixture.horizons {
+        let hp = states.horizon;
+        let mut ws = states.problems[0].workspace();
+        let mut gradient = vec![0.0; states.problems[0].dimension()];
+        let count = states.problems.len();
+        let mut i = 0;
+        group.bench_function(BenchmarkId::new("cost", hp), |b| {
+            b.iter(|| {
+                i = (i + 1) % count;
+                states.problems[i].cost(&mut ws, black_box(&states.warm_starts[i]))
+            })
+        });
+        group.bench_function(BenchmarkId::new("cost-gradient/analytic", hp), |b| {
+            b.iter(|| {
+                i = (i + 1) % count;
+                states.problems[i].cost_gradient(
+                    &mut ws,
+                    black_box(&states.warm_starts[i]),
+                    &mut gradient,
+                )
+            })
+        });
+        let numeric = finite_difference(states);
+        let mut fd_ws = numeric[0].workspace();
+        group.bench_function(
+            BenchmarkId::new("cost-gradient/finite-difference", hp),
+            |b| {
+                b.iter(|| {
+                    i = (i + 1) % count;
+                    numeric[i].cost_gradient(
+                        &mut fd_ws,
+                        black_box(&states.warm_starts[i]),
+                        &mut gradient,
+                    )
+                })
+            },
+        );
+    }
+    group.finish();
+}
+
+/// Times full solves of `problems` from their warm starts, one state per iteration; only the
+/// Algorithm 2 loop is timed.
+fn time_solves<P: DiscreteModes>(
+    problems: &mut [P],
+    warm_starts: &[Vec<f64>],
+    solver: BenchSolver,
+    horizon: usize,
+    fixture: &Fixture,
+    iterations: u64,
+) -> Duration {
+    let mut ws = problems[0].workspace();
+    let mut instance = solver.instance(horizon);
+    let mut mode_loop = ModeLoop::new();
+    let mut mu = warm_starts[0].clone();
+    let mut total = Duration::ZERO;
+    for k in 0..iterations {
+        let i = k as usize % problems.len();
+        mu.copy_from_slice(&warm_starts[i]);
+        let start = Instant::now();
+        let report = mode_loop.run(
+            &mut problems[i],
+            &mut ws,
+            &mut instance,
+            &mut mu,
+            &fixture.settings,
+            &fixture.loop_settings,
+        );
+        total += start.elapsed();
+        black_box(report.ok());
+    }
+    total
+}
+
+fn solves(c: &mut Criterion, fixture: &Fixture) {
+    let mut group = c.benchmark_group("solve");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(3));
+    for states in &fixture.horizons {
+        let hp = states.horizon;
+        for &solver in BenchSolver::ALL {
+            for gradient in GradientKind::ALL {
+                let id = BenchmarkId::new(format!("{solver}/{gradient}"), hp);
+                match gradient {
+                    GradientKind::Analytic => {
+                        let mut problems = states.problems.clone();
+                        group.bench_function(id, |b| {
+                            b.iter_custom(|n| {
+                                time_solves(
+                                    &mut problems,
+                                    &states.warm_starts,
+                                    solver,
+                                    hp,
+                                    fixture,
+                                    n,
+                                )
+                            })
+                        });
+                    }
+                    GradientKind::FiniteDifference => {
+                        let mut problems = finite_difference(states);
+                        group.bench_function(id, |b| {
+                            b.iter_custom(|n| {
+                                time_solves(
+                                    &mut problems,
+                                    &states.warm_starts,
+                                    solver,
+                                    hp,
+                                    fixture,
+                                    n,
+                                )
+                            })
+                        });
+                    }
+                }
+            }
+        }
+    }
+    group.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    let fixture = fixture();
+    evaluations(c, &fixture);
+    solves(c, &fixture);
+}
+
+criterion_group!(ppfc_ocp, benches);
+criterion_main!(ppfc_ocp);

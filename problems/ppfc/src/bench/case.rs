@@ -1,0 +1,207 @@
+//! The benchmark's OCP at one horizon, on the selected recorded states.
+
+use mpc_core::{DiscreteModes, ModeLoop, ModeLoopSettings, Problem, SolverSettings};
+use mpc_solvers::PgSqp;
+
+use crate::bench::{BenchError, StateRecording};
+use crate::{PpfcProblem, PpfcWorkspace};
+
+/// The recorded run's OCP rebuilt with horizon h_p, the selected states and one warm start per
+/// state, identical for every solver.
+///
+/// The warm start at the recorded horizon is the controller's (the shifted previous solution).
+/// At any other horizon it is what a controller running at that horizon would have had: the
+/// previous cycle's state solved at h_p by PG-SQP (from the previous cycle's warm start,
+/// truncated or padded with its last stage) and shifted by one stage; where that solve is not
+/// usable, the state's own recorded warm start truncated or padded.
+#[derive(Debug, Clone)]
+pub struct HorizonCase {
+    problem: PpfcProblem,
+    evaluator: PpfcProblem,
+    workspace: PpfcWorkspace,
+    states: Vec<usize>,
+    warm_starts: Vec<Vec<f64>>,
+    modes: Vec<usize>,
+}
+
+impl HorizonCase {
+    /// Builds the case for `horizon` on the snapshots `states` of `recording`, preparing the warm
+    /// starts with `settings` (see the type's docs).
+    ///
+    /// # Errors
+    /// A zero horizon, an index out of range, or a set-up error of the preparation solves.
+    pub fn new(
+        recording: &StateRecording,
+        horizon: usize,
+        states: &[usize],
+        settings: &SolverSettings,
+        loop_settings: &ModeLoopSettings,
+    ) -> Result<Self, BenchError> {
+        if let Some(bad) = states
+            .iter()
+            .find(|s| **s == 0 || **s >= recording.snapshots().len())
+        {
+            return Err(BenchError::InvalidOption {
+                option: "states",
+                reason: format!(
+                    "snapshot {bad} has no previous cycle in a recording of {} cycles",
+                    recording.snapshots().len()
+                ),
+            });
+        }
+        let mut problem = recording.problem(horizon)?;
+        let mut workspace = problem.workspace();
+        let dof = problem.dof();
+        let recorded = recording.parameters().horizon;
+        let mut warm_starts = Vec::with_capacity(states.len());
+        let mut solver = PgSqp::new();
+        let mut mode_loop = ModeLoop::new();
+        for &state in states {
+            let own = recording.snapshots()[state].warm_start_for(horizon, dof);
+            if horizon == recorded {
+                warm_starts.push(own);
+                continue;
+            }
+            recording.set_state(&mut problem, state - 1)?;
+            let mut mu = recording.snapshots()[state - 1].warm_start_for(horizon, dof);
+            let report = mode_loop.run(
+                &mut problem,
+                &mut workspace,
+                &mut solver,
+                &mut mu,
+                settings,
+                loop_settings,
+            )?;
+            if report.solve.status.is_usable() {
+                problem.shift_warm_start(&mut mu);
+                warm_starts.push(mu);
+            } else {
+                warm_starts.push(own);
+            }
+        }
+        Ok(Self {
+            evaluator: problem.clone(),
+            modes: vec![0; horizon],
+            problem,
+            workspace,
+            states: states.to_vec(),
+            warm_starts,
+        })
+    }
+
+    /// The horizon h_p.
+    pub fn horizon(&self) -> usize {
+        self.problem.horizon()
+    }
+
+    /// Number of states.
+    pub fn len(&self) -> usize {
+        self.states.len()
+    }
+
+    /// Whether the case has no state.
+    pub fn is_empty(&self) -> bool {
+        self.states.is_empty()
+    }
+
+    /// The snapshot index of state `i`.
+    pub fn snapshot_index(&self, i: usize) -> usize {
+        self.states[i]
+    }
+
+    /// The warm start of state `i`.
+    pub fn warm_start(&self, i: usize) -> &[f64] {
+        &self.warm_starts[i]
+    }
+
+    /// The problem (at whatever state was last set).
+    pub fn problem(&self) -> &PpfcProblem {
+        &self.problem
+    }
+
+    /// Sets state `i` on `problem` (a problem of this case's horizon, e.g. a clone of
+    /// [`HorizonCase::problem`]).
+    ///
+    /// # Errors
+    /// [`crate::PpfcError::InvalidState`] when `problem` does not belong to the recording.
+    pub fn set_state(
+        &self,
+        recording: &StateRecording,
+        problem: &mut PpfcProblem,
+        i: usize,
+    ) -> Result<(), BenchError> {
+        recording.set_state(problem, self.states[i])?;
+        Ok(())
+    }
+
+    /// A copy of the problem set to state `i`.
+    ///
+    /// # Errors
+    /// As [`HorizonCase::set_state`].
+    pub fn problem_at(
+        &self,
+        recording: &StateRecording,
+        i: usize,
+    ) -> Result<PpfcProblem, BenchError> {
+        let mut problem = self.problem.clone();
+        self.set_state(recording, &mut problem, i)?;
+        Ok(problem)
+    }
+
+    /// The analytic cost and gradient of state `i` at its warm start, evaluated `repeats` times;
+    /// returns the mean wall time of one evaluation (µs).
+    ///
+    /// # Errors
+    /// As [`HorizonCase::set_state`].
+    pub fn time_evaluation(
+        &mut self,
+        recording: &StateRecording,
+        i: usize,
+        repeats: usize,
+        gradient: &mut [f64],
+    ) -> Result<f64, BenchError> {
+        recording.set_state(&mut self.problem, self.states[i])?;
+        let mu = &self.warm_starts[i];
+        let start = std::time::Instant::now();
+        let mut sink = 0.0;
+        for _ in 0..repeats {
+            sink +=
+                self.problem
+                    .cost_gradient(&mut self.workspace, std::hint::black_box(mu), gradient);
+        }
+        std::hint::black_box(sink);
+        Ok(start.elapsed().as_secs_f64() * 1e6 / repeats.max(1) as f64)
+    }
+
+    /// The cost of state `i` at `mu` under the segment indices Algorithm 1 assigns to `mu`, i.e.
+    /// the OCP's cost f(µ, K̂(µ)), comparable between solvers whatever modes they stopped at.
+    ///
+    /// # Errors
+    /// As [`HorizonCase::set_state`].
+    pub fn cost_at(
+        &mut self,
+        recording: &StateRecording,
+        i: usize,
+        mu: &[f64],
+    ) -> Result<f64, BenchError> {
+        recording.set_state(&mut self.evaluator, self.states[i])?;
+        self.evaluator
+            .modes_for(&mut self.workspace, mu, &mut self.modes);
+        self.evaluator.set_modes(&self.modes)?;
+        Ok(self.evaluator.cost(&mut self.workspace, mu))
+    }
+
+    /// The constraint violation of `mu` (bounds and state limits of state `i`).
+    ///
+    /// # Errors
+    /// As [`HorizonCase::set_state`].
+    pub fn violation_at(
+        &mut self,
+        recording: &StateRecording,
+        i: usize,
+        mu: &[f64],
+    ) -> Result<f64, BenchError> {
+        recording.set_state(&mut self.evaluator, self.states[i])?;
+        Ok(self.evaluator.constraints().max_violation(mu))
+    }
+}

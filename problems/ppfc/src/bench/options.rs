@@ -1,0 +1,178 @@
+//! The options of a benchmark run (the `bench` command line).
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use mpc_core::{ModeLoopSettings, SolverSettings};
+
+use crate::bench::{BenchError, BenchSolver, GradientKind, StateRecording};
+use crate::ScenarioConfig;
+
+/// What [`crate::bench::run_bench`] measures. Derives [`clap::Args`], so a command line can
+/// flatten it (`bench [--horizons 4,8,16,32] [--solvers …] [--states N] [--json FILE] …`);
+/// [`BenchOptions::default`] equals the command line's defaults.
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct BenchOptions {
+    /// Prediction horizons h_p to benchmark (the states are recorded at the scenario's h_p).
+    #[arg(long, value_delimiter = ',', default_values_t = [4, 8, 16, 32])]
+    pub horizons: Vec<usize>,
+    /// Solvers to benchmark (pg-sqp, clarabel-sqp and, with the `panoc` feature, panoc).
+    #[arg(long, value_delimiter = ',', default_values_t = BenchSolver::ALL.to_vec())]
+    pub solvers: Vec<BenchSolver>,
+    /// Gradients to benchmark every solver on: analytic, finite-difference.
+    #[arg(long, value_delimiter = ',', default_values_t = GradientKind::ALL.to_vec())]
+    pub gradients: Vec<GradientKind>,
+    /// Number of recorded states to solve, spread evenly over the closed-loop run.
+    #[arg(long, default_value_t = 50)]
+    pub states: usize,
+    /// Write the report as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// A TOML scenario to record the states from (default: the default scenario).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Seed of every random draw of the scenario (noise, dropouts, calibration error).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Record at most this many control cycles (default: the whole run).
+    #[arg(long)]
+    pub cycles: Option<usize>,
+    /// Wall-time budget of one benchmarked OCP solve, Algorithm 2 included (ms).
+    #[arg(long, default_value_t = 1000.0)]
+    pub time_limit_ms: f64,
+}
+
+impl Default for BenchOptions {
+    fn default() -> Self {
+        Self {
+            horizons: vec![4, 8, 16, 32],
+            solvers: BenchSolver::ALL.to_vec(),
+            gradients: GradientKind::ALL.to_vec(),
+            states: 50,
+            json: None,
+            config: None,
+            seed: None,
+            cycles: None,
+            time_limit_ms: 1000.0,
+        }
+    }
+}
+
+impl BenchOptions {
+    /// Checks every option.
+    ///
+    /// # Errors
+    /// [`BenchError::InvalidOption`] naming the first bad option.
+    pub fn validate(&self) -> Result<(), BenchError> {
+        let invalid = |option, reason: &str| {
+            Err(BenchError::InvalidOption {
+                option,
+                reason: reason.to_owned(),
+            })
+        };
+        if self.horizons.is_empty() || self.horizons.contains(&0) {
+            return invalid("horizons", "give at least one horizon, each ≥ 1");
+        }
+        if self.solvers.is_empty() {
+            return invalid("solvers", "give at least one solver");
+        }
+        if self.gradients.is_empty() {
+            return invalid("gradients", "give at least one gradient");
+        }
+        if self.states == 0 {
+            return invalid("states", "must be at least 1");
+        }
+        if self.cycles.is_some_and(|c| c < 2) {
+            return invalid(
+                "cycles",
+                "must be at least 2 (cycle 0 has no previous cycle)",
+            );
+        }
+        if !(self.time_limit_ms.is_finite() && self.time_limit_ms > 0.0) {
+            return invalid("time-limit-ms", "must be finite and > 0");
+        }
+        Ok(())
+    }
+
+    /// The scenario the states are recorded from: the `--config` file or the default scenario,
+    /// with `--seed` applied to the plant, the sensor and the calibration error.
+    ///
+    /// # Errors
+    /// [`crate::PpfcError::InvalidParameter`] for an unreadable or invalid file.
+    pub fn scenario(&self) -> Result<ScenarioConfig, BenchError> {
+        let mut config = match &self.config {
+            Some(file) => ScenarioConfig::from_toml_file(file)?,
+            None => ScenarioConfig::default(),
+        };
+        if let Some(seed) = self.seed {
+            config.plant.seed = seed;
+            config.sensor.seed = seed;
+            config.calibration.seed = seed;
+        }
+        Ok(config)
+    }
+
+    /// The settings of every benchmarked solve: the recorded controller's (tolerance, iteration
+    /// cap, Algorithm 2 settings) with the wall-time budget `--time-limit-ms`.
+    pub fn solver_settings(
+        &self,
+        recording: &StateRecording,
+    ) -> (SolverSettings, ModeLoopSettings) {
+        let controller = recording.controller_settings();
+        let budget = Duration::from_secs_f64(self.time_limit_ms * 1e-3);
+        (
+            controller.solver.with_time_limit(Some(budget)),
+            controller.mode_loop,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(Debug, Parser)]
+    struct Command {
+        #[command(flatten)]
+        options: BenchOptions,
+    }
+
+    #[test]
+    fn the_defaults_are_the_command_line_defaults() {
+        let parsed = Command::try_parse_from(["bench"]).unwrap();
+        assert_eq!(parsed.options, BenchOptions::default());
+        assert!(parsed.options.validate().is_ok());
+    }
+
+    #[test]
+    fn lists_parse_and_bad_values_are_named() {
+        let parsed = Command::try_parse_from([
+            "bench",
+            "--horizons",
+            "4,16",
+            "--solvers",
+            "clarabel-sqp",
+            "--gradients",
+            "analytic",
+            "--states",
+            "3",
+            "--json",
+            "/tmp/b.json",
+        ])
+        .unwrap()
+        .options;
+        assert_eq!(parsed.horizons, [4, 16]);
+        assert_eq!(parsed.solvers, [BenchSolver::ClarabelSqp]);
+        assert_eq!(parsed.gradients, [GradientKind::Analytic]);
+        assert_eq!(parsed.states, 3);
+        let error = Command::try_parse_from(["bench", "--solvers", "ipopt"]).unwrap_err();
+        assert!(error.to_string().contains("ipopt"), "{error}");
+        let bad = BenchOptions {
+            horizons: vec![8, 0],
+            ..BenchOptions::default()
+        };
+        assert!(bad.validate().unwrap_err().to_string().contains("horizons"));
+    }
+}

@@ -1,0 +1,264 @@
+//! Recording the OCP states along the closed-loop experiment.
+
+use std::sync::Arc;
+
+use mpc_kinematics::{Chain, PANDA_READY};
+use mpc_solvers::{AnySolver, SolverKind};
+use nalgebra::Isometry3;
+
+use crate::bench::OcpSnapshot;
+use crate::experiment::{apply_to_path, DistanceSensor, ForearmSurface};
+use crate::{
+    place_tool, ControllerSettings, DesiredPath, PpfcController, PpfcError, PpfcParameters,
+    PpfcProblem, ScenarioConfig, SimulatedRobot,
+};
+
+/// The OCP data of every cycle of a closed-loop run of a scenario with PG-SQP, and what is needed
+/// to rebuild its problem at any horizon.
+///
+/// The run is the one [`crate::run_scenario`] performs (same set-up, same order of measurement,
+/// control and plant update, same seeds) except that the solves have no wall-time budget, so the
+/// recorded states do not depend on the machine's load. It is driven cycle by cycle so each
+/// cycle's OCP data can be read off the controller: q₀ is the measured q, q̇₀ the controller's PPFC velocity before the
+/// cycle, u₀ and the warm start the previous solution (its first stage, and shifted), k₀ the
+/// segment the cycle tracked.
+#[derive(Debug, Clone)]
+pub struct StateRecording {
+    chain: Chain,
+    path: Arc<DesiredPath>,
+    parameters: PpfcParameters,
+    settings: ControllerSettings,
+    snapshots: Vec<OcpSnapshot>,
+    completed: bool,
+}
+
+impl StateRecording {
+    /// Runs the closed loop of `config` with PG-SQP (whatever solver the config names) for at most
+    /// `max_cycles` cycles (default: until the path is completed or the scenario's
+    /// `run.max_duration`), snapshotting every cycle.
+    ///
+    /// # Errors
+    /// What setting up the scenario or a control cycle returns.
+    pub fn record(config: &ScenarioConfig, max_cycles: Option<usize>) -> Result<Self, PpfcError> {
+        config.layer_height.validate()?;
+        let chain = scenario_chain(config)?;
+        let surface = ForearmSurface::new(&config.surface)?;
+        let path = Arc::new(match &config.run.path_csv {
+            Some(file) => DesiredPath::from_csv_file(file)?,
+            None => {
+                let print = config.raster.generate(&surface)?;
+                apply_to_path(&print.path, &config.calibration.transform()?)?
+            }
+        });
+        let seed: Vec<f64> = if chain.dof() == PANDA_READY.len() {
+            PANDA_READY.to_vec()
+        } else {
+            let limits = chain.limits();
+            limits
+                .position_min
+                .iter()
+                .zip(&limits.position_max)
+                .map(|(a, b)| 0.5 * (a + b))
+                .collect()
+        };
+        let q_start = place_tool(&chain, &seed, &path.points()[0], &path.normals()[0])?;
+        let mut settings = config.controller_settings()?;
+        settings.solver.time_limit = None;
+        let parameters = config.controller;
+        let problem = PpfcProblem::new(chain.clone(), path.clone(), parameters)?;
+        let mut controller = PpfcController::new(
+            problem,
+            AnySolver::new(SolverKind::PgSqp),
+            Box::new(config.layer_height),
+            settings,
+        )?;
+        let dt = parameters.dt;
+        let mut robot = SimulatedRobot::new(config.plant, &q_start, dt)?;
+        let mut sensor = DistanceSensor::new(&config.sensor)?;
+        let cycles = max_cycles.unwrap_or((config.run.max_duration / dt).ceil() as usize);
+
+        let n = chain.dof();
+        let mut measured = vec![0.0; n];
+        let mut true_kinematics = chain.workspace();
+        let mut snapshots = Vec::with_capacity(cycles.min(1 << 16));
+        let mut completed = false;
+        for cycle in 0..cycles {
+            robot.measure(&mut measured);
+            chain
+                .update(robot.positions(), &mut true_kinematics)
+                .map_err(|e| PpfcError::InvalidState {
+                    what: "robot joints",
+                    reason: e.to_string(),
+                })?;
+            let nozzle = *true_kinematics.position();
+            let axis = true_kinematics.tool_axis();
+            let layer_height = sensor.measure(&surface, &nozzle, &axis);
+            let qdot0 = controller.ppfc_velocity().to_vec();
+            let mut warm_start = controller.solution().to_vec();
+            let u0 = warm_start[..n].to_vec();
+            controller.problem().shift_warm_start(&mut warm_start);
+            let report = controller.step(&measured, layer_height)?;
+            snapshots.push(OcpSnapshot {
+                cycle,
+                q0: measured.clone(),
+                qdot0,
+                u0,
+                k0: report.tracked_segment,
+                warm_start,
+                solution: controller.solution().to_vec(),
+            });
+            if report.completed {
+                completed = true;
+                break;
+            }
+            robot.advance(controller.command(), dt);
+        }
+        Ok(Self {
+            chain,
+            path,
+            parameters,
+            settings,
+            snapshots,
+            completed,
+        })
+    }
+
+    /// One snapshot per recorded cycle, in order.
+    pub fn snapshots(&self) -> &[OcpSnapshot] {
+        &self.snapshots
+    }
+
+    /// Whether the run completed the path.
+    pub fn completed(&self) -> bool {
+        self.completed
+    }
+
+    /// The robot chain (with the print head).
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// The path handed to the controller.
+    pub fn path(&self) -> &Arc<DesiredPath> {
+        &self.path
+    }
+
+    /// The OCP parameters of the run (its horizon is the recorded one).
+    pub fn parameters(&self) -> &PpfcParameters {
+        &self.parameters
+    }
+
+    /// The controller settings of the run (without a wall-time budget).
+    pub fn controller_settings(&self) -> &ControllerSettings {
+        &self.settings
+    }
+
+    /// The run's OCP with horizon `horizon` (the state is set per snapshot by the caller).
+    ///
+    /// # Errors
+    /// [`PpfcError::InvalidParameter`] for a zero horizon.
+    pub fn problem(&self, horizon: usize) -> Result<PpfcProblem, PpfcError> {
+        let parameters = PpfcParameters {
+            horizon,
+            ..self.parameters
+        };
+        PpfcProblem::new(self.chain.clone(), self.path.clone(), parameters)
+    }
+
+    /// Sets `problem`'s state to snapshot `index`.
+    ///
+    /// # Errors
+    /// [`PpfcError::InvalidState`] (cannot happen for a snapshot of this recording).
+    pub fn set_state(&self, problem: &mut PpfcProblem, index: usize) -> Result<(), PpfcError> {
+        let s = &self.snapshots[index];
+        problem.set_state(&s.q0, &s.qdot0, &s.u0, s.k0)
+    }
+
+    /// `count` snapshot indices spread evenly over the run, skipping cycle 0 (whose warm start is
+    /// all zeros and which has no previous cycle); every index when `count` is larger.
+    pub fn select(&self, count: usize) -> Vec<usize> {
+        spread(self.snapshots.len(), count)
+    }
+}
+
+/// `count` indices spread evenly over `1..len` (all of them when there are fewer).
+fn spread(len: usize, count: usize) -> Vec<usize> {
+    let available = len.saturating_sub(1);
+    if count >= available {
+        return (1..len).collect();
+    }
+    (0..count).map(|i| 1 + i * available / count).collect()
+}
+
+/// The scenario's chain with its print head.
+fn scenario_chain(config: &ScenarioConfig) -> Result<Chain, PpfcError> {
+    let chain = match &config.robot.urdf {
+        None => Chain::panda(),
+        Some(file) => Chain::from_urdf_file(file, &config.robot.base_link, &config.robot.tip_link)
+            .map_err(|e| PpfcError::InvalidParameter {
+                field: "robot.urdf",
+                reason: e.to_string(),
+            })?,
+    };
+    let tool = config.robot.tool_length;
+    if !(tool.is_finite() && tool >= 0.0) {
+        return Err(PpfcError::InvalidParameter {
+            field: "robot.tool_length",
+            reason: format!("must be finite and ≥ 0 m, got {tool}"),
+        });
+    }
+    Ok(chain.with_tool(Isometry3::translation(0.0, 0.0, tool)))
+}
+
+#[cfg(test)]
+mod tests {
+    use mpc_core::{ModeLoop, Problem};
+
+    use super::*;
+
+    /// Solving a snapshot's OCP again from its warm start gives the controller's solution: the
+    /// snapshot holds exactly the data the controller solved from.
+    #[test]
+    fn snapshots_replay_to_the_controllers_solutions() {
+        let recording = StateRecording::record(&ScenarioConfig::default(), Some(40)).unwrap();
+        assert_eq!(recording.snapshots().len(), 40);
+        assert!(!recording.completed());
+        let horizon = recording.parameters().horizon;
+        let mut problem = recording.problem(horizon).unwrap();
+        let mut workspace = problem.workspace();
+        let settings = recording.controller_settings();
+        assert_eq!(settings.solver.time_limit, None);
+        let mut solver = AnySolver::new(SolverKind::PgSqp);
+        let mut mode_loop = ModeLoop::new();
+        for index in [1, 17, 39] {
+            let snapshot = &recording.snapshots()[index];
+            assert_eq!(snapshot.cycle, index);
+            assert_eq!(snapshot.u0, recording.snapshots()[index - 1].solution[..7]);
+            recording.set_state(&mut problem, index).unwrap();
+            let mut mu = snapshot.warm_start.clone();
+            mode_loop
+                .run(
+                    &mut problem,
+                    &mut workspace,
+                    &mut solver,
+                    &mut mu,
+                    &settings.solver,
+                    &settings.mode_loop,
+                )
+                .unwrap();
+            let gap = mu
+                .iter()
+                .zip(&snapshot.solution)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(gap < 1e-6, "cycle {index}: solutions differ by {gap}");
+        }
+    }
+
+    #[test]
+    fn spread_covers_the_run_without_cycle_zero() {
+        assert_eq!(spread(5, 10), [1, 2, 3, 4]);
+        assert_eq!(spread(11, 5), [1, 3, 5, 7, 9]);
+        assert_eq!(spread(1, 3), Vec::<usize>::new());
+    }
+}

@@ -1,0 +1,65 @@
+//! The benchmark report as a text table.
+
+use std::fmt::Write;
+
+use crate::bench::BenchReport;
+
+/// One row per record: solves, converged solves, the solve time statistics (µs), the mean solve
+/// time in units of one analytic cost + gradient evaluation at that horizon (`mean/eval`), mean
+/// iterations, mean cost gap and largest violation.
+pub(crate) fn format(report: &BenchReport) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "PPFC OCP solve benchmark — {}", report.machine);
+    let evaluations: Vec<String> = report
+        .eval_time_us
+        .iter()
+        .map(|(hp, us)| format!("h_p {hp}: {us:.2} µs"))
+        .collect();
+    let _ = writeln!(
+        out,
+        "one analytic cost + gradient evaluation: {}",
+        evaluations.join(", ")
+    );
+    let _ = writeln!(
+        out,
+        "{:<13} {:>3} {:<17} {:>6} {:>5} {:>10} {:>10} {:>10} {:>10} {:>9} {:>7} {:>9} {:>9}",
+        "solver",
+        "h_p",
+        "gradient",
+        "solves",
+        "conv",
+        "mean µs",
+        "p50 µs",
+        "p99 µs",
+        "max µs",
+        "mean/eval",
+        "iters",
+        "cost gap",
+        "max viol"
+    );
+    for r in &report.records {
+        let per_eval = report
+            .eval_time_us
+            .get(&r.horizon)
+            .map_or(f64::NAN, |eval| r.solve_time_us.mean / eval);
+        let t = &r.solve_time_us;
+        let _ = writeln!(
+            out,
+            "{:<13} {:>3} {:<17} {:>6} {:>5} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>9.1} {:>7.2} {:>9.1e} {:>9.1e}",
+            r.solver.name(),
+            r.horizon,
+            r.gradient.name(),
+            r.solves,
+            r.converged,
+            t.mean,
+            t.p50,
+            t.p99,
+            t.max,
+            per_eval,
+            r.iterations_mean,
+            r.cost_gap,
+            r.max_violation
+        );
+    }
+    out
+}
