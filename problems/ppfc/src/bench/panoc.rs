@@ -25,7 +25,8 @@ const MULTIPLIER_BOUND: f64 = 1e12;
 /// - the linear constraints `l ≤ Aµ + c ≤ u` are the ALM mapping F₁(µ) = Aµ + c into the box
 ///   C = [l, u], with multipliers y (reset to 0 at every solve, like the SQP solvers' duals);
 /// - the inner cost is ψ(µ) = f(µ) + (c/2)·dist²(F₁(µ) + y/c, C), with gradient
-///   ∇f(µ) + c Aᵀ(t − Π_C(t)), t = F₁(µ) + y/c, evaluated without allocation.
+///   ∇f(µ) + c Aᵀ(t − Π_C(t)), t = F₁(µ) + y/c, evaluated without allocation (Aµ + c is reused
+///   between ψ and ∇ψ at the same µ, and Aᵀ is skipped when every row is inside its interval).
 ///
 /// Run through [`mpc_core::ModeLoop`] it solves exactly the frozen-mode problems the SQP solvers
 /// solve. The report's cost, violation and optimality are those of the returned µ
@@ -54,8 +55,13 @@ struct SizedCache {
     alm: AlmCache,
 }
 
+/// Buffers of the penalty term: `Aµ + c` for the cached µ, the residual `t − Π(t)` and `Aᵀ`
+/// of it.
 #[derive(Debug, Default)]
 struct PenaltyScratch {
+    cached: bool,
+    cached_mu: Vec<f64>,
+    mapped: Vec<f64>,
     residual: Vec<f64>,
     pullback: Vec<f64>,
 }
@@ -123,18 +129,29 @@ fn sized_cache<'c>(
     &mut sized.alm
 }
 
-/// `t = Aµ + c + y/c_pen` and `t − Π_[l,u](t)` into `residual`; returns ‖t − Π(t)‖².
+/// `t − Π_[l,u](t)` with `t = Aµ + c + y/c_pen` into `scratch.residual`; returns ‖t − Π(t)‖².
+///
+/// `Aµ + c` is cached for the last µ: PANOC evaluates ψ and ∇ψ at the same point back to back.
 fn penalty_residual(
     linear: &LinearConstraints,
     mu: &[f64],
     multipliers: &[f64],
     penalty: f64,
-    residual: &mut [f64],
+    scratch: &mut PenaltyScratch,
 ) -> f64 {
-    linear.apply(mu, residual);
+    if !(scratch.cached && scratch.cached_mu == mu) {
+        linear.apply(mu, &mut scratch.mapped);
+        scratch.cached_mu.copy_from_slice(mu);
+        scratch.cached = true;
+    }
     let mut squared = 0.0;
-    for (row, (r, y)) in residual.iter_mut().zip(multipliers).enumerate() {
-        let t = *r + y / penalty;
+    for (row, (r, (m, y))) in scratch
+        .residual
+        .iter_mut()
+        .zip(scratch.mapped.iter().zip(multipliers))
+        .enumerate()
+    {
+        let t = m + y / penalty;
         *r = t - t.clamp(linear.lower()[row], linear.upper()[row]);
         squared += *r * *r;
     }
@@ -170,6 +187,9 @@ impl Solver for PanocSolver {
         self.zeros.clear();
         self.zeros.resize(rows, 0.0);
         let buffers = self.scratch.get_mut();
+        buffers.cached = false;
+        buffers.cached_mu.resize(dimension, 0.0);
+        buffers.mapped.resize(rows, 0.0);
         buffers.residual.resize(rows, 0.0);
         buffers.pullback.resize(dimension, 0.0);
         self.start.clear();
@@ -184,8 +204,8 @@ impl Solver for PanocSolver {
             let mut cost = problem.cost(&mut workspace.borrow_mut(), u);
             if let (Some(linear), Some((&penalty, y))) = (linear, xi.split_first()) {
                 if penalty > 0.0 {
-                    let residual = &mut scratch.borrow_mut().residual;
-                    cost += 0.5 * penalty * penalty_residual(linear, u, y, penalty, residual);
+                    let scratch = &mut *scratch.borrow_mut();
+                    cost += 0.5 * penalty * penalty_residual(linear, u, y, penalty, scratch);
                 }
             }
             if !cost.is_finite() {
@@ -199,10 +219,12 @@ impl Solver for PanocSolver {
             let cost = problem.cost_gradient(&mut workspace.borrow_mut(), u, gradient);
             if let (Some(linear), Some((&penalty, y))) = (linear, xi.split_first()) {
                 let scratch = &mut *scratch.borrow_mut();
-                penalty_residual(linear, u, y, penalty, &mut scratch.residual);
-                linear.apply_transpose(&scratch.residual, &mut scratch.pullback);
-                for (g, p) in gradient.iter_mut().zip(&scratch.pullback) {
-                    *g += penalty * p;
+                // Aᵀ(t − Π(t)) vanishes where every row is inside its interval.
+                if penalty_residual(linear, u, y, penalty, scratch) > 0.0 {
+                    linear.apply_transpose(&scratch.residual, &mut scratch.pullback);
+                    for (g, p) in gradient.iter_mut().zip(&scratch.pullback) {
+                        *g += penalty * p;
+                    }
                 }
             }
             if !cost.is_finite() || gradient.iter().any(|g| !g.is_finite()) {
