@@ -1,5 +1,6 @@
 //! Criterion benchmarks of the PPFC's OCP on states recorded along the default scenario's closed
-//! loop: cost, cost + gradient (analytic, central finite differences) and one full OCP solve
+//! loop: cost, cost + gradient (analytic, central finite differences), cost + gradient +
+//! Gauss-Newton curvature (what the SQP solvers evaluate per iteration) and one full OCP solve
 //! (Algorithm 2 included) for every solver, horizon and gradient.
 //!
 //! Each benchmark cycles through the recorded states, one state per iteration. Run with
@@ -10,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use mpc_benches::{Fixture, HorizonStates};
-use mpc_core::{DiscreteModes, ModeLoop, Problem};
+use mpc_core::{Curvature, DenseMatrix, DiscreteModes, ModeLoop, Problem};
 use mpc_solvers::{FiniteDifference, FiniteDifferenceScheme};
 use ppfc::bench::{BenchSolver, GradientKind};
 
@@ -55,6 +56,18 @@ fn evaluations(c: &mut Criterion, fixture: &Fixture) {
                     &mut ws,
                     black_box(&states.warm_starts[i]),
                     &mut gradient,
+                )
+            })
+        });
+        let mut hessian = DenseMatrix::zeros(gradient.len(), gradient.len());
+        group.bench_function(BenchmarkId::new("cost-gradient-curvature", hp), |b| {
+            b.iter(|| {
+                i = (i + 1) % count;
+                states.problems[i].cost_gradient_curvature(
+                    &mut ws,
+                    black_box(&states.warm_starts[i]),
+                    &mut gradient,
+                    &mut hessian,
                 )
             })
         });
