@@ -256,6 +256,18 @@ mod tests {
     }
 
     #[test]
+    fn recordings_are_reproducible_and_seeded() {
+        let config = ScenarioConfig::default();
+        let first = StateRecording::record(&config, Some(6)).unwrap();
+        let again = StateRecording::record(&config, Some(6)).unwrap();
+        assert_eq!(first.snapshots(), again.snapshots());
+        let mut reseeded = config.clone();
+        reseeded.plant.seed += 1;
+        let other = StateRecording::record(&reseeded, Some(6)).unwrap();
+        assert_ne!(first.snapshots()[1].q0, other.snapshots()[1].q0);
+    }
+
+    #[test]
     fn spread_covers_the_run_without_cycle_zero() {
         assert_eq!(spread(5, 10), [1, 2, 3, 4]);
         assert_eq!(spread(11, 5), [1, 3, 5, 7, 9]);
