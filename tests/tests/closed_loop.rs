@@ -11,20 +11,28 @@
 
 use mpc_solvers::SolverKind;
 use ppfc::experiment::RasterConfig;
-use ppfc::{run_scenario, ScenarioConfig};
+use ppfc::{run_scenario, RunConfig, ScenarioConfig, SolverConfig};
 
 fn small_scenario(solver: SolverKind) -> ScenarioConfig {
-    let mut config = ScenarioConfig::default();
-    config.raster = RasterConfig {
-        axial_length: 0.004,
-        arc_width: 0.001,
-        ..RasterConfig::default()
-    };
-    config.solver.name = solver.name().to_owned();
-    // Debug builds are slow: a generous budget keeps the outcome independent of the machine.
-    config.solver.time_limit_ms = 1000.0;
-    config.run.max_duration = 20.0;
-    config
+    let defaults = ScenarioConfig::default();
+    ScenarioConfig {
+        raster: RasterConfig {
+            axial_length: 0.004,
+            arc_width: 0.001,
+            ..defaults.raster
+        },
+        solver: SolverConfig {
+            name: solver.name().to_owned(),
+            // Debug builds are slow: a generous budget keeps the outcome machine-independent.
+            time_limit_ms: 1000.0,
+            ..defaults.solver.clone()
+        },
+        run: RunConfig {
+            max_duration: 20.0,
+            ..defaults.run.clone()
+        },
+        ..defaults
+    }
 }
 
 #[test]

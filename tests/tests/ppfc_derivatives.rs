@@ -36,10 +36,10 @@ fn every_term_and_the_total_match_finite_differences() {
                 evaluate(&case.mu, &mut analytic);
                 let mut scratch = vec![0.0; m];
                 let scale = analytic.iter().fold(0.0f64, |a, g| a.max(g.abs()));
-                for i in 0..m {
-                    let h = 1e-3 * case.mu[i].abs().max(1.0);
+                for (i, (&exact, &at)) in analytic.iter().zip(&case.mu).enumerate() {
+                    let h = 1e-3 * at.abs().max(1.0);
                     let numeric = richardson(&mut |x| evaluate(x, &mut scratch), &case.mu, i, h);
-                    let error = (analytic[i] - numeric).abs() / scale.max(1e-9);
+                    let error = (exact - numeric).abs() / scale.max(1e-9);
                     worst = worst.max(error);
                     let name = if term == problem.term_count() {
                         "total"
@@ -47,9 +47,8 @@ fn every_term_and_the_total_match_finite_differences() {
                         problem.term_name(term)
                     };
                     assert!(
-                        error <= 1e-6 || (analytic[i] - numeric).abs() < 1e-10,
-                        "{kind:?} sample {sample}, term {name}, component {i}: analytic {} vs numeric {numeric} (relative {error:e})",
-                        analytic[i]
+                        error <= 1e-6 || (exact - numeric).abs() < 1e-10,
+                        "{kind:?} sample {sample}, term {name}, component {i}: analytic {exact} vs numeric {numeric} (relative {error:e})"
                     );
                 }
             }
@@ -163,15 +162,15 @@ fn the_printed_input_rate_gradient_is_wrong_and_ours_is_right() {
     let mut ours = vec![0.0; problem.dimension()];
     problem.term_cost_gradient(&mut ws, term, &case.mu, &mut ours);
     let mut scratch = vec![0.0; problem.dimension()];
-    for i in 0..problem.dimension() {
+    for (i, &exact) in ours.iter().enumerate() {
         let numeric = richardson(
             &mut |x| problem.term_cost_gradient(&mut ws, term, x, &mut scratch),
             &case.mu,
             i,
             1e-3,
         );
-        let printed = 0.5 * ours[i];
-        assert!((ours[i] - numeric).abs() <= 1e-9 * numeric.abs().max(1.0));
+        let printed = 0.5 * exact;
+        assert!((exact - numeric).abs() <= 1e-9 * numeric.abs().max(1.0));
         if numeric.abs() > 1e-6 {
             assert!((printed - numeric).abs() > 0.4 * numeric.abs());
         }
