@@ -1,17 +1,23 @@
 //! A short description of the machine a benchmark ran on.
 
-/// The CPU model (from `/proc/cpuinfo` where it exists) and the number of cores available to
-/// the process, e.g. `"AMD EPYC 7B13 (2 cores)"`.
+/// The CPU model and core count (from `/proc/cpuinfo` where it exists), and how many of the
+/// cores the process may use when that is fewer (e.g. under `taskset`):
+/// `"AMD EPYC 7B13 (2 cores)"`, `"AMD EPYC 7B13 (2 cores, 1 available)"`.
 pub fn machine_description() -> String {
-    let model = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|info| cpu_model(&info))
-        .unwrap_or_else(|| std::env::consts::ARCH.to_owned());
-    let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    format!(
-        "{model} ({cores} core{})",
-        if cores == 1 { "" } else { "s" }
-    )
+    let info = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let model = cpu_model(&info).unwrap_or_else(|| std::env::consts::ARCH.to_owned());
+    let available = std::thread::available_parallelism().map_or(1, usize::from);
+    let cores = info
+        .lines()
+        .filter(|line| line.starts_with("processor"))
+        .count()
+        .max(available);
+    let plural = if cores == 1 { "" } else { "s" };
+    if available < cores {
+        format!("{model} ({cores} core{plural}, {available} available)")
+    } else {
+        format!("{model} ({cores} core{plural})")
+    }
 }
 
 /// The first `model name` of a `/proc/cpuinfo` text.
