@@ -1,12 +1,24 @@
-//! The simulated closed loop of Section V: controller, robot, distance sensor and surface.
+//! The simulated closed loop of Section V: controller, robot, distance sensor and surface, with
+//! the stop rule, controlled stops and the event log.
+
+use std::time::Instant;
 
 use mpc_core::Solver;
 use mpc_kinematics::KinematicsWorkspace;
 use nalgebra::Vector3;
 
 use crate::error::PpfcError;
+use crate::events::{EventKind, EventLog};
 use crate::experiment::{DistanceSensor, ForearmSurface};
+use crate::limit_stage::LimitAction;
+use crate::reading_gate::GateDecision;
+use crate::stop_rule::{ProgressMonitor, StopReason, StopRule};
+use crate::surface_shift::SurfaceShift;
 use crate::{PpfcController, SimulatedRobot};
+
+/// Longest controlled stop (s) before the run ends anyway (`stopped_safely` stays false); braking
+/// from the Panda's top speed within its acceleration limits takes well under a second.
+const MAX_BRAKING_TIME: f64 = 5.0;
 
 /// One control cycle of the closed loop, as logged (SI units, base frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,6 +54,10 @@ pub struct CycleRecord {
     pub normal_speed: f64,
     /// Whether the limit stage changed the command.
     pub limited: bool,
+    /// Whether the cycle was one of a controlled stop (no OCP solved).
+    pub braking: bool,
+    /// Wall time of the whole cycle: sensing, control and simulation (µs).
+    pub cycle_time_us: f64,
 }
 
 /// The log of a closed-loop run: one [`CycleRecord`] per cycle plus the joint data, flat.
@@ -59,6 +75,12 @@ pub struct ClosedLoopLog {
     pub joint_commands: Vec<f64>,
     /// Whether the path was completed.
     pub completed: bool,
+    /// Why the stop rule stopped the run (`None` when the path was completed).
+    pub stop_reason: Option<StopReason>,
+    /// Whether a controlled stop brought the robot to rest.
+    pub stopped_safely: bool,
+    /// The run's events.
+    pub events: EventLog,
 }
 
 /// Everything the closed loop needs besides the controller.
@@ -69,16 +91,25 @@ pub struct Plant<'a> {
     pub sensor: &'a mut DistanceSensor,
     /// The true surface (the sensor measures it; the controller's path was built on an estimate).
     pub surface: &'a ForearmSurface,
+    /// A sudden move of the true surface during the run, if any.
+    pub surface_shift: Option<SurfaceShift>,
 }
 
-/// Runs the closed loop until the path is completed or `max_cycles` cycles have run, calling
-/// `progress` with the fraction of the path done after every cycle.
+/// Runs the closed loop until the path is completed or the run is stopped, calling `progress`
+/// with the fraction of the path done after every cycle.
+///
+/// The `stop_rule` is checked after every cycle, and `max_cycles` cycles end the run as
+/// [`StopReason::MaxDuration`]: either way the controller then brakes to rest
+/// ([`PpfcController::brake`]) and the log reports `stopped_safely` once the command is zero.
+/// Every fallback, time limit, limit-stage action, sensor dropout, rejected outlier, surface
+/// shift and stop is counted in [`ClosedLoopLog::events`].
 ///
 /// # Errors
 /// What [`PpfcController::step`] returns.
 pub fn run_closed_loop<S: Solver>(
     controller: &mut PpfcController<S>,
     plant: Plant<'_>,
+    stop_rule: StopRule,
     max_cycles: usize,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ClosedLoopLog, PpfcError> {
@@ -95,7 +126,23 @@ pub fn run_closed_loop<S: Solver>(
         cycles: Vec::with_capacity(max_cycles.min(1 << 20)),
         ..ClosedLoopLog::default()
     };
-    for cycle in 0..max_cycles {
+    let mut monitor = ProgressMonitor::new(stop_rule);
+    let mut shifted = false;
+    let mut segment = 0;
+    let max_braking_cycles = (MAX_BRAKING_TIME / dt).ceil() as usize;
+    let mut braking_cycles = 0;
+    for cycle in 0.. {
+        let started = Instant::now();
+        let time = cycle as f64 * dt;
+        if log.stop_reason.is_none() && cycle >= max_cycles {
+            log.stop_reason = Some(StopReason::MaxDuration);
+            log.events.record(
+                cycle,
+                time,
+                EventKind::ControlledStop,
+                StopReason::MaxDuration.name(),
+            );
+        }
         plant.robot.measure(&mut measured);
         let kinematics_error = |e: mpc_kinematics::KinematicsError| PpfcError::InvalidState {
             what: "robot joints",
@@ -109,43 +156,126 @@ pub fn run_closed_loop<S: Solver>(
             .map_err(kinematics_error)?;
         let nozzle = *true_kinematics.position();
         let axis = true_kinematics.tool_axis();
-        let true_layer_height = plant.sensor.true_distance(plant.surface, &nozzle, &axis);
-        let measured_layer_height = plant.sensor.measure(plant.surface, &nozzle, &axis);
-        let report = controller.step(&measured, measured_layer_height)?;
-        let (outer_iterations, iterations, converged) =
-            report.mode_loop.map_or((0, 0, false), |r| {
-                (
-                    r.outer_iterations,
-                    r.total_iterations,
-                    r.solve.status.is_converged(),
-                )
-            });
-        log.cycles.push(CycleRecord {
-            time: cycle as f64 * dt,
+        // A translated surface seen from the nozzle is the original seen from nozzle − offset.
+        let offset = plant
+            .surface_shift
+            .map_or_else(Vector3::zeros, |s| s.offset_at(time));
+        if !shifted && offset != Vector3::zeros() {
+            shifted = true;
+            log.events.record(cycle, time, EventKind::SurfaceShift, "");
+        }
+        let sensed = nozzle - offset;
+        let true_layer_height = plant.sensor.true_distance(plant.surface, &sensed, &axis);
+        let measured_layer_height = plant.sensor.measure(plant.surface, &sensed, &axis);
+        match (true_layer_height, measured_layer_height) {
+            (None, _) => log
+                .events
+                .record(cycle, time, EventKind::SensorOutOfRange, ""),
+            (Some(_), None) => log.events.record(cycle, time, EventKind::SensorDropout, ""),
+            (Some(_), Some(_)) => {}
+        }
+        let mut record = CycleRecord {
+            time,
             tool_position: *measured_kinematics.position(),
             tool_axis: measured_kinematics.tool_axis(),
             true_position: nozzle,
             true_layer_height,
             measured_layer_height,
-            tracked_segment: report.tracked_segment,
-            arc_length: path.arc_length(report.tracked_segment, report.abscissa),
-            solve_time_us: report.solve_time.as_secs_f64() * 1e6,
-            outer_iterations,
-            iterations,
-            converged,
-            fallback: report.fallback,
-            normal_speed: report.normal_speed,
-            limited: report.limit_action != crate::LimitAction::default(),
-        });
+            tracked_segment: segment,
+            arc_length: 0.0,
+            solve_time_us: 0.0,
+            outer_iterations: 0,
+            iterations: 0,
+            converged: false,
+            fallback: false,
+            normal_speed: 0.0,
+            limited: false,
+            braking: false,
+            cycle_time_us: 0.0,
+        };
+        let mut completed = false;
+        let limit_action = if log.stop_reason.is_some() {
+            let action = controller.brake(&measured)?;
+            braking_cycles += 1;
+            let (k, lambda) = path.closest_segment(&record.tool_position, segment);
+            segment = k;
+            record.tracked_segment = k;
+            record.arc_length = path.arc_length(k, lambda);
+            record.braking = true;
+            action
+        } else {
+            let report = controller.step(&measured, measured_layer_height)?;
+            if let Some(r) = report.mode_loop {
+                record.outer_iterations = r.outer_iterations;
+                record.iterations = r.total_iterations;
+                record.converged = r.solve.status.is_converged();
+            }
+            segment = report.tracked_segment;
+            record.tracked_segment = segment;
+            record.arc_length = path.arc_length(segment, report.abscissa);
+            record.solve_time_us = report.solve_time.as_secs_f64() * 1e6;
+            record.fallback = report.fallback;
+            record.normal_speed = report.normal_speed;
+            if report.fallback {
+                log.events
+                    .record(cycle, time, EventKind::SolverFallback, "");
+            }
+            if report.time_limited {
+                log.events
+                    .record(cycle, time, EventKind::SolverTimeLimit, "");
+            }
+            match report.feedback {
+                GateDecision::Rejected => {
+                    log.events
+                        .record(cycle, time, EventKind::OutlierRejected, "")
+                }
+                GateDecision::Reacquired => {
+                    log.events
+                        .record(cycle, time, EventKind::ReadingReacquired, "")
+                }
+                GateDecision::Accepted | GateDecision::Missing => {}
+            }
+            completed = report.completed;
+            if !completed {
+                if let Some(reason) = monitor.update(time, record.arc_length, report.fallback) {
+                    log.stop_reason = Some(reason);
+                    log.events
+                        .record(cycle, time, EventKind::ControlledStop, reason.name());
+                }
+            }
+            report.limit_action
+        };
+        record.limited = limit_action != LimitAction::default();
+        for (happened, kind) in [
+            (limit_action.scaled, EventKind::LimitScaled),
+            (limit_action.clamped, EventKind::LimitClamped),
+            (limit_action.non_finite, EventKind::LimitNonFinite),
+        ] {
+            if happened {
+                log.events.record(cycle, time, kind, "");
+            }
+        }
         log.joint_positions
             .extend_from_slice(plant.robot.positions());
         log.joint_commands.extend_from_slice(controller.command());
-        progress(path.arc_length(report.tracked_segment, report.abscissa) / path.length());
-        if report.completed {
+        progress(record.arc_length / path.length());
+        if completed {
+            record.cycle_time_us = started.elapsed().as_secs_f64() * 1e6;
+            log.cycles.push(record);
             log.completed = true;
             break;
         }
+        let at_rest = record.braking && controller.at_rest();
+        if at_rest {
+            log.stopped_safely = true;
+            log.events.record(cycle, time, EventKind::StoppedAtRest, "");
+        }
         plant.robot.advance(controller.command(), dt);
+        record.cycle_time_us = started.elapsed().as_secs_f64() * 1e6;
+        log.cycles.push(record);
+        if at_rest || braking_cycles >= max_braking_cycles {
+            break;
+        }
     }
     Ok(log)
 }

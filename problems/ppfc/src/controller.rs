@@ -3,7 +3,8 @@
 use std::time::{Duration, Instant};
 
 use mpc_core::{
-    ModeLoop, ModeLoopReport, ModeLoopSettings, Problem, SolveStatus, Solver, SolverSettings,
+    ModeLoop, ModeLoopReport, ModeLoopSettings, ModeLoopStop, Problem, SolveStatus, Solver,
+    SolverSettings,
 };
 use mpc_kinematics::KinematicsWorkspace;
 
@@ -11,6 +12,7 @@ use crate::decoupling::{normal_translation, remove_normal_translation};
 use crate::error::PpfcError;
 use crate::external_controller::ExternalController;
 use crate::limit_stage::{LimitAction, LimitStage};
+use crate::reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
 use crate::{PpfcProblem, PpfcWorkspace};
 
 /// Settings of the control scheme around the OCP.
@@ -29,6 +31,8 @@ pub struct ControllerSettings {
     /// off only to study its effect (without it the k_q̇ term lets the tool dive into the
     /// surface, see the errata's notes).
     pub project_normal_translation: bool,
+    /// Outlier rejection on the external controller's feedback.
+    pub reading_gate: ReadingGateSettings,
 }
 
 impl Default for ControllerSettings {
@@ -42,6 +46,7 @@ impl Default for ControllerSettings {
             limit_margin: 0.98,
             completion_tolerance: 20e-6,
             project_normal_translation: true,
+            reading_gate: ReadingGateSettings::default(),
         }
     }
 }
@@ -55,6 +60,10 @@ pub struct StepReport {
     pub solve_time: Duration,
     /// Whether the shifted previous solution replaced an unusable solve.
     pub fallback: bool,
+    /// Whether the solve ran out of its wall-time budget.
+    pub time_limited: bool,
+    /// What the reading gate did with the external controller's feedback.
+    pub feedback: GateDecision,
     /// The segment k0 tracked after Algorithm 1 on the measured tool position.
     pub tracked_segment: usize,
     /// λ of the measured tool position on the tracked segment (m).
@@ -70,7 +79,9 @@ pub struct StepReport {
 /// The scheme of Fig. 4 around a [`PpfcProblem`] and any [`Solver`]:
 /// (a) the PPFC solved from the measured state through Algorithm 2, warm-started from the shifted
 /// previous solution; (b) u₁ integrated into q̇′_f; (c) q̇′_f projected so that nᵀJ_p q̇_f = 0;
-/// (d) an [`ExternalController`] moving the tool along n only; then the final [`LimitStage`].
+/// (d) an [`ExternalController`] moving the tool along n only, its feedback passed through a
+/// [`ReadingGate`] that rejects outliers; then the final [`LimitStage`].
+/// [`PpfcController::brake`] replaces a cycle by one of a controlled stop.
 ///
 /// The OCP's initial state is x₀ = [q_measured; q̇_f,prev]: the measured joint positions and the
 /// velocity the PPFC itself last commanded (the integrator state of block (b)); the external
@@ -88,6 +99,7 @@ pub struct PpfcController<S: Solver> {
     settings: ControllerSettings,
     external: Box<dyn ExternalController>,
     limit_stage: LimitStage,
+    gate: ReadingGate,
     kinematics: KinematicsWorkspace,
     mu: Vec<f64>,
     fallback_mu: Vec<f64>,
@@ -103,7 +115,8 @@ impl<S: Solver> PpfcController<S> {
     /// Builds the scheme. The robot starts at rest on segment 0.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] for a limit margin outside (0, 1] or bad solver settings.
+    /// [`PpfcError::InvalidParameter`] for a limit margin outside (0, 1], bad solver settings or
+    /// bad reading-gate settings.
     pub fn new(
         problem: PpfcProblem,
         solver: S,
@@ -118,12 +131,14 @@ impl<S: Solver> PpfcController<S> {
         }
         settings.solver.validate()?;
         settings.mode_loop.validate()?;
+        settings.reading_gate.validate()?;
         let n = problem.dof();
         let m = problem.dimension();
         Ok(Self {
             workspace: problem.workspace(),
             kinematics: problem.chain().workspace(),
             limit_stage: LimitStage::new(problem.chain().limits().clone(), settings.limit_margin),
+            gate: ReadingGate::new(settings.reading_gate),
             problem,
             solver,
             mode_loop: ModeLoop::new(),
@@ -174,13 +189,8 @@ impl<S: Solver> PpfcController<S> {
     /// previous command is then kept.
     pub fn step(&mut self, q: &[f64], feedback: Option<f64>) -> Result<StepReport, PpfcError> {
         let dt = self.problem.parameters().dt;
+        self.check_state(q)?;
         let chain = self.problem.chain();
-        if q.len() != chain.dof() || q.iter().any(|v| !v.is_finite()) {
-            return Err(PpfcError::InvalidState {
-                what: "measured q",
-                reason: format!("expected {} finite entries", chain.dof()),
-            });
-        }
         chain
             .update(q, &mut self.kinematics)
             .map_err(|e| PpfcError::InvalidState {
@@ -211,6 +221,8 @@ impl<S: Solver> PpfcController<S> {
             &self.settings.mode_loop,
         );
         let solve_time = start.elapsed();
+        let time_limited = matches!(&outcome, Ok(r) if r.stop == ModeLoopStop::TimeLimit
+            || r.solve.status == SolveStatus::TimeLimit);
         let usable = matches!(&outcome, Ok(r) if r.solve.status.is_usable()
             && r.solve.status != SolveStatus::InfeasibleStart)
             && self.mu.iter().all(|v| v.is_finite());
@@ -231,7 +243,8 @@ impl<S: Solver> PpfcController<S> {
                 &mut self.scratch,
             );
         // (d) the external controller, along n only.
-        let normal_speed = self.external.normal_speed(feedback, dt);
+        let (gated, feedback) = self.gate.filter(feedback);
+        let normal_speed = self.external.normal_speed(gated, dt);
         let resolved = normal_translation(
             &self.kinematics,
             &axis,
@@ -256,11 +269,50 @@ impl<S: Solver> PpfcController<S> {
             mode_loop: outcome.ok(),
             solve_time,
             fallback: !usable,
+            time_limited,
+            feedback,
             tracked_segment: k0,
             abscissa,
             completed,
             normal_speed,
             limit_action,
         })
+    }
+
+    /// One cycle of a controlled stop from the measured joint positions `q` (rad): the command is
+    /// driven towards zero through the limit stage, which scales the change uniformly, so every
+    /// joint decelerates within its velocity, acceleration and jerk limits while the tool keeps
+    /// its direction of motion along the path. The OCP is not solved and the external controller
+    /// is not used. Repeat until [`PpfcController::at_rest`].
+    ///
+    /// # Errors
+    /// [`PpfcError::InvalidState`] when `q` has the wrong length or a non-finite entry; the
+    /// previous command is then kept.
+    pub fn brake(&mut self, q: &[f64]) -> Result<LimitAction, PpfcError> {
+        self.check_state(q)?;
+        let dt = self.problem.parameters().dt;
+        self.command.fill(0.0);
+        let action = self.limit_stage.apply(q, dt, &mut self.command);
+        self.ppfc_velocity.copy_from_slice(&self.command);
+        self.external_velocity.fill(0.0);
+        self.previous_input.fill(0.0);
+        self.mu.fill(0.0);
+        Ok(action)
+    }
+
+    /// Whether the last command was exactly zero (the robot is commanded to rest).
+    pub fn at_rest(&self) -> bool {
+        self.command.iter().all(|c| *c == 0.0)
+    }
+
+    fn check_state(&self, q: &[f64]) -> Result<(), PpfcError> {
+        let dof = self.problem.chain().dof();
+        if q.len() != dof || q.iter().any(|v| !v.is_finite()) {
+            return Err(PpfcError::InvalidState {
+                what: "measured q",
+                reason: format!("expected {dof} finite entries"),
+            });
+        }
+        Ok(())
     }
 }

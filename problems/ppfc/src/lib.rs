@@ -43,6 +43,7 @@ mod controller;
 mod cost_term;
 mod decoupling;
 mod error;
+mod events;
 mod external_controller;
 mod initial_configuration;
 mod limit_stage;
@@ -54,9 +55,13 @@ mod plant;
 mod plots;
 mod prediction;
 mod problem;
+mod reading_gate;
 mod report;
 mod rotation;
 mod scenario;
+mod soak;
+mod stop_rule;
+mod surface_shift;
 mod workspace;
 
 pub mod bench;
@@ -67,6 +72,7 @@ pub use controller::{ControllerSettings, PpfcController, StepReport};
 pub use cost_term::{CostTerm, TermMask};
 pub use decoupling::{normal_translation, pseudo_inverse_apply, remove_normal_translation};
 pub use error::{PathError, PpfcError};
+pub use events::{Event, EventKind, EventLog};
 pub use external_controller::{ExternalController, LayerHeightController};
 pub use initial_configuration::place_tool;
 pub use limit_stage::{LimitAction, LimitStage};
@@ -77,10 +83,14 @@ pub use plant::{PlantConfig, SimulatedRobot};
 pub use plots::{write_plots, PlotSeries};
 pub use prediction::Prediction;
 pub use problem::PpfcProblem;
-pub use report::{log_csv, paper, table_one, table_two, RmsMax, RmsStdMax, Summary};
+pub use reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
+pub use report::{events_csv, log_csv, paper, table_one, table_two, RmsMax, RmsStdMax, Summary};
 pub use rotation::rotate;
 pub use scenario::{
     run_scenario, RobotConfig, RunConfig, ScenarioConfig, ScenarioOutcome, SchemeConfig,
     SolverConfig,
 };
+pub use soak::{resident_memory_kib, run_soak, MemorySample, SoakReport};
+pub use stop_rule::{ProgressMonitor, StopReason, StopRule};
+pub use surface_shift::SurfaceShift;
 pub use workspace::PpfcWorkspace;

@@ -6,7 +6,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use ppfc::{
-    log_csv, run_scenario, table_one, table_two, write_plots, PlotSeries, ScenarioConfig, Summary,
+    events_csv, log_csv, run_scenario, run_soak, table_one, table_two, write_plots, PlotSeries,
+    ScenarioConfig, Summary,
 };
 
 /// The decoupled predictive path following controller (PPFC), in simulation.
@@ -21,6 +22,21 @@ struct Cli {
 enum Command {
     /// Run the simulated bioprinting experiment (the default).
     Simulate(SimulateArgs),
+    /// Restart the scenario until N control cycles have run; report memory and time per cycle.
+    Soak(SoakArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct SoakArgs {
+    /// Control cycles to run in total.
+    #[arg(long, default_value_t = 100_000)]
+    cycles: usize,
+    /// A TOML scenario (default: the default raster).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Where to write soak.json (also printed to stdout).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(Debug, Default, clap::Args)]
@@ -56,14 +72,15 @@ struct SimulateArgs {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let args = match cli.command {
-        Some(Command::Simulate(args)) => args,
-        None => SimulateArgs {
+    let result = match cli.command {
+        Some(Command::Simulate(args)) => simulate(&args),
+        Some(Command::Soak(args)) => soak(&args),
+        None => simulate(&SimulateArgs {
             out: PathBuf::from("ppfc-out"),
             ..SimulateArgs::default()
-        },
+        }),
     };
-    match simulate(&args) {
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("error: {message}");
@@ -98,7 +115,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
         print!("{}", config.to_toml_string());
         return Ok(());
     }
-    config.solver_kind().map_err(|e| e.to_string())?;
+    config.validate().map_err(|e| e.to_string())?;
     println!("{}", table_one(&config.controller, &config.layer_height));
     let bar = if args.quiet {
         ProgressBar::hidden()
@@ -133,14 +150,32 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
         serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?,
     )?;
     write("log.csv", log_csv(&outcome.log))?;
+    write("events.csv", events_csv(&outcome.log))?;
     write("config.toml", config.to_toml_string())?;
     write("path.csv", outcome.path.to_csv_string())?;
     let series = PlotSeries::from_outcome(&outcome);
     write_plots(&args.out, &outcome.log, &series).map_err(|e| e.to_string())?;
     println!(
-        "wrote summary.json, log.csv, config.toml, path.csv and path.svg, errors.svg, layer_height.svg, solve_time.svg to {}/ ({:.1} s wall time)",
+        "wrote summary.json, log.csv, events.csv, config.toml, path.csv and path.svg, errors.svg, layer_height.svg, solve_time.svg to {}/ ({:.1} s wall time)",
         args.out.display(),
         outcome.wall_time
     );
+    Ok(())
+}
+
+fn soak(args: &SoakArgs) -> Result<(), String> {
+    let config = match &args.config {
+        Some(file) => ScenarioConfig::from_toml_file(file).map_err(|e| e.to_string())?,
+        None => ScenarioConfig::default(),
+    };
+    let report = run_soak(&config, args.cycles).map_err(|e| e.to_string())?;
+    let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+    println!("{json}");
+    if let Some(out) = &args.out {
+        std::fs::create_dir_all(out)
+            .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+        let file = out.join("soak.json");
+        std::fs::write(&file, json).map_err(|e| format!("cannot write {}: {e}", file.display()))?;
+    }
     Ok(())
 }

@@ -1,5 +1,7 @@
 //! Table II-style results of a closed-loop run.
 
+use std::collections::BTreeMap;
+
 use mpc_kinematics::JointLimits;
 use nalgebra::{Isometry3, Vector3};
 
@@ -8,6 +10,7 @@ use serde::Serialize;
 
 use crate::closed_loop::ClosedLoopLog;
 use crate::experiment::{apply_to_path, icp, percentile, ErrorStatistics, PolylineQuery};
+use crate::stop_rule::StopReason;
 use crate::DesiredPath;
 
 /// Solve-time statistics (µs).
@@ -48,7 +51,8 @@ pub struct RunMetrics {
     /// Angle between n and the desired interpolated normal n_{d,t} (7) of N_d (not rotated by the
     /// registration: Table II compares {N, N_d}) at the registered closest point (rad).
     pub angle_error: ErrorStatistics,
-    /// True nozzle-to-surface distance minus h_d after the first second (m).
+    /// True nozzle-to-surface distance minus h_d after the first second (m); all zero with
+    /// `count` 0 when no surface was in the sensor's range then.
     pub layer_height_error: ErrorStatistics,
     /// Solve times.
     pub solve_time: SolveTimeStatistics,
@@ -58,6 +62,12 @@ pub struct RunMetrics {
     pub converged_fraction: f64,
     /// Cycles that used the fallback.
     pub fallbacks: usize,
+    /// Why the stop rule stopped the run (`None` when the path was completed).
+    pub stop_reason: Option<StopReason>,
+    /// Whether a controlled stop brought the robot to rest.
+    pub stopped_safely: bool,
+    /// Event name → count (see [`crate::EventKind`]).
+    pub events: BTreeMap<&'static str, usize>,
     /// The ICP transform d_T_r mapping the desired path onto the executed one.
     pub registration: Isometry3<f64>,
     /// The registered desired path P_r.
@@ -76,7 +86,8 @@ pub struct RunMetrics {
 /// controller tracked (see `ASSOCIATION_WINDOW`).
 ///
 /// # Errors
-/// [`PpfcError::Experiment`] for an empty log or a failed registration.
+/// [`PpfcError::Experiment`] for an empty log, a non-finite logged value or a failed
+/// registration.
 pub fn evaluate_run(
     log: &ClosedLoopLog,
     path: &DesiredPath,
@@ -117,7 +128,17 @@ pub fn evaluate_run(
         cycles: log.cycles.len(),
         position_error: ErrorStatistics::from_values(&position_errors)?,
         angle_error: ErrorStatistics::from_values(&angle_errors)?,
-        layer_height_error: ErrorStatistics::from_values(&height_errors)?,
+        layer_height_error: if height_errors.is_empty() {
+            ErrorStatistics {
+                count: 0,
+                rms: 0.0,
+                std: 0.0,
+                max: 0.0,
+                mean: 0.0,
+            }
+        } else {
+            ErrorStatistics::from_values(&height_errors)?
+        },
         solve_time: SolveTimeStatistics {
             mean: time_stats.mean,
             std: time_stats.std,
@@ -129,6 +150,9 @@ pub fn evaluate_run(
         converged_fraction: log.cycles.iter().filter(|c| c.converged).count() as f64
             / log.cycles.len().max(1) as f64,
         fallbacks: log.cycles.iter().filter(|c| c.fallback).count(),
+        stop_reason: log.stop_reason,
+        stopped_safely: log.stopped_safely,
+        events: log.events.counts(),
         registration,
         registered_path: registered,
         position_errors,

@@ -1,12 +1,14 @@
 //! Printing and writing the results of a run: Table I, a Table II-style table, `summary.json`
-//! and the per-cycle CSV log.
+//! and the per-cycle and event CSV logs.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use serde::Serialize;
 
 use crate::closed_loop::ClosedLoopLog;
 use crate::metrics::{LimitViolations, RunMetrics, SolveTimeStatistics};
+use crate::stop_rule::StopReason;
 use crate::{LayerHeightController, PpfcParameters};
 
 /// The paper's Table II and solve-time figures (real robot, i7-7820HQ).
@@ -70,6 +72,13 @@ pub struct Summary {
     pub converged_fraction: f64,
     /// Cycles that fell back to the shifted previous solution.
     pub fallbacks: usize,
+    /// Why the stop rule stopped the run (`null` when the path was completed).
+    pub stop_reason: Option<StopReason>,
+    /// Whether a controlled stop brought the robot to rest.
+    pub stopped_safely: bool,
+    /// Event name → count: solver fallbacks and time limits, limit-stage scaling and clamping,
+    /// sensor dropouts, rejected outliers, surface shifts, controlled stops.
+    pub events: BTreeMap<&'static str, usize>,
     /// Wall time of the whole run (s).
     pub wall_time_s: f64,
 }
@@ -101,6 +110,9 @@ impl Summary {
             },
             converged_fraction: metrics.converged_fraction,
             fallbacks: metrics.fallbacks,
+            stop_reason: metrics.stop_reason,
+            stopped_safely: metrics.stopped_safely,
+            events: metrics.events.clone(),
             wall_time_s,
         }
     }
@@ -215,6 +227,14 @@ pub fn table_two(summary: &Summary) -> String {
         100.0 * summary.converged_fraction,
         summary.fallbacks
     );
+    if let Some(reason) = summary.stop_reason {
+        let _ = writeln!(
+            out,
+            "  controlled stop: {}, at rest: {}",
+            reason.name(),
+            summary.stopped_safely
+        );
+    }
     let v = &summary.max_violation;
     let _ = writeln!(
         out,
@@ -227,7 +247,7 @@ pub fn table_two(summary: &Summary) -> String {
 /// The per-cycle log as CSV (SI units; a header names every column).
 pub fn log_csv(log: &ClosedLoopLog) -> String {
     let mut out = String::from(
-        "time_s,x_m,y_m,z_m,nx,ny,nz,true_x_m,true_y_m,true_z_m,true_layer_height_m,measured_layer_height_m,segment,arc_length_m,solve_time_us,outer_iterations,iterations,converged,fallback,normal_speed_m_s,limited",
+        "time_s,x_m,y_m,z_m,nx,ny,nz,true_x_m,true_y_m,true_z_m,true_layer_height_m,measured_layer_height_m,segment,arc_length_m,solve_time_us,outer_iterations,iterations,converged,fallback,normal_speed_m_s,limited,braking,cycle_time_us",
     );
     for j in 0..log.dof {
         let _ = write!(out, ",q{j}_rad");
@@ -240,7 +260,7 @@ pub fn log_csv(log: &ClosedLoopLog) -> String {
     for (c, r) in log.cycles.iter().enumerate() {
         let _ = write!(
             out,
-            "{:.4},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{},{:.9e},{:.2},{},{},{},{},{:.6e},{}",
+            "{:.4},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{},{:.9e},{:.2},{},{},{},{},{:.6e},{},{},{:.2}",
             r.time,
             r.tool_position.x,
             r.tool_position.y,
@@ -261,7 +281,9 @@ pub fn log_csv(log: &ClosedLoopLog) -> String {
             r.converged,
             r.fallback,
             r.normal_speed,
-            r.limited
+            r.limited,
+            r.braking,
+            r.cycle_time_us
         );
         for v in &log.joint_positions[c * log.dof..(c + 1) * log.dof] {
             let _ = write!(out, ",{v:.9e}");
@@ -270,6 +292,22 @@ pub fn log_csv(log: &ClosedLoopLog) -> String {
             let _ = write!(out, ",{v:.9e}");
         }
         out.push('\n');
+    }
+    out
+}
+
+/// The first events of each kind (see [`crate::EventLog`]) as CSV: cycle, time, event, detail.
+pub fn events_csv(log: &ClosedLoopLog) -> String {
+    let mut out = String::from("cycle,time_s,event,detail\n");
+    for e in log.events.first() {
+        let _ = writeln!(
+            out,
+            "{},{:.4},{},{}",
+            e.cycle,
+            e.time,
+            e.kind.name(),
+            e.detail
+        );
     }
     out
 }

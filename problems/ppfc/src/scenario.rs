@@ -17,8 +17,11 @@ use crate::experiment::{
     RasterConfig, SurfaceConfig,
 };
 use crate::metrics::{evaluate_run, RunMetrics};
+use crate::reading_gate::ReadingGateSettings;
+use crate::stop_rule::StopRule;
+use crate::surface_shift::SurfaceShift;
 use crate::{
-    place_tool, ControllerSettings, DesiredPath, LayerHeightController, PlantConfig,
+    place_tool, ControllerSettings, DesiredPath, LayerHeightController, PathError, PlantConfig,
     PpfcController, PpfcParameters, PpfcProblem, SimulatedRobot,
 };
 
@@ -111,6 +114,9 @@ pub struct RunConfig {
     pub path_csv: Option<PathBuf>,
     /// Longest simulated time before the run is stopped (s). Default 400 s.
     pub max_duration: f64,
+    /// Lateral offset of the start (m): the robot starts this far from the first path point,
+    /// along e₀ × n_d,0 (in the surface's tangent plane, across the first segment). Default 0.
+    pub start_offset: f64,
 }
 
 impl Default for RunConfig {
@@ -118,13 +124,14 @@ impl Default for RunConfig {
         Self {
             path_csv: None,
             max_duration: 400.0,
+            start_offset: 0.0,
         }
     }
 }
 
 /// Every parameter of the experiment: controller (Table I), external controller, solver, robot,
-/// plant, surface, print path, calibration error, sensor and run. `--print-config` writes the
-/// defaults as TOML.
+/// plant, surface, print path, calibration error, sensor, reading gate, stop rule, faults and
+/// run. `--print-config` writes the defaults as TOML.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScenarioConfig {
@@ -148,6 +155,12 @@ pub struct ScenarioConfig {
     pub calibration: CalibrationError,
     /// The distance sensor.
     pub sensor: DistanceSensorConfig,
+    /// Outlier rejection on the sensor's readings.
+    pub reading_gate: ReadingGateSettings,
+    /// When the run gives up and brakes to rest.
+    pub stop_rule: StopRule,
+    /// A sudden move of the true surface during the run (a fault), if any.
+    pub surface_shift: Option<SurfaceShift>,
     /// Run-level settings.
     pub run: RunConfig,
 }
@@ -219,8 +232,53 @@ impl ScenarioConfig {
                 .with_step_tolerance(s.step_tolerance),
             limit_margin: self.scheme.limit_margin,
             project_normal_translation: self.scheme.project_normal_translation,
+            reading_gate: self.reading_gate,
             ..ControllerSettings::default()
         })
+    }
+
+    /// Checks every section that can be checked without building the experiment, so that a bad
+    /// value is reported before any work; the section is named in the message.
+    ///
+    /// # Errors
+    /// [`PpfcError::InvalidParameter`] or [`PpfcError::Experiment`] naming the first bad field.
+    pub fn validate(&self) -> Result<(), PpfcError> {
+        let in_section = |section: &'static str| {
+            move |e: PpfcError| match e {
+                PpfcError::InvalidParameter { field, reason } => PpfcError::InvalidParameter {
+                    field,
+                    reason: format!("{reason} (in [{section}])"),
+                },
+                other => other,
+            }
+        };
+        self.controller
+            .validate()
+            .map_err(in_section("controller"))?;
+        self.layer_height
+            .validate()
+            .map_err(in_section("layer_height"))?;
+        self.solver_kind()?;
+        self.controller_settings()?;
+        self.reading_gate.validate()?;
+        self.stop_rule.validate()?;
+        if let Some(shift) = &self.surface_shift {
+            shift.validate()?;
+        }
+        self.sensor.validate()?;
+        if !(self.run.max_duration.is_finite() && self.run.max_duration >= 0.0) {
+            return Err(PpfcError::InvalidParameter {
+                field: "run.max_duration",
+                reason: format!("must be finite and ≥ 0 s, got {}", self.run.max_duration),
+            });
+        }
+        if !self.run.start_offset.is_finite() {
+            return Err(PpfcError::InvalidParameter {
+                field: "run.start_offset",
+                reason: format!("must be finite (m), got {}", self.run.start_offset),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -243,19 +301,20 @@ pub struct ScenarioOutcome {
 /// path done.
 ///
 /// # Errors
-/// Any invalid parameter, robot, path or surface, named.
+/// Any invalid parameter, robot, path or surface, named (see [`ScenarioConfig::validate`]); a
+/// path file's errors name the file.
 pub fn run_scenario(
     config: &ScenarioConfig,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ScenarioOutcome, PpfcError> {
     let started = Instant::now();
-    config.layer_height.validate()?;
+    config.validate()?;
     let chain = match &config.robot.urdf {
         None => Chain::panda(),
         Some(file) => Chain::from_urdf_file(file, &config.robot.base_link, &config.robot.tip_link)
             .map_err(|e| PpfcError::InvalidParameter {
                 field: "robot.urdf",
-                reason: e.to_string(),
+                reason: format!("{}: {e}", file.display()),
             })?,
     };
     if !(config.robot.tool_length.is_finite() && config.robot.tool_length >= 0.0) {
@@ -267,7 +326,13 @@ pub fn run_scenario(
     let chain = chain.with_tool(Isometry3::translation(0.0, 0.0, config.robot.tool_length));
     let surface = ForearmSurface::new(&config.surface)?;
     let path = match &config.run.path_csv {
-        Some(file) => DesiredPath::from_csv_file(file)?,
+        Some(file) => DesiredPath::from_csv_file(file).map_err(|e| match e {
+            PathError::Io { .. } | PathError::Csv { .. } => PpfcError::Path(e),
+            other => PpfcError::InvalidParameter {
+                field: "run.path_csv",
+                reason: format!("{}: {other}", file.display()),
+            },
+        })?,
         None => {
             let print = config.raster.generate(&surface)?;
             let error = config.calibration.transform()?;
@@ -286,7 +351,10 @@ pub fn run_scenario(
             .map(|(a, b)| 0.5 * (a + b))
             .collect()
     };
-    let start: Vector3<f64> = path.points()[0];
+    let first = path.segment(0);
+    let lateral = first.direction.cross(&path.normals()[0]);
+    let lateral = lateral.try_normalize(1e-12).unwrap_or_else(Vector3::zeros);
+    let start: Vector3<f64> = path.points()[0] + lateral * config.run.start_offset;
     let q0 = place_tool(&chain, &seed, &start, &path.normals()[0])?;
     let kind = config.solver_kind()?;
     let settings = config.controller_settings()?;
@@ -307,7 +375,9 @@ pub fn run_scenario(
             robot: &mut robot,
             sensor: &mut sensor,
             surface: &surface,
+            surface_shift: config.surface_shift,
         },
+        config.stop_rule,
         max_cycles,
         progress,
     )?;

@@ -22,6 +22,11 @@ pub struct DistanceSensorConfig {
     pub dropout_probability: f64,
     /// Largest distance measured (m), in (0, [`MAX_RAY_RANGE`]]. Default 0.05.
     pub max_range: f64,
+    /// Probability that a reading is an outlier, in [0, 1]. Default 0.
+    pub outlier_probability: f64,
+    /// Error of an outlier (m, ≥ 0): the reading is off by ± this, the sign drawn at random.
+    /// Default 5 mm.
+    pub outlier_magnitude: f64,
     /// Seed of the noise and dropouts.
     pub seed: u64,
 }
@@ -32,6 +37,8 @@ impl Default for DistanceSensorConfig {
             noise_std: 20e-6,
             dropout_probability: 0.01,
             max_range: 0.05,
+            outlier_probability: 0.0,
+            outlier_magnitude: 5e-3,
             seed: 0,
         }
     }
@@ -57,6 +64,20 @@ impl DistanceSensorConfig {
                 format!("must be in [0, 1], got {}", self.dropout_probability),
             ));
         }
+        if !(0.0..=1.0).contains(&self.outlier_probability) {
+            return Err(invalid(
+                SECTION,
+                "outlier_probability",
+                format!("must be in [0, 1], got {}", self.outlier_probability),
+            ));
+        }
+        if !(self.outlier_magnitude.is_finite() && self.outlier_magnitude >= 0.0) {
+            return Err(invalid(
+                SECTION,
+                "outlier_magnitude",
+                format!("must be finite and ≥ 0 m, got {}", self.outlier_magnitude),
+            ));
+        }
         if !(self.max_range > 0.0 && self.max_range <= MAX_RAY_RANGE) {
             return Err(invalid(
                 SECTION,
@@ -69,7 +90,8 @@ impl DistanceSensorConfig {
 }
 
 /// A distance sensor fixed to the print head: it measures the distance from the nozzle to the
-/// true skin along the tool axis n, with seeded Gaussian noise and random dropouts.
+/// true skin along the tool axis n, with seeded Gaussian noise, random dropouts and random
+/// outliers.
 #[derive(Debug, Clone)]
 pub struct DistanceSensor {
     config: DistanceSensorConfig,
@@ -95,10 +117,13 @@ impl DistanceSensor {
     }
 
     /// A measurement: [`DistanceSensor::true_distance`] plus Gaussian noise of standard deviation
-    /// `noise_std` (m), or `None` on a dropout or without a surface within `max_range`.
+    /// `noise_std` (m), or `None` on a dropout or without a surface within `max_range`; with
+    /// probability `outlier_probability` the reading is off by ±`outlier_magnitude`.
     ///
-    /// Every call draws one dropout decision and one noise sample, in that order, whatever the
-    /// geometry, so the random stream does not depend on the trajectory.
+    /// Every call draws one dropout decision and one noise sample, in that order, then (only when
+    /// `outlier_probability` > 0, so the stream of an outlier-free sensor is unchanged) one
+    /// outlier decision and one sign, whatever the geometry, so the random stream does not depend
+    /// on the trajectory.
     pub fn measure(
         &mut self,
         surface: &ForearmSurface,
@@ -107,11 +132,22 @@ impl DistanceSensor {
     ) -> Option<f64> {
         let dropout = self.rng.random_bool(self.config.dropout_probability);
         let noise: f64 = self.rng.sample(StandardNormal);
+        let outlier = if self.config.outlier_probability > 0.0 {
+            let hit = self.rng.random_bool(self.config.outlier_probability);
+            let sign = if self.rng.random_bool(0.5) { 1.0 } else { -1.0 };
+            if hit {
+                sign * self.config.outlier_magnitude
+            } else {
+                0.0
+            }
+        } else {
+            0.0
+        };
         if dropout {
             return None;
         }
         self.true_distance(surface, nozzle, axis)
-            .map(|d| d + noise * self.config.noise_std)
+            .map(|d| d + noise * self.config.noise_std + outlier)
     }
 
     /// The exact signed distance (m) from `nozzle` (m, base frame) to `surface` along the tool
@@ -209,6 +245,33 @@ mod tests {
     }
 
     #[test]
+    fn outliers_have_the_configured_rate_and_size() {
+        let s = surface();
+        let config = DistanceSensorConfig {
+            noise_std: 0.0,
+            dropout_probability: 0.0,
+            outlier_probability: 0.1,
+            outlier_magnitude: 4e-3,
+            seed: 3,
+            ..Default::default()
+        };
+        let mut sensor = DistanceSensor::new(&config).unwrap();
+        let nozzle = s.point(0.0, 0.0) + Vector3::z() * 0.8e-3;
+        let axis = -Vector3::z();
+        let truth = sensor.true_distance(&s, &nozzle, &axis).unwrap();
+        let errors: Vec<f64> = (0..2000)
+            .map(|_| sensor.measure(&s, &nozzle, &axis).unwrap() - truth)
+            .collect();
+        let outliers = errors.iter().filter(|e| e.abs() > 1e-9).count();
+        // Binomial(2000, 0.1): mean 200, std 13.4.
+        assert!((150..=250).contains(&outliers), "{outliers} outliers");
+        assert!(errors
+            .iter()
+            .all(|e| e.abs() < 1e-12 || (e.abs() - 4e-3).abs() < 1e-12));
+        assert!(errors.iter().any(|e| *e > 0.0) && errors.iter().any(|e| *e < 0.0));
+    }
+
+    #[test]
     fn a_noiseless_sensor_measures_the_true_distance() {
         let s = surface();
         let mut sensor = DistanceSensor::new(&DistanceSensorConfig {
@@ -244,6 +307,20 @@ mod tests {
                 ..d
             }),
             "dropout_probability"
+        );
+        assert_eq!(
+            field(DistanceSensorConfig {
+                outlier_probability: -0.1,
+                ..d
+            }),
+            "outlier_probability"
+        );
+        assert_eq!(
+            field(DistanceSensorConfig {
+                outlier_magnitude: f64::INFINITY,
+                ..d
+            }),
+            "outlier_magnitude"
         );
         assert_eq!(
             field(DistanceSensorConfig {
