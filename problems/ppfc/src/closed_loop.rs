@@ -123,7 +123,7 @@ pub fn run_closed_loop<S: Solver>(
     let mut log = ClosedLoopLog {
         dt,
         dof: n,
-        cycles: Vec::with_capacity(max_cycles.min(1 << 20)),
+        cycles: Vec::new(),
         ..ClosedLoopLog::default()
     };
     let mut monitor = ProgressMonitor::new(stop_rule);
