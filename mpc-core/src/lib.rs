@@ -14,6 +14,8 @@
 //! Units are whatever the problem defines; the robot problems of this workspace use SI units in the
 //! robot's base frame.
 
+#![warn(missing_docs)]
+
 mod capabilities;
 mod constraints;
 mod dense_matrix;

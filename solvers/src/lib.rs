@@ -71,6 +71,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+#![warn(missing_docs)]
+
 // --- finite differences and gradient checking (owned by the finite-difference work) ---
 
 mod check_support;
