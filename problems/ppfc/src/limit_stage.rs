@@ -7,7 +7,7 @@ use mpc_kinematics::JointLimits;
 pub struct LimitAction {
     /// The change of the command was scaled down to respect the limits.
     pub scaled: bool,
-    /// Some joint had to be clamped on its own (the limits could not all hold together).
+    /// The previous command lay outside the admissible set, so each joint was clamped on its own.
     pub clamped: bool,
     /// The requested command was not finite and was replaced by a controlled stop.
     pub non_finite: bool,
@@ -15,7 +15,8 @@ pub struct LimitAction {
 
 /// Makes a joint velocity command (rad/s) safe to send: within ±q̇_max (times a margin), with an
 /// acceleration within ±q̈_max and a jerk within ±jerk_max with respect to the previous commands,
-/// and such that q + q̇ ∆t stays within the position limits.
+/// and slow enough near a position limit that the joint can still stop before it within the
+/// acceleration limit (so position and acceleration limits never conflict).
 ///
 /// The change from the previous command is scaled uniformly when possible, so the direction of the
 /// joint motion is kept; only when the previous command itself lies outside the admissible set
@@ -75,16 +76,32 @@ impl LimitStage {
             let a_lo = (a_prev - jerk).max(-m * l.acceleration_max[j]);
             let a_hi = (a_prev + jerk).min(m * l.acceleration_max[j]);
             let v = m * l.velocity_max[j];
-            let p_lo = (l.position_min[j] - q[j]) / dt;
-            let p_hi = (l.position_max[j] - q[j]) / dt;
-            self.lower[j] = (self.previous[j] + a_lo * dt).max(-v).max(p_lo);
-            self.upper[j] = (self.previous[j] + a_hi * dt).min(v).min(p_hi);
+            let braking = m * l.acceleration_max[j];
+            let p_lo = -stopping_speed(q[j] - l.position_min[j], braking, dt);
+            let p_hi = stopping_speed(l.position_max[j] - q[j], braking, dt);
+            let (reach_lo, reach_hi) = (self.previous[j] + a_lo * dt, self.previous[j] + a_hi * dt);
+            let (safe_lo, safe_hi) = (p_lo.max(-v), p_hi.min(v));
+            // Rounding on the stopping curve can leave the safe speeds just out of reach: then
+            // the reachable speed nearest to them (the hardest braking allowed) is taken.
+            let (lower, upper) = (reach_lo.max(safe_lo), reach_hi.min(safe_hi));
+            (self.lower[j], self.upper[j]) = if lower <= upper {
+                (lower, upper)
+            } else if safe_hi < reach_lo {
+                (reach_lo, reach_lo)
+            } else {
+                (reach_hi, reach_hi)
+            };
         }
         let previous_admissible = self
             .previous
             .iter()
             .zip(self.lower.iter().zip(&self.upper))
-            .all(|(p, (lo, hi))| lo <= hi && *lo <= *p && *p <= *hi);
+            .all(|(p, (lo, hi))| {
+                // Braking along the stopping curve puts the previous command on its bound:
+                // allow for rounding there.
+                let slack = 1e-12 * (1.0 + p.abs());
+                *lo - slack <= *p && *p <= *hi + slack
+            });
         if previous_admissible {
             let mut scale: f64 = 1.0;
             for j in 0..command.len() {
@@ -103,14 +120,7 @@ impl LimitStage {
             }
         } else {
             for j in 0..command.len() {
-                let (lo, hi) = (self.lower[j], self.upper[j]);
-                let clamped = if lo <= hi {
-                    command[j].clamp(lo, hi)
-                } else {
-                    // Conflicting limits: hold position and velocity bounds first.
-                    let v = m * self.limits.velocity_max[j];
-                    command[j].clamp(-v, v)
-                };
+                let clamped = command[j].clamp(self.lower[j], self.upper[j]);
                 action.clamped |= clamped != command[j];
                 command[j] = clamped;
             }
@@ -121,6 +131,19 @@ impl LimitStage {
         }
         action
     }
+}
+
+/// The largest speed (rad/s) towards a limit `distance` (rad) away from which the joint can still
+/// stop before the limit, decelerating by `braking` (rad/s²) per period `dt` (s): the stopping
+/// distance of a speed v is v²/(2a) + v∆t/2 in discrete time. Beyond the limit (`distance` < 0)
+/// the speed is negative: back towards the admissible range within one period.
+fn stopping_speed(distance: f64, braking: f64, dt: f64) -> f64 {
+    if distance <= 0.0 {
+        return distance / dt;
+    }
+    let half = 0.5 * braking * dt;
+    let braking_limited = (half * half + 2.0 * braking * distance).sqrt() - half;
+    braking_limited.min(distance / dt)
 }
 
 #[cfg(test)]
@@ -160,6 +183,26 @@ mod tests {
                 previous[j] = command[j];
             }
         }
+    }
+
+    #[test]
+    fn a_joint_pushed_into_its_limit_brakes_in_time() {
+        let mut stage = LimitStage::new(limits(), 1.0);
+        let dt = 0.01;
+        let mut q = [0.6, -0.6];
+        let mut previous = [0.0, 0.0];
+        for _ in 0..300 {
+            let mut command = [100.0, -100.0];
+            stage.apply(&q, dt, &mut command);
+            for j in 0..2 {
+                assert!(((command[j] - previous[j]) / dt).abs() <= 10.0 + 1e-9);
+                q[j] += command[j] * dt;
+                assert!(q[j].abs() <= 1.0 + 1e-12, "q = {q:?}");
+                previous[j] = command[j];
+            }
+        }
+        // It ends at rest next to the limits.
+        assert!(previous.iter().all(|v| v.abs() < 1e-6) && q[0] > 0.99 && q[1] < -0.99);
     }
 
     #[test]

@@ -82,7 +82,7 @@ proptest! {
             .enumerate()
             .map(|(j, f)| limits.position_min[j] + f * (limits.position_max[j] - limits.position_min[j]))
             .collect();
-        // The first step starts at rest: every limit holds, position included.
+        // The first step starts at rest.
         let _ = controller.step(&q, readings[0]);
         for (j, c) in controller.command().iter().enumerate() {
             prop_assert!(c.is_finite());
@@ -94,15 +94,22 @@ proptest! {
                 "joint {j}: {} -> {next}", q[j]
             );
         }
-        // Further steps from the state the first left: finite and within the speed limits.
+        // Further steps from the state the first left: every limit still holds.
         for reading in &readings[1..] {
-            for (qj, c) in q.iter_mut().zip(controller.command()) {
+            let previous = controller.command().to_vec();
+            for (qj, c) in q.iter_mut().zip(&previous) {
                 *qj += c * dt;
             }
             let _ = controller.step(&q, *reading);
             for (j, c) in controller.command().iter().enumerate() {
                 prop_assert!(c.is_finite());
                 prop_assert!(c.abs() <= limits.velocity_max[j]);
+                prop_assert!((c - previous[j]).abs() / dt <= limits.acceleration_max[j] + 1e-9);
+                let next = q[j] + c * dt;
+                prop_assert!(
+                    next >= limits.position_min[j] - 1e-12 && next <= limits.position_max[j] + 1e-12,
+                    "joint {j}: {} -> {next}", q[j]
+                );
             }
         }
     }
