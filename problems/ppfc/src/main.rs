@@ -24,6 +24,8 @@ enum Command {
     Simulate(SimulateArgs),
     /// Restart the scenario until N control cycles have run; report memory and time per cycle.
     Soak(SoakArgs),
+    /// Compare solvers × horizons × analytic/finite-difference gradients on recorded states.
+    Bench(ppfc::bench::BenchOptions),
 }
 
 #[derive(Debug, clap::Args)]
@@ -75,6 +77,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Simulate(args)) => simulate(&args),
         Some(Command::Soak(args)) => soak(&args),
+        Some(Command::Bench(options)) => bench(&options),
         None => simulate(&SimulateArgs {
             out: PathBuf::from("ppfc-out"),
             ..SimulateArgs::default()
@@ -87,6 +90,16 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+fn bench(options: &ppfc::bench::BenchOptions) -> Result<(), String> {
+    let report = ppfc::bench::run_bench(options, &mut |line| eprintln!("{line}"))
+        .map_err(|e| e.to_string())?;
+    println!("{report}");
+    if let Some(file) = &options.json {
+        report.write_json(file).map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
 
 fn simulate(args: &SimulateArgs) -> Result<(), String> {
