@@ -10,6 +10,8 @@ use crate::{CoreError, DenseMatrix};
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearConstraints {
     matrix: DenseMatrix,
+    /// `A` row by row, so that violation checks read each row contiguously.
+    rows_contiguous: Vec<f64>,
     offset: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
@@ -33,8 +35,13 @@ impl LinearConstraints {
         check_finite("linear constraint matrix", matrix.as_slice())?;
         check_finite("linear constraint offset", &offset)?;
         check_interval("linear constraints", &lower, &upper, rows)?;
+        let rows_contiguous = (0..rows)
+            .flat_map(|row| (0..matrix.cols()).map(move |col| (row, col)))
+            .map(|(row, col)| matrix.get(row, col))
+            .collect();
         Ok(Self {
             matrix,
+            rows_contiguous,
             offset,
             lower,
             upper,
@@ -103,9 +110,12 @@ impl LinearConstraints {
 
     /// Largest violation `max(l − (Aµ + c), (Aµ + c) − u, 0)` over the rows (no allocation).
     pub fn max_violation(&self, mu: &[f64]) -> f64 {
+        let cols = self.matrix.cols();
         (0..self.rows())
             .map(|row| {
-                let value = self.matrix.row_dot(row, mu) + self.offset[row];
+                let coefficients = &self.rows_contiguous[row * cols..(row + 1) * cols];
+                let value =
+                    coefficients.iter().zip(mu).map(|(a, m)| a * m).sum::<f64>() + self.offset[row];
                 interval_violation(value, self.lower[row], self.upper[row])
             })
             .fold(0.0, f64::max)
