@@ -471,7 +471,8 @@ impl PpfcProblem {
     /// α_ij G_i + ∆t K_i with α_ij = ∆t² (i − j + ½), G_i, K_i the residual Jacobians with respect
     /// to q_i and q̇_i. Writing α_ij = β_i − γ_j (β_i = ∆t² (i + ½), γ_j = ∆t² j), each block is a
     /// combination of suffix sums over i ≥ max(j, k) of β²GᵀG, βGᵀG, GᵀG, βGᵀK, GᵀK and KᵀK, built
-    /// in one backward pass: O(h_p² n²), no allocation.
+    /// in one backward pass; for t = max(j, k) every block is P0(t) + γ_o P1(t) with o = min(j, k).
+    /// O(h_p² n²), no allocation.
     fn add_stage_curvature(&self, ws: &mut PpfcWorkspace, hessian: &mut DenseMatrix) {
         let (n, hp, dt) = (self.dof(), self.horizon(), self.parameters.dt);
         let nn = n * n;
@@ -504,26 +505,33 @@ impl PpfcProblem {
                     sums[5 * nn + e] += kk;
                 }
             }
-            let sums = &ws.suffix_sums;
+            // Every block (t, o ≤ t) is P0 + γ_o P1 with P0, P1 depending on t only.
             let gamma_t = dt2 * t as f64;
+            let (sums, combined) = ws.suffix_sums.split_at_mut(6 * nn);
+            let (p0, p1) = combined.split_at_mut(nn);
+            for a in 0..n {
+                for b in 0..n {
+                    let e = a * n + b;
+                    let et = b * n + a;
+                    p0[e] = sums[e] - gamma_t * sums[nn + e]
+                        + dt * (sums[3 * nn + e] - gamma_t * sums[4 * nn + e])
+                        + dt * sums[3 * nn + et]
+                        + dt2 * sums[5 * nn + e];
+                    p1[e] = -sums[nn + e] + gamma_t * sums[2 * nn + e] - dt * sums[4 * nn + et];
+                }
+            }
+            let m = hessian.rows();
+            let data = hessian.as_mut_slice();
             for other in 0..=t {
                 let gamma_o = dt2 * other as f64;
-                for a in 0..n {
-                    for b in 0..n {
-                        // Block (t, other): row joint a of block t, column joint b of block other.
-                        let value = |gj: f64, gk: f64, p: usize, q: usize| {
-                            let e = p * n + q;
-                            let et = q * n + p;
-                            sums[e] - (gj + gk) * sums[nn + e]
-                                + gj * gk * sums[2 * nn + e]
-                                + dt * (sums[3 * nn + e] - gj * sums[4 * nn + e])
-                                + dt * (sums[3 * nn + et] - gk * sums[4 * nn + et])
-                                + dt2 * sums[5 * nn + e]
-                        };
-                        let v = value(gamma_t, gamma_o, a, b);
-                        hessian.add(t * n + a, other * n + b, v);
+                for b in 0..n {
+                    let column = other * n + b;
+                    for a in 0..n {
+                        let row = t * n + a;
+                        let v = p0[a * n + b] + gamma_o * p1[a * n + b];
+                        data[column * m + row] += v;
                         if other != t {
-                            hessian.add(other * n + b, t * n + a, v);
+                            data[row * m + column] += v;
                         }
                     }
                 }

@@ -10,7 +10,7 @@ pub(crate) const NONLINEAR_ROWS: usize = 5;
 /// [`mpc_core::Problem::workspace`]; evaluations never allocate.
 ///
 /// # Allocation
-/// O(h_p · n) for the predicted states and stage derivatives plus six n × n accumulators for the
+/// O(h_p · n) for the predicted states and stage derivatives plus eight n × n matrices for the
 /// structured Gauss-Newton matrix.
 #[derive(Debug, Clone)]
 pub struct PpfcWorkspace {
@@ -29,7 +29,8 @@ pub struct PpfcWorkspace {
     pub(crate) residual_jacobian_qdot: Vec<f64>,
     /// Nonlinear residual values per stage (5).
     pub(crate) residual_values: Vec<f64>,
-    /// Suffix sums of the stage Gauss-Newton blocks (six n × n matrices).
+    /// Suffix sums of the stage Gauss-Newton blocks (six n × n matrices), then the two n × n
+    /// combinations every block of a row of blocks is made of.
     pub(crate) suffix_sums: Vec<f64>,
 }
 
@@ -45,7 +46,7 @@ impl PpfcWorkspace {
             residual_jacobian_q: vec![0.0; stage * NONLINEAR_ROWS],
             residual_jacobian_qdot: vec![0.0; stage * NONLINEAR_ROWS],
             residual_values: vec![0.0; horizon * NONLINEAR_ROWS],
-            suffix_sums: vec![0.0; 6 * dof * dof],
+            suffix_sums: vec![0.0; 8 * dof * dof],
         }
     }
 
