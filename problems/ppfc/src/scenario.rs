@@ -5,24 +5,23 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use mpc_core::{ModeLoopSettings, SolverSettings};
-use mpc_kinematics::{Chain, PANDA_BASE_LINK, PANDA_READY, PANDA_TIP_LINK};
+use mpc_kinematics::{PANDA_BASE_LINK, PANDA_TIP_LINK};
 use mpc_solvers::{AnySolver, SolverKind};
-use nalgebra::{Isometry3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::closed_loop::{run_closed_loop, ClosedLoopLog, Plant};
 use crate::error::PpfcError;
 use crate::experiment::{
-    apply_to_path, CalibrationError, DistanceSensor, DistanceSensorConfig, ForearmSurface,
-    RasterConfig, SurfaceConfig,
+    CalibrationError, DistanceSensor, DistanceSensorConfig, RasterConfig, SurfaceConfig,
 };
+use crate::experiment_setup::ExperimentSetup;
 use crate::metrics::{evaluate_run, RunMetrics};
 use crate::reading_gate::ReadingGateSettings;
 use crate::stop_rule::StopRule;
 use crate::surface_shift::SurfaceShift;
 use crate::{
-    place_tool, ControllerSettings, DesiredPath, LayerHeightController, PathError, PlantConfig,
-    PpfcController, PpfcParameters, PpfcProblem, SimulatedRobot,
+    ControllerSettings, DesiredPath, LayerHeightController, PlantConfig, PpfcController,
+    PpfcParameters, PpfcProblem, SimulatedRobot,
 };
 
 /// The solver and its termination settings.
@@ -308,54 +307,12 @@ pub fn run_scenario(
     progress: &mut dyn FnMut(f64),
 ) -> Result<ScenarioOutcome, PpfcError> {
     let started = Instant::now();
-    config.validate()?;
-    let chain = match &config.robot.urdf {
-        None => Chain::panda(),
-        Some(file) => Chain::from_urdf_file(file, &config.robot.base_link, &config.robot.tip_link)
-            .map_err(|e| PpfcError::InvalidParameter {
-                field: "robot.urdf",
-                reason: format!("{}: {e}", file.display()),
-            })?,
-    };
-    if !(config.robot.tool_length.is_finite() && config.robot.tool_length >= 0.0) {
-        return Err(PpfcError::InvalidParameter {
-            field: "robot.tool_length",
-            reason: format!("must be finite and ≥ 0 m, got {}", config.robot.tool_length),
-        });
-    }
-    let chain = chain.with_tool(Isometry3::translation(0.0, 0.0, config.robot.tool_length));
-    let surface = ForearmSurface::new(&config.surface)?;
-    let path = match &config.run.path_csv {
-        Some(file) => DesiredPath::from_csv_file(file).map_err(|e| match e {
-            PathError::Io { .. } | PathError::Csv { .. } => PpfcError::Path(e),
-            other => PpfcError::InvalidParameter {
-                field: "run.path_csv",
-                reason: format!("{}: {other}", file.display()),
-            },
-        })?,
-        None => {
-            let print = config.raster.generate(&surface)?;
-            let error = config.calibration.transform()?;
-            apply_to_path(&print.path, &error)?
-        }
-    };
-    let path = Arc::new(path);
-    let seed: Vec<f64> = if chain.dof() == PANDA_READY.len() {
-        PANDA_READY.to_vec()
-    } else {
-        let limits = chain.limits();
-        limits
-            .position_min
-            .iter()
-            .zip(&limits.position_max)
-            .map(|(a, b)| 0.5 * (a + b))
-            .collect()
-    };
-    let first = path.segment(0);
-    let lateral = first.direction.cross(&path.normals()[0]);
-    let lateral = lateral.try_normalize(1e-12).unwrap_or_else(Vector3::zeros);
-    let start: Vector3<f64> = path.points()[0] + lateral * config.run.start_offset;
-    let q0 = place_tool(&chain, &seed, &start, &path.normals()[0])?;
+    let ExperimentSetup {
+        chain,
+        surface,
+        path,
+        start,
+    } = ExperimentSetup::new(config)?;
     let kind = config.solver_kind()?;
     let settings = config.controller_settings()?;
     let problem = PpfcProblem::new(chain.clone(), path.clone(), config.controller)?;
@@ -366,7 +323,7 @@ pub fn run_scenario(
         settings,
     )?;
     let dt = config.controller.dt;
-    let mut robot = SimulatedRobot::new(config.plant, &q0, dt)?;
+    let mut robot = SimulatedRobot::new(config.plant, &start, dt)?;
     let mut sensor = DistanceSensor::new(&config.sensor)?;
     let max_cycles = (config.run.max_duration / dt).ceil() as usize;
     let log = run_closed_loop(

@@ -2,14 +2,13 @@
 
 use std::sync::Arc;
 
-use mpc_kinematics::{Chain, PANDA_READY};
+use mpc_kinematics::Chain;
 use mpc_solvers::{AnySolver, SolverKind};
-use nalgebra::Isometry3;
 
 use crate::bench::OcpSnapshot;
-use crate::experiment::{apply_to_path, DistanceSensor, ForearmSurface};
+use crate::experiment::DistanceSensor;
 use crate::{
-    place_tool, ControllerSettings, DesiredPath, PpfcController, PpfcError, PpfcParameters,
+    ControllerSettings, DesiredPath, ExperimentSetup, PpfcController, PpfcError, PpfcParameters,
     PpfcProblem, ScenarioConfig, SimulatedRobot,
 };
 
@@ -40,28 +39,12 @@ impl StateRecording {
     /// # Errors
     /// What setting up the scenario or a control cycle returns.
     pub fn record(config: &ScenarioConfig, max_cycles: Option<usize>) -> Result<Self, PpfcError> {
-        config.layer_height.validate()?;
-        let chain = scenario_chain(config)?;
-        let surface = ForearmSurface::new(&config.surface)?;
-        let path = Arc::new(match &config.run.path_csv {
-            Some(file) => DesiredPath::from_csv_file(file)?,
-            None => {
-                let print = config.raster.generate(&surface)?;
-                apply_to_path(&print.path, &config.calibration.transform()?)?
-            }
-        });
-        let seed: Vec<f64> = if chain.dof() == PANDA_READY.len() {
-            PANDA_READY.to_vec()
-        } else {
-            let limits = chain.limits();
-            limits
-                .position_min
-                .iter()
-                .zip(&limits.position_max)
-                .map(|(a, b)| 0.5 * (a + b))
-                .collect()
-        };
-        let q_start = place_tool(&chain, &seed, &path.points()[0], &path.normals()[0])?;
+        let ExperimentSetup {
+            chain,
+            surface,
+            path,
+            start: q_start,
+        } = ExperimentSetup::new(config)?;
         let mut settings = config.controller_settings()?;
         settings.solver.time_limit = None;
         let parameters = config.controller;
@@ -188,26 +171,6 @@ fn spread(len: usize, count: usize) -> Vec<usize> {
         return (1..len).collect();
     }
     (0..count).map(|i| 1 + i * available / count).collect()
-}
-
-/// The scenario's chain with its print head.
-fn scenario_chain(config: &ScenarioConfig) -> Result<Chain, PpfcError> {
-    let chain = match &config.robot.urdf {
-        None => Chain::panda(),
-        Some(file) => Chain::from_urdf_file(file, &config.robot.base_link, &config.robot.tip_link)
-            .map_err(|e| PpfcError::InvalidParameter {
-                field: "robot.urdf",
-                reason: e.to_string(),
-            })?,
-    };
-    let tool = config.robot.tool_length;
-    if !(tool.is_finite() && tool >= 0.0) {
-        return Err(PpfcError::InvalidParameter {
-            field: "robot.tool_length",
-            reason: format!("must be finite and ≥ 0 m, got {tool}"),
-        });
-    }
-    Ok(chain.with_tool(Isometry3::translation(0.0, 0.0, tool)))
 }
 
 #[cfg(test)]

@@ -1,0 +1,91 @@
+//! Building the simulated experiment from a scenario: robot, surface, path and start.
+
+use std::sync::Arc;
+
+use mpc_kinematics::{Chain, PANDA_READY};
+use nalgebra::{Isometry3, Vector3};
+
+use crate::error::PpfcError;
+use crate::experiment::{apply_to_path, ForearmSurface};
+use crate::{place_tool, DesiredPath, PathError, ScenarioConfig};
+
+/// What a scenario describes before anything runs (SI units, base frame).
+#[derive(Debug, Clone)]
+pub struct ExperimentSetup {
+    /// The robot chain with the print head as its tool.
+    pub chain: Chain,
+    /// The true skin surface (what the distance sensor sees).
+    pub surface: ForearmSurface,
+    /// The path handed to the controller: the raster generated on the camera's estimate of the
+    /// surface (the true raster moved by the calibration error), or the `run.path_csv` file.
+    pub path: Arc<DesiredPath>,
+    /// Joint positions (rad) putting the nozzle on the first path point, shifted sideways by
+    /// `run.start_offset`, with the tool axis along the first normal.
+    pub start: Vec<f64>,
+}
+
+impl ExperimentSetup {
+    /// Validates `config` and builds the set-up.
+    ///
+    /// # Errors
+    /// Any invalid section, robot, path or surface, named; an unreachable first path point.
+    pub fn new(config: &ScenarioConfig) -> Result<Self, PpfcError> {
+        config.validate()?;
+        let robot = &config.robot;
+        let chain =
+            match &robot.urdf {
+                None => Chain::panda(),
+                Some(file) => Chain::from_urdf_file(file, &robot.base_link, &robot.tip_link)
+                    .map_err(|e| PpfcError::InvalidParameter {
+                        field: "robot.urdf",
+                        reason: format!("{}: {e}", file.display()),
+                    })?,
+            };
+        if !(robot.tool_length.is_finite() && robot.tool_length >= 0.0) {
+            return Err(PpfcError::InvalidParameter {
+                field: "robot.tool_length",
+                reason: format!("must be finite and ≥ 0 m, got {}", robot.tool_length),
+            });
+        }
+        let chain = chain.with_tool(Isometry3::translation(0.0, 0.0, robot.tool_length));
+        let surface = ForearmSurface::new(&config.surface)?;
+        let path = match &config.run.path_csv {
+            Some(file) => DesiredPath::from_csv_file(file).map_err(|e| match e {
+                PathError::Io { .. } | PathError::Csv { .. } => PpfcError::Path(e),
+                other => PpfcError::InvalidParameter {
+                    field: "run.path_csv",
+                    reason: format!("{}: {other}", file.display()),
+                },
+            })?,
+            None => {
+                let print = config.raster.generate(&surface)?;
+                apply_to_path(&print.path, &config.calibration.transform()?)?
+            }
+        };
+        let seed: Vec<f64> = if chain.dof() == PANDA_READY.len() {
+            PANDA_READY.to_vec()
+        } else {
+            let limits = chain.limits();
+            limits
+                .position_min
+                .iter()
+                .zip(&limits.position_max)
+                .map(|(a, b)| 0.5 * (a + b))
+                .collect()
+        };
+        let first = path.segment(0);
+        let lateral = first
+            .direction
+            .cross(&path.normals()[0])
+            .try_normalize(1e-12)
+            .unwrap_or_else(Vector3::zeros);
+        let nozzle = path.points()[0] + lateral * config.run.start_offset;
+        let start = place_tool(&chain, &seed, &nozzle, &path.normals()[0])?;
+        Ok(Self {
+            chain,
+            surface,
+            path: Arc::new(path),
+            start,
+        })
+    }
+}
