@@ -134,16 +134,17 @@ impl LimitStage {
 }
 
 /// The largest speed (rad/s) towards a limit `distance` (rad) away from which the joint can still
-/// stop before the limit, decelerating by `braking` (rad/s²) per period `dt` (s): the stopping
-/// distance of a speed v is v²/(2a) + v∆t/2 in discrete time. Beyond the limit (`distance` < 0)
-/// the speed is negative: back towards the admissible range within one period.
+/// stop before the limit, decelerating by `braking` (rad/s²) per period `dt` (s). A speed v obeying
+/// v²/(2a) + v∆t ≤ d keeps obeying it after one period of full braking (v − a∆t at d − v∆t), and
+/// v∆t ≤ d holds on the way, so the position limit is never crossed; the half-step form
+/// v²/(2a) + v∆t/2 is not conservative once the last step is shorter than a∆t. Beyond the limit
+/// (`distance` < 0) the speed is negative: back towards the admissible range within one period.
 fn stopping_speed(distance: f64, braking: f64, dt: f64) -> f64 {
     if distance <= 0.0 {
         return distance / dt;
     }
-    let half = 0.5 * braking * dt;
-    let braking_limited = (half * half + 2.0 * braking * distance).sqrt() - half;
-    braking_limited.min(distance / dt)
+    let step = braking * dt;
+    (step * step + 2.0 * braking * distance).sqrt() - step
 }
 
 #[cfg(test)]
@@ -203,6 +204,30 @@ mod tests {
         }
         // It ends at rest next to the limits.
         assert!(previous.iter().all(|v| v.abs() < 1e-6) && q[0] > 0.99 && q[1] < -0.99);
+    }
+
+    #[test]
+    fn approaching_a_limit_from_any_distance_never_crosses_it() {
+        // The Panda's joint 4 (upper limit −0.0698 rad) at the controller's 0.98 margin.
+        let limits = JointLimits {
+            position_min: vec![-3.0718],
+            position_max: vec![-0.0698],
+            velocity_max: vec![2.175],
+            acceleration_max: vec![12.5],
+            jerk_max: vec![6250.0],
+        };
+        for start in [-0.0711, -0.0705, -0.072, -0.08, -0.1, -0.5] {
+            let mut stage = LimitStage::new(limits.clone(), 0.98);
+            let (mut q, mut previous) = (start, 0.0);
+            for _ in 0..300 {
+                let mut command = [2.0];
+                stage.apply(&[q], 0.01, &mut command);
+                assert!(((command[0] - previous) / 0.01).abs() <= 12.5 * 0.98 + 1e-9);
+                q += command[0] * 0.01;
+                assert!(q <= -0.0698 + 1e-12, "from {start}: q = {q}");
+                previous = command[0];
+            }
+        }
     }
 
     #[test]

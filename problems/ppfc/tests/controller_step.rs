@@ -94,7 +94,7 @@ proptest! {
                 "joint {j}: {} -> {next}", q[j]
             );
         }
-        // Further steps from the state the first left: speed and acceleration limits hold.
+        // Further steps from the state the first left: every limit still holds.
         for reading in &readings[1..] {
             let previous = controller.command().to_vec();
             for (qj, c) in q.iter_mut().zip(&previous) {
@@ -106,6 +106,11 @@ proptest! {
                 prop_assert!(c.is_finite());
                 prop_assert!(c.abs() <= limits.velocity_max[j]);
                 prop_assert!((c - previous[j]).abs() / dt <= limits.acceleration_max[j] + 1e-9);
+                let next = q[j] + c * dt;
+                prop_assert!(
+                    next >= limits.position_min[j] - 1e-12 && next <= limits.position_max[j] + 1e-12,
+                    "joint {j}: {} -> {next}", q[j]
+                );
             }
         }
     }
