@@ -5,3 +5,28 @@ pub mod hock_schittkowski;
 pub mod ppfc_cases;
 pub mod ppfc_gradient_case;
 pub mod rosenbrock;
+
+/// The book (`book/src/`): every Rust block of its chapters runs as a doctest of this crate.
+#[cfg(doctest)]
+mod book {
+    #[doc = include_str!("../../book/src/define-a-problem.md")]
+    pub struct DefineAProblem;
+
+    #[doc = include_str!("../../book/src/check-gradients.md")]
+    pub struct CheckGradients;
+
+    #[doc = include_str!("../../book/src/swap-solvers.md")]
+    pub struct SwapSolvers;
+
+    #[doc = include_str!("../../book/src/ppfc-equations.md")]
+    pub struct PpfcEquations;
+
+    #[doc = include_str!("../../book/src/reproducing.md")]
+    pub struct Reproducing;
+
+    #[doc = include_str!("../../book/src/your-robot.md")]
+    pub struct YourRobot;
+
+    #[doc = include_str!("../../book/src/architecture.md")]
+    pub struct Architecture;
+}
