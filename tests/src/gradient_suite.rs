@@ -227,7 +227,35 @@ pub fn registry() -> Vec<Box<dyn GradientCase>> {
         || Ok(Rosenbrock::new(12)?.without_gauss_newton()),
     )));
     cases.push(Box::new(crate::ppfc_gradient_case::PpfcGradientCase));
+    cases.push(Box::new(reach_case()));
     cases
+}
+
+/// The tutorial problem `mpc-reach`: random arms (1–4 links), horizons, goals, states, points and
+/// goal assignments.
+fn reach_case() -> ProblemCase<mpc_reach::ReachProblem> {
+    ProblemCase::new("reach (planar arm, nearest goal)", |rng| {
+        let joints = rng.random_range(1..=4);
+        let links = (0..joints).map(|_| rng.random_range(0.2..1.0)).collect();
+        let goals: Vec<[f64; 2]> = (0..rng.random_range(1..=3))
+            .map(|_| [rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5)])
+            .collect();
+        let goal_count = goals.len();
+        let mut problem = mpc_reach::ReachConfig::new(links, goals)
+            .with_horizon(rng.random_range(1..=6))
+            .build()
+            .map_err(|e| e.to_string())?;
+        let position: Vec<f64> = (0..joints).map(|_| rng.random_range(-3.0..3.0)).collect();
+        let velocity: Vec<f64> = (0..joints).map(|_| rng.random_range(-1.0..1.0)).collect();
+        problem
+            .set_state(&position, &velocity)
+            .map_err(|e| e.to_string())?;
+        random_modes(&mut problem, goal_count, rng)?;
+        let mu = (0..problem.dimension())
+            .map(|_| rng.random_range(-5.0..5.0))
+            .collect();
+        Ok((problem, mu))
+    })
 }
 
 #[cfg(test)]
