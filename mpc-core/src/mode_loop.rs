@@ -76,7 +76,8 @@ pub struct ModeLoopReport {
     pub stop: ModeLoopStop,
     /// Inner solves run.
     pub outer_iterations: usize,
-    /// Report of the inner solve whose iterate was returned.
+    /// Report of the inner solve whose iterate was returned; when no solve was usable, the last
+    /// solve's status with the cost and violation of the returned warm start.
     pub solve: SolveReport,
     /// Inner iterations summed over every solve.
     pub total_iterations: usize,
@@ -258,9 +259,14 @@ impl ModeLoop {
             problem.set_modes(&self.best_modes)?;
             best
         } else {
-            // No usable solve at all: hand back the warm start with the failing status.
+            // No usable solve at all: hand back the warm start with the failing status, and
+            // report the cost and violation of what is handed back.
             mu.copy_from_slice(&self.best_mu);
-            last
+            SolveReport {
+                cost: problem.cost(workspace, mu),
+                max_violation: problem.constraints().max_violation(mu),
+                ..last
+            }
         };
         Ok(ModeLoopReport {
             stop,
@@ -463,6 +469,8 @@ mod tests {
         assert_eq!(report.stop, ModeLoopStop::SolverFailed);
         assert_eq!(report.solve.status, SolveStatus::NumericalFailure);
         assert_eq!(mu, [0.25]);
+        // The cost reported is the warm start's, under the modes it was last frozen at.
+        assert_eq!(report.solve.cost, (0.25f64 - 1.5).powi(2));
     }
 
     #[test]
