@@ -410,13 +410,27 @@ impl PpfcProblem {
         let normal_rate = segment.axis.cross(&desired_normal) * segment.angle_rate;
         let axis_cross_desired = axis.cross(&desired_normal);
         let rate = kin.linear_rate_derivative();
+        let (root_d, root_a, root_v) = (
+            (2.0 * p.k_d).sqrt(),
+            (2.0 * p.k_a).sqrt(),
+            (2.0 * p.k_v).sqrt(),
+        );
         for l in 0..n {
+            // eᵀ j_{p,l}, νᵀ j_{p,l} and eᵀ ∂(J_p q̇)/∂q_l: the pieces every derivative below uses.
             let along = segment.direction.dot(&jp[l]);
+            let across = segment.plane_normal.dot(&jp[l]);
+            let rate_along = if velocity_term {
+                segment.direction.x * rate[(0, l)]
+                    + segment.direction.y * rate[(1, l)]
+                    + segment.direction.z * rate[(2, l)]
+            } else {
+                0.0
+            };
             let mut dq = 0.0;
             let mut dqdot = 0.0;
             if terms.contains(CostTerm::PlaneDistance) {
                 // Errata 2: 2 k_d (p − p_Π)ᵀ J_p, with p − p_Π = ν νᵀ (p − p_{d,k}).
-                dq += 2.0 * p.k_d * distance * segment.plane_normal.dot(&jp[l]);
+                dq += 2.0 * p.k_d * distance * across;
             }
             if terms.contains(CostTerm::Alignment) {
                 // (18): −2 k_a (nᵀn_{d,t}) (nᵀ ∂n_{d,t}/∂q + n_{d,t}ᵀ ∂n/∂q).
@@ -427,28 +441,21 @@ impl PpfcProblem {
             }
             if velocity_term {
                 // (19b) and (19a).
-                let rate_column = Vector3::new(rate[(0, l)], rate[(1, l)], rate[(2, l)]);
-                dq += 2.0 * p.k_v * speed_error * segment.direction.dot(&rate_column);
+                dq += 2.0 * p.k_v * speed_error * rate_along;
                 dqdot += 2.0 * p.k_v * speed_error * along;
             }
             ws.state_gradient_q[stage.start + l] += dq;
             ws.state_gradient_qdot[stage.start + l] += dqdot;
             if residual_blocks {
-                let (root_d, root_a, root_v) = (
-                    (2.0 * p.k_d).sqrt(),
-                    (2.0 * p.k_a).sqrt(),
-                    (2.0 * p.k_v).sqrt(),
-                );
                 let alignment_row =
                     (jr[l].cross(&axis)).cross(&desired_normal) + axis.cross(&normal_rate) * along;
-                let rate_column = Vector3::new(rate[(0, l)], rate[(1, l)], rate[(2, l)]);
                 let base = (stage.start + l) * NONLINEAR_ROWS;
                 let jq = &mut ws.residual_jacobian_q[base..base + NONLINEAR_ROWS];
-                jq[0] = root_d * segment.plane_normal.dot(&jp[l]);
+                jq[0] = root_d * across;
                 jq[1] = root_a * alignment_row.x;
                 jq[2] = root_a * alignment_row.y;
                 jq[3] = root_a * alignment_row.z;
-                jq[4] = root_v * segment.direction.dot(&rate_column);
+                jq[4] = root_v * rate_along;
                 let jqdot = &mut ws.residual_jacobian_qdot[base..base + NONLINEAR_ROWS];
                 jqdot[..4].fill(0.0);
                 jqdot[4] = root_v * along;
@@ -456,12 +463,12 @@ impl PpfcProblem {
         }
         if residual_blocks {
             let values = &mut ws.residual_values[s * NONLINEAR_ROWS..(s + 1) * NONLINEAR_ROWS];
-            values[0] = (2.0 * p.k_d).sqrt() * distance;
-            let scaled = axis_cross_desired * (2.0 * p.k_a).sqrt();
+            values[0] = root_d * distance;
+            let scaled = axis_cross_desired * root_a;
             values[1] = scaled.x;
             values[2] = scaled.y;
             values[3] = scaled.z;
-            values[4] = (2.0 * p.k_v).sqrt() * speed_error;
+            values[4] = root_v * speed_error;
         }
         Some(cost)
     }
