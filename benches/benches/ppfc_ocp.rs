@@ -101,7 +101,10 @@ fn time_solves<P: DiscreteModes>(
     iterations: u64,
 ) -> Duration {
     let mut ws = problems[0].workspace();
-    let mut instance = solver.instance(horizon);
+    let mut instance = match solver.instance(horizon) {
+        Ok(instance) => instance,
+        Err(error) => panic!("cannot set up {solver}: {error}"),
+    };
     let mut mode_loop = ModeLoop::new();
     let mut mu = warm_starts[0].clone();
     let mut total = Duration::ZERO;

@@ -10,8 +10,12 @@ use crate::{CoreError, DenseMatrix};
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearConstraints {
     matrix: DenseMatrix,
-    /// `A` row by row, so that violation checks read each row contiguously.
-    rows_contiguous: Vec<f64>,
+    /// Start of each row's nonzeros in `row_columns` / `row_values`, and the end (rows + 1).
+    row_starts: Vec<usize>,
+    /// Column of each nonzero of `A`, row by row (compressed sparse rows).
+    row_columns: Vec<usize>,
+    /// Value of each nonzero of `A`, row by row.
+    row_values: Vec<f64>,
     offset: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
@@ -35,13 +39,25 @@ impl LinearConstraints {
         check_finite("linear constraint matrix", matrix.as_slice())?;
         check_finite("linear constraint offset", &offset)?;
         check_interval("linear constraints", &lower, &upper, rows)?;
-        let rows_contiguous = (0..rows)
-            .flat_map(|row| (0..matrix.cols()).map(move |col| (row, col)))
-            .map(|(row, col)| matrix.get(row, col))
-            .collect();
+        let mut row_starts = Vec::with_capacity(rows + 1);
+        let mut row_columns = Vec::new();
+        let mut row_values = Vec::new();
+        for row in 0..rows {
+            row_starts.push(row_columns.len());
+            for col in 0..matrix.cols() {
+                let value = matrix.get(row, col);
+                if value != 0.0 {
+                    row_columns.push(col);
+                    row_values.push(value);
+                }
+            }
+        }
+        row_starts.push(row_columns.len());
         Ok(Self {
             matrix,
-            rows_contiguous,
+            row_starts,
+            row_columns,
+            row_values,
             offset,
             lower,
             upper,
@@ -56,6 +72,23 @@ impl LinearConstraints {
     /// The matrix `A` (rows × dimension), column-major.
     pub fn matrix(&self) -> &DenseMatrix {
         &self.matrix
+    }
+
+    /// The nonzeros of row `row` of `A`: their columns (increasing) and values.
+    pub fn sparse_row(&self, row: usize) -> (&[usize], &[f64]) {
+        let range = self.row_starts[row]..self.row_starts[row + 1];
+        (&self.row_columns[range.clone()], &self.row_values[range])
+    }
+
+    /// `(A µ)_row + c_row`, from the nonzeros of the row.
+    pub fn row_value(&self, row: usize, mu: &[f64]) -> f64 {
+        let (columns, values) = self.sparse_row(row);
+        columns
+            .iter()
+            .zip(values)
+            .map(|(&col, a)| a * mu[col])
+            .sum::<f64>()
+            + self.offset[row]
     }
 
     /// The offset `c`.
@@ -108,15 +141,12 @@ impl LinearConstraints {
         self.matrix.mul_transpose_vec(y, out);
     }
 
-    /// Largest violation `max(l − (Aµ + c), (Aµ + c) − u, 0)` over the rows (no allocation).
+    /// Largest violation `max(l − (Aµ + c), (Aµ + c) − u, 0)` over the rows, from the nonzeros
+    /// of `A` (no allocation).
     pub fn max_violation(&self, mu: &[f64]) -> f64 {
-        let cols = self.matrix.cols();
         (0..self.rows())
             .map(|row| {
-                let coefficients = &self.rows_contiguous[row * cols..(row + 1) * cols];
-                let value =
-                    coefficients.iter().zip(mu).map(|(a, m)| a * m).sum::<f64>() + self.offset[row];
-                interval_violation(value, self.lower[row], self.upper[row])
+                interval_violation(self.row_value(row, mu), self.lower[row], self.upper[row])
             })
             .fold(0.0, f64::max)
     }
@@ -366,6 +396,22 @@ mod tests {
         let mut back = [0.0; 2];
         linear.apply_transpose(&[1.0, 2.0], &mut back);
         assert_eq!(back, [3.0, 1.0]);
+    }
+
+    #[test]
+    fn sparse_rows_hold_the_nonzeros_of_the_matrix() {
+        let a =
+            DenseMatrix::from_rows(&[&[0.0, 2.0, 0.0], &[1.0, 0.0, -3.0], &[0.0; 3]], 3).unwrap();
+        let linear =
+            LinearConstraints::new(a, vec![0.5, 0.0, 1.0], vec![0.0; 3], vec![1.0; 3]).unwrap();
+        assert_eq!(linear.sparse_row(0), (&[1][..], &[2.0][..]));
+        assert_eq!(linear.sparse_row(1), (&[0, 2][..], &[1.0, -3.0][..]));
+        assert_eq!(linear.sparse_row(2), (&[][..], &[][..]));
+        let mu = [1.0, 2.0, 3.0];
+        assert_eq!(linear.row_value(0, &mu), 4.5);
+        assert_eq!(linear.row_value(1, &mu), -8.0);
+        assert_eq!(linear.row_value(2, &mu), 1.0);
+        assert_eq!(linear.max_violation(&mu), 8.0);
     }
 
     #[test]

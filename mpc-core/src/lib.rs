@@ -4,7 +4,8 @@
 //!
 //! - [`Problem`]: a nonlinear program in µ ∈ Rᵐ with cost and analytic gradient written into
 //!   caller-provided buffers, its [`Constraints`] (`lo ≤ µ ≤ hi`, `l ≤ A µ + c ≤ u`), and optional
-//!   capabilities: [`GaussNewton`] residuals, a [`Curvature`] matrix, named [`CostTerms`];
+//!   capabilities: [`GaussNewton`] residuals, a [`Curvature`] matrix, named [`CostTerms`], the
+//!   [`StageStructure`] of an optimal control problem for Riccati solvers;
 //! - [`DiscreteModes`]: integers frozen during a solve and recomputed between solves, driven by
 //!   [`ModeLoop`], the paper's Algorithm 2 with a cycle guard;
 //! - [`Solver`]: `solve(problem, warm start, settings) → report`, with [`SolveStatus`],
@@ -26,6 +27,7 @@ mod problem;
 mod report;
 mod settings;
 mod solver;
+mod stage_structure;
 mod status;
 
 pub use capabilities::{CostTerms, Curvature, CurvatureKind, GaussNewton};
@@ -38,4 +40,5 @@ pub use problem::Problem;
 pub use report::SolveReport;
 pub use settings::{positive, SolverSettings};
 pub use solver::{check_solve_arguments, Solver};
+pub use stage_structure::{StageLayout, StageModel, StageStructure};
 pub use status::SolveStatus;

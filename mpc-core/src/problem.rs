@@ -1,6 +1,6 @@
 //! The required problem trait: a nonlinear program in a decision vector µ ∈ Rᵐ.
 
-use crate::{Constraints, CostTerms, Curvature, GaussNewton};
+use crate::{Constraints, CostTerms, Curvature, GaussNewton, StageStructure};
 
 /// A nonlinear program `min f(µ)` subject to [`Constraints`], with an analytic gradient.
 ///
@@ -10,7 +10,8 @@ use crate::{Constraints, CostTerms, Curvature, GaussNewton};
 /// is set through `&mut self` by the problem's own methods.
 ///
 /// Optional capabilities are discovered at run time: [`Problem::gauss_newton`],
-/// [`Problem::curvature`] and [`Problem::cost_terms`] return `None` unless the problem offers them.
+/// [`Problem::curvature`], [`Problem::cost_terms`] and [`Problem::stage_structure`] return `None`
+/// unless the problem offers them.
 ///
 /// # Allocation
 /// `cost` and `cost_gradient` must not allocate; `workspace` is where allocation happens.
@@ -78,6 +79,11 @@ pub trait Problem {
 
     /// Access to the individual cost terms whose sum is the cost.
     fn cost_terms(&self) -> Option<&dyn CostTerms<Workspace = Self::Workspace>> {
+        None
+    }
+
+    /// The stage structure of an optimal control problem, if the problem offers it.
+    fn stage_structure(&self) -> Option<&dyn StageStructure<Workspace = Self::Workspace>> {
         None
     }
 }

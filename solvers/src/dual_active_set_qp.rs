@@ -16,7 +16,6 @@ use mpc_core::{Constraints, LinearConstraints};
 use thiserror::Error;
 
 use crate::cholesky::DenseCholesky;
-use crate::vectors::dot;
 
 /// Why the QP has no solution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
@@ -61,8 +60,12 @@ pub(crate) struct DualActiveSetQp {
     rows: usize,
     lower: Vec<f64>,
     upper: Vec<f64>,
-    /// Row-major `rows × n` copy of `C`.
-    matrix: Vec<f64>,
+    /// Start of each row's nonzeros of `C` (rows + 1 entries, compressed sparse rows).
+    row_starts: Vec<usize>,
+    /// Column of each nonzero of `C`, row by row.
+    row_columns: Vec<usize>,
+    /// Value of each nonzero of `C`, row by row.
+    row_values: Vec<f64>,
     row_lower: Vec<f64>,
     row_upper: Vec<f64>,
     row_norms: Vec<f64>,
@@ -88,7 +91,9 @@ impl DualActiveSetQp {
             rows: 0,
             lower: Vec::new(),
             upper: Vec::new(),
-            matrix: Vec::new(),
+            row_starts: Vec::new(),
+            row_columns: Vec::new(),
+            row_values: Vec::new(),
             row_lower: Vec::new(),
             row_upper: Vec::new(),
             row_norms: Vec::new(),
@@ -117,7 +122,6 @@ impl DualActiveSetQp {
         for (buffer, len) in [
             (&mut self.lower, n),
             (&mut self.upper, n),
-            (&mut self.matrix, rows * n),
             (&mut self.row_lower, rows),
             (&mut self.row_upper, rows),
             (&mut self.row_norms, rows),
@@ -143,19 +147,29 @@ impl DualActiveSetQp {
         self.max_iterations = max_iterations;
     }
 
-    /// Copies `A` of the linear constraints (row-major) and computes the row norms.
+    /// Copies the nonzeros of `A` of the linear constraints (row by row) and computes the row
+    /// norms. Allocates only when the number of nonzeros grows.
     pub(crate) fn load_matrix(&mut self, linear: Option<&LinearConstraints>) {
+        self.row_starts.clear();
+        self.row_columns.clear();
+        self.row_values.clear();
+        self.row_starts.push(0);
         let Some(linear) = linear else {
             return;
         };
-        let (n, a) = (self.n, linear.matrix());
         for row in 0..self.rows {
-            let dst = &mut self.matrix[row * n..(row + 1) * n];
-            for (col, value) in dst.iter_mut().enumerate() {
-                *value = a.get(row, col);
-            }
-            self.row_norms[row] = dst.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let (columns, values) = linear.sparse_row(row);
+            self.row_columns.extend_from_slice(columns);
+            self.row_values.extend_from_slice(values);
+            self.row_starts.push(self.row_columns.len());
+            self.row_norms[row] = values.iter().map(|v| v * v).sum::<f64>().sqrt();
         }
+    }
+
+    /// The nonzeros of row `row` of `C`: columns and values.
+    fn sparse_row(&self, row: usize) -> (&[usize], &[f64]) {
+        let range = self.row_starts[row]..self.row_starts[row + 1];
+        (&self.row_columns[range.clone()], &self.row_values[range])
     }
 
     /// Loads the constraints of `set` shifted to the point `mu`, for steps `x = µ_new − µ`:
@@ -167,9 +181,8 @@ impl DualActiveSetQp {
             self.upper[i] = set.upper()[i] - m;
         }
         if let Some(linear) = set.linear() {
-            let n = self.n;
             for row in 0..self.rows {
-                let value = dot(&self.matrix[row * n..(row + 1) * n], mu) + linear.offset()[row];
+                let value = linear.row_value(row, mu);
                 self.row_lower[row] = linear.lower()[row] - value;
                 self.row_upper[row] = linear.upper()[row] - value;
             }
@@ -271,10 +284,13 @@ impl DualActiveSetQp {
         if index < self.n {
             (v[index], v[index].abs())
         } else {
-            let row = &self.matrix[(index - self.n) * self.n..(index - self.n + 1) * self.n];
-            row.iter()
-                .zip(v)
-                .fold((0.0, 0.0), |(s, a), (c, x)| (s + c * x, a + (c * x).abs()))
+            let (columns, values) = self.sparse_row(index - self.n);
+            columns
+                .iter()
+                .zip(values)
+                .fold((0.0, 0.0), |(s, a), (&col, c)| {
+                    (s + c * v[col], a + (c * v[col]).abs())
+                })
         }
     }
 
@@ -345,9 +361,16 @@ impl DualActiveSetQp {
                 *t = sign * self.j[k * n + index];
             }
         } else {
-            let row = &self.matrix[(index - n) * n..(index - n + 1) * n];
+            let range = self.row_starts[index - n]..self.row_starts[index - n + 1];
+            let (columns, values) = (&self.row_columns[range.clone()], &self.row_values[range]);
             for (k, t) in self.transformed.iter_mut().enumerate() {
-                *t = sign * dot(&self.j[k * n..(k + 1) * n], row);
+                let column = &self.j[k * n..(k + 1) * n];
+                *t = sign
+                    * columns
+                        .iter()
+                        .zip(values)
+                        .map(|(&col, c)| column[col] * c)
+                        .sum::<f64>();
             }
         }
     }
@@ -506,9 +529,9 @@ impl DualActiveSetQp {
             if active.index < n {
                 work[active.index] -= weight;
             } else {
-                let row = &self.matrix[(active.index - n) * n..(active.index - n + 1) * n];
-                for (w, c) in work.iter_mut().zip(row) {
-                    *w -= weight * c;
+                let (columns, values) = self.sparse_row(active.index - n);
+                for (&col, c) in columns.iter().zip(values) {
+                    work[col] -= weight * c;
                 }
             }
             if !active.equality {

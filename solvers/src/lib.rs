@@ -106,7 +106,9 @@ mod dual_active_set_qp;
 mod line_search;
 mod pg_sqp;
 mod pg_sqp_settings;
+mod riccati;
 mod solver_kind;
+mod stage_step;
 #[cfg(test)]
 mod test_problems;
 mod vectors;
@@ -117,4 +119,5 @@ pub use curvature_model::{CurvatureChoice, CurvatureSettings, CurvatureSource};
 pub use line_search::LineSearchSettings;
 pub use pg_sqp::PgSqp;
 pub use pg_sqp_settings::PgSqpSettings;
+pub use riccati::Riccati;
 pub use solver_kind::{AnySolver, SolverKind, UnknownSolverError};

@@ -4,15 +4,15 @@
 use std::time::Instant;
 
 use mpc_core::{
-    check_solve_arguments, Constraints, CoreError, Problem, SolveReport, SolveStatus, Solver,
-    SolverSettings,
+    check_solve_arguments, CoreError, Problem, SolveReport, SolveStatus, Solver, SolverSettings,
 };
 
 use crate::curvature_model::CurvatureModel;
 use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
 use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
+use crate::stage_step::{step_is_feasible, StageStep};
 use crate::vectors::{all_finite, dot, norm_inf};
-use crate::{CurvatureSource, PgSqpSettings};
+use crate::{CurvatureChoice, CurvatureSource, PgSqpSettings};
 
 /// Feasible-iterate SQP with a dense dual active-set (Goldfarb–Idnani) QP subproblem.
 ///
@@ -26,6 +26,13 @@ use crate::{CurvatureSource, PgSqpSettings};
 ///    solves `min ½dᵀBd + gᵀd` s.t. `lo − µ ≤ d ≤ hi − µ`, `l − (Aµ + c) ≤ A d ≤ u − (Aµ + c)`
 ///    exactly. If the factorisation or the QP fails, the step is the projected-gradient step
 ///    `d = P(µ − g) − µ`.
+///
+///    When the problem offers a [`mpc_core::StageStructure`] (and
+///    [`PgSqpSettings::stage_structure`] is on, with [`crate::CurvatureChoice::Automatic`]), `B`
+///    is its stage model, never formed: the Riccati recursion ([`crate::Riccati`], O(N) stages)
+///    gives the QP's unconstrained minimiser `d = −(B + δI)⁻¹g`, which is the QP's solution when
+///    `µ + d` satisfies every constraint (to `qp_feasibility_tolerance · (1 + ‖µ + d‖∞)`).
+///    Otherwise that iteration evaluates the dense curvature at µ and solves the QP as above.
 /// 3. An Armijo backtracking line search on `f` along `d` (first trial `α = 1`) gives
 ///    `µ ← µ + αd`. The constraint set is convex and `µ + d` feasible, so every iterate is
 ///    feasible (to the QP's rounding tolerance) and `f` decreases monotonically (up to the
@@ -37,7 +44,8 @@ use crate::{CurvatureSource, PgSqpSettings};
 ///   most `settings.constraint_tolerance`. The residual is the KKT residual with the QP
 ///   multipliers `λ`: `max(‖∇f − Σλᵢnᵢ‖∞, maxᵢ min(λᵢ, sᵢ))` over the active inequalities with
 ///   slack `sᵢ` at `µ` (`‖∇f − Σλᵢnᵢ‖∞ = ‖Bd‖∞`); after a failed QP it is the projected-gradient
-///   norm `‖P(µ − g) − µ‖∞`. [`SolveReport::optimality`] holds this value.
+///   norm `‖P(µ − g) − µ‖∞`. [`SolveReport::optimality`] holds this value. Before each QP the
+///   residual with `λ = 0`, `‖∇f‖∞`, is tested, so a point that meets it needs no QP.
 /// - [`SolveStatus::Stalled`] when the line search finds no decrease (beyond the rounding
 ///   allowance of [`crate::LineSearchSettings::noise_level`]), `gᵀd` is positive beyond that
 ///   allowance (rounding at the solution can make it slightly positive), or the accepted step
@@ -87,6 +95,8 @@ pub struct PgSqp {
     trial: Vec<f64>,
     work: Vec<f64>,
     source: Option<CurvatureSource>,
+    stages: StageStep,
+    dense_qps: usize,
 }
 
 impl Default for PgSqp {
@@ -114,6 +124,8 @@ impl PgSqp {
             trial: Vec::new(),
             work: Vec::new(),
             source: None,
+            stages: StageStep::new(),
+            dense_qps: 0,
         }
     }
 
@@ -148,6 +160,33 @@ impl PgSqp {
         self.source
     }
 
+    /// Whether the last solve used the problem's stage structure (Riccati steps).
+    pub fn used_stage_structure(&self) -> bool {
+        self.stages.is_active()
+    }
+
+    /// Dense QP subproblems of the last solve (every one with no stage structure; with it, the
+    /// iterations whose unconstrained step was infeasible).
+    pub fn dense_qps(&self) -> usize {
+        self.dense_qps
+    }
+
+    /// `f(µ)` and `∇f(µ)` into `self.gradient`, with the stage model or the dense curvature.
+    fn evaluate<P: Problem>(
+        stages: &mut StageStep,
+        curvature: &mut CurvatureModel,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &[f64],
+        gradient: &mut [f64],
+    ) -> f64 {
+        if stages.is_active() {
+            stages.evaluate(problem, workspace, mu, gradient)
+        } else {
+            curvature.evaluate(problem, workspace, mu, gradient)
+        }
+    }
+
     fn resize(&mut self, n: usize, rows: usize) {
         for buffer in [
             &mut self.gradient,
@@ -166,7 +205,32 @@ impl PgSqp {
 
     /// Computes the step `d` into `self.step` at `mu`; returns the first-order residual, or
     /// `None` when even the projected-gradient QP failed.
-    fn direction(&mut self, set: &Constraints, mu: &[f64]) -> Option<f64> {
+    fn direction<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &[f64],
+    ) -> Option<f64> {
+        let set = problem.constraints();
+        if self.stages.is_active() {
+            if self.stages.unconstrained_step(
+                problem,
+                &self.settings.curvature,
+                &self.gradient,
+                &mut self.step,
+            ) && step_is_feasible(
+                set,
+                mu,
+                &self.step,
+                &mut self.trial,
+                self.settings.qp_feasibility_tolerance,
+            ) {
+                return Some(norm_inf(&self.gradient));
+            }
+            self.curvature
+                .evaluate(problem, workspace, mu, &mut self.work);
+        }
+        self.dense_qps += 1;
         self.qp.load_shifted(set, mu);
         if self.curvature.factor(&self.settings.curvature)
             && self
@@ -212,6 +276,7 @@ impl Solver for PgSqp {
         );
         self.qp.load_matrix(set.linear());
         self.source = None;
+        self.dense_qps = 0;
         let mut report = SolveReport::new(SolveStatus::Converged);
 
         self.trial.copy_from_slice(mu);
@@ -226,9 +291,19 @@ impl Solver for PgSqp {
         self.curvature
             .prepare(problem, self.settings.curvature.choice);
         self.source = Some(self.curvature.source());
-        let mut cost = self
-            .curvature
-            .evaluate(problem, workspace, mu, &mut self.gradient);
+        self.stages.prepare(
+            problem,
+            self.settings.stage_structure
+                && self.settings.curvature.choice == CurvatureChoice::Automatic,
+        );
+        let mut cost = Self::evaluate(
+            &mut self.stages,
+            &mut self.curvature,
+            problem,
+            workspace,
+            mu,
+            &mut self.gradient,
+        );
         report.gradient_evaluations += 1;
         report.cost = cost;
         if !(cost.is_finite() && all_finite(&self.gradient)) {
@@ -242,7 +317,12 @@ impl Solver for PgSqp {
         let mut stalled = false;
 
         report.status = loop {
-            let Some(optimality) = self.direction(set, mu) else {
+            let stationarity = norm_inf(&self.gradient);
+            if stationarity <= tolerance && set.max_violation(mu) <= settings.constraint_tolerance {
+                report.optimality = stationarity;
+                break SolveStatus::Converged;
+            }
+            let Some(optimality) = self.direction(problem, workspace, mu) else {
                 break SolveStatus::NumericalFailure;
             };
             report.optimality = optimality;
@@ -284,9 +364,14 @@ impl Solver for PgSqp {
             }
 
             self.previous_gradient.copy_from_slice(&self.gradient);
-            let new_cost =
-                self.curvature
-                    .evaluate(problem, workspace, &self.trial, &mut self.gradient);
+            let new_cost = Self::evaluate(
+                &mut self.stages,
+                &mut self.curvature,
+                problem,
+                workspace,
+                &self.trial,
+                &mut self.gradient,
+            );
             report.gradient_evaluations += 1;
             if !(new_cost.is_finite() && all_finite(&self.gradient)) {
                 self.gradient.copy_from_slice(&self.previous_gradient);

@@ -29,6 +29,14 @@ pub struct PgSqpSettings {
     /// `b − nᵀx > tol · (1 + |b| + Σᵢ|nᵢxᵢ|)` (unitless, a multiple of the rounding error).
     /// Default `1e-12`.
     pub qp_feasibility_tolerance: f64,
+    /// Whether a problem's [`mpc_core::StageStructure`] is used (Riccati steps, see
+    /// [`crate::PgSqp`]) under [`crate::CurvatureChoice::Automatic`]. Default `true`.
+    #[serde(default = "stage_structure_default")]
+    pub stage_structure: bool,
+}
+
+fn stage_structure_default() -> bool {
+    true
 }
 
 impl Default for PgSqpSettings {
@@ -38,6 +46,7 @@ impl Default for PgSqpSettings {
             curvature: CurvatureSettings::default(),
             max_qp_iterations: 1000,
             qp_feasibility_tolerance: 1e-12,
+            stage_structure: true,
         }
     }
 }
@@ -64,6 +73,12 @@ impl PgSqpSettings {
     /// Sets [`PgSqpSettings::qp_feasibility_tolerance`].
     pub fn with_qp_feasibility_tolerance(mut self, qp_feasibility_tolerance: f64) -> Self {
         self.qp_feasibility_tolerance = qp_feasibility_tolerance;
+        self
+    }
+
+    /// Sets [`PgSqpSettings::stage_structure`].
+    pub fn with_stage_structure(mut self, stage_structure: bool) -> Self {
+        self.stage_structure = stage_structure;
         self
     }
 

@@ -1,7 +1,10 @@
 //! PPFC: the analytic gradient, Gauss-Newton residuals and structured curvature against finite
 //! differences and against each other, term by term, on random cases of every kind.
 
-use mpc_core::{CostTerms, Curvature, DenseMatrix, GaussNewton, Problem};
+use mpc_core::{
+    CostTerms, Curvature, DenseMatrix, GaussNewton, Problem, StageModel, StageStructure,
+};
+use mpc_solvers::Riccati;
 use mpc_tests::ppfc_cases::{kinds, random_case};
 
 /// Richardson-extrapolated central difference of `f` along coordinate `i` (error O(h⁴)).
@@ -139,6 +142,55 @@ fn gauss_newton_residuals_reproduce_cost_gradient_and_curvature() {
                     jacobian.get(r, i)
                 );
             }
+        }
+    }
+}
+
+/// The stage model (x_k = [q_k; q̇_k; u_{k−1}]) is the dense Gauss-Newton curvature in stage form:
+/// its Riccati solve of (H + δI) d = −g leaves a residual at rounding level under the dense H,
+/// and it returns the same cost and gradient.
+#[test]
+fn stage_model_is_the_dense_curvature_in_stage_form() {
+    for (index, kind) in kinds().into_iter().enumerate() {
+        let case = random_case(313 + index as u64, kind);
+        let problem = &case.problem;
+        let mut ws = problem.workspace();
+        let m = problem.dimension();
+        let mut hessian = DenseMatrix::zeros(m, m);
+        let mut gradient = vec![0.0; m];
+        let cost = problem.cost_gradient_curvature(&mut ws, &case.mu, &mut gradient, &mut hessian);
+        let mut model = StageModel::new(problem.stage_layout());
+        let mut stage_gradient = vec![0.0; m];
+        let stage_cost =
+            problem.cost_gradient_stage_model(&mut ws, &case.mu, &mut stage_gradient, &mut model);
+        assert_eq!(stage_cost, cost, "{kind:?}");
+        assert_eq!(stage_gradient, gradient, "{kind:?}");
+        let h_scale = hessian
+            .as_slice()
+            .iter()
+            .fold(0.0f64, |a, v| a.max(v.abs()));
+        let shift = 1e-6 * h_scale;
+        let mut riccati = Riccati::new();
+        assert!(
+            riccati.factor(
+                problem.state_transition(),
+                problem.input_matrix(),
+                &model,
+                shift
+            ),
+            "{kind:?}"
+        );
+        let mut step = vec![0.0; m];
+        riccati.solve(&gradient, &mut step);
+        let mut product = vec![0.0; m];
+        hessian.mul_vec(&step, &mut product);
+        let step_scale = step.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        for i in 0..m {
+            let residual = product[i] + shift * step[i] + gradient[i];
+            assert!(
+                residual.abs() <= 1e-9 * h_scale * step_scale,
+                "{kind:?}: row {i} of (H + δI)d + g = {residual} (‖H‖ {h_scale}, ‖d‖ {step_scale})"
+            );
         }
     }
 }

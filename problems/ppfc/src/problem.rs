@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use mpc_core::{
     Constraints, CoreError, CostTerms, Curvature, CurvatureKind, DenseMatrix, DiscreteModes,
-    GaussNewton, LinearConstraints, Problem,
+    GaussNewton, LinearConstraints, Problem, StageLayout, StageModel, StageStructure,
 };
 use mpc_kinematics::{Chain, KinematicsWorkspace};
 use nalgebra::Vector3;
@@ -27,8 +27,10 @@ use crate::{DesiredPath, PpfcParameters};
 ///
 /// Capabilities: the analytic gradient of Section IV-B (corrected per the errata), named
 /// [`CostTerms`] (see [`CostTerm`]), [`GaussNewton`] residuals (the cost is a sum of squares up
-/// to the constant −k_a h_p, since −(nᵀn_d)² = ‖n × n_d‖² − 1 for unit vectors) and a
-/// structured Gauss-Newton [`Curvature`].
+/// to the constant −k_a h_p, since −(nᵀn_d)² = ‖n × n_d‖² − 1 for unit vectors), a
+/// structured Gauss-Newton [`Curvature`], and the same Gauss-Newton matrix in stage form
+/// ([`StageStructure`]: x_k = [q_k; q̇_k; u_{k−1}], the prediction (1)–(2) as
+/// x_{k+1} = A x_k + B u_k) for Riccati solvers.
 ///
 /// Units and frames: SI, robot base frame.
 #[derive(Debug, Clone)]
@@ -39,6 +41,8 @@ pub struct PpfcProblem {
     prediction: Prediction,
     constraints: Constraints,
     constant_curvature: DenseMatrix,
+    state_transition: DenseMatrix,
+    input_matrix: DenseMatrix,
     q0: Vec<f64>,
     qdot0: Vec<f64>,
     u0: Vec<f64>,
@@ -110,6 +114,8 @@ impl PpfcProblem {
         let measurement = chain.workspace();
         let mut problem = Self {
             constant_curvature: constant_curvature(&parameters, n),
+            state_transition: state_transition(parameters.dt, n),
+            input_matrix: input_matrix(parameters.dt, n),
             chain,
             path,
             parameters,
@@ -570,6 +576,29 @@ fn constant_curvature(parameters: &PpfcParameters, n: usize) -> DenseMatrix {
     h
 }
 
+/// `A` of x_{k+1} = A x_k + B u_k with x = [q; q̇; u_prev] (3n): q ← q + ∆t q̇, q̇ ← q̇, the
+/// stored input is replaced.
+fn state_transition(dt: f64, n: usize) -> DenseMatrix {
+    let mut a = DenseMatrix::zeros(3 * n, 3 * n);
+    for l in 0..n {
+        a.set(l, l, 1.0);
+        a.set(l, n + l, dt);
+        a.set(n + l, n + l, 1.0);
+    }
+    a
+}
+
+/// `B` of x_{k+1} = A x_k + B u_k: q gains ½∆t² u, q̇ gains ∆t u (2), and u is stored.
+fn input_matrix(dt: f64, n: usize) -> DenseMatrix {
+    let mut b = DenseMatrix::zeros(3 * n, n);
+    for l in 0..n {
+        b.set(l, l, 0.5 * dt * dt);
+        b.set(n + l, l, dt);
+        b.set(2 * n + l, l, 1.0);
+    }
+    b
+}
+
 impl Problem for PpfcProblem {
     type Workspace = PpfcWorkspace;
 
@@ -603,6 +632,88 @@ impl Problem for PpfcProblem {
 
     fn cost_terms(&self) -> Option<&dyn CostTerms<Workspace = PpfcWorkspace>> {
         Some(self)
+    }
+
+    fn stage_structure(&self) -> Option<&dyn StageStructure<Workspace = PpfcWorkspace>> {
+        Some(self)
+    }
+}
+
+impl StageStructure for PpfcProblem {
+    type Workspace = PpfcWorkspace;
+
+    fn stage_layout(&self) -> StageLayout {
+        StageLayout {
+            stages: self.horizon(),
+            state_dimension: 3 * self.dof(),
+            input_dimension: self.dof(),
+        }
+    }
+
+    fn state_transition(&self) -> &DenseMatrix {
+        &self.state_transition
+    }
+
+    fn input_matrix(&self) -> &DenseMatrix {
+        &self.input_matrix
+    }
+
+    /// The Gauss-Newton matrix of [`Curvature`] in stage form: Q_{s+1} holds ZᵀZ of stage s's
+    /// nonlinear residuals Z = [G_s K_s] (∂/∂q_s, ∂/∂q̇_s), 2k_q̇ on q̇ and, but for the last
+    /// stage, 2k_du on the stored input (the rate term of u_{s+1}); R_s = 2(k_u + k_du) I and
+    /// S_s = −2k_du between u_s and the stored u_{s−1}. O(h_p n²), no allocation.
+    fn cost_gradient_stage_model(
+        &self,
+        ws: &mut PpfcWorkspace,
+        mu: &[f64],
+        gradient: &mut [f64],
+        model: &mut StageModel,
+    ) -> f64 {
+        let (n, hp) = (self.dof(), self.horizon());
+        let p = &self.parameters;
+        let cost = self.evaluate_stages(ws, mu, Some(gradient), TermMask::ALL, true);
+        let nx = 3 * n;
+        model.state_hessian_mut(0).fill(0.0);
+        for s in 0..hp {
+            let q = model.state_hessian_mut(s + 1);
+            q.fill(0.0);
+            for a in 0..n {
+                let ga = &ws.residual_jacobian_q[(s * n + a) * NONLINEAR_ROWS..][..NONLINEAR_ROWS];
+                let ka =
+                    &ws.residual_jacobian_qdot[(s * n + a) * NONLINEAR_ROWS..][..NONLINEAR_ROWS];
+                for b in 0..n {
+                    let gb =
+                        &ws.residual_jacobian_q[(s * n + b) * NONLINEAR_ROWS..][..NONLINEAR_ROWS];
+                    let kb = &ws.residual_jacobian_qdot[(s * n + b) * NONLINEAR_ROWS..]
+                        [..NONLINEAR_ROWS];
+                    let (mut gg, mut gk, mut kk) = (0.0, 0.0, 0.0);
+                    for r in 0..NONLINEAR_ROWS {
+                        gg += ga[r] * gb[r];
+                        gk += ga[r] * kb[r];
+                        kk += ka[r] * kb[r];
+                    }
+                    q[b * nx + a] = gg;
+                    q[(n + b) * nx + a] = gk;
+                    q[a * nx + n + b] = gk;
+                    q[(n + b) * nx + n + a] = kk;
+                }
+                q[(n + a) * nx + n + a] += 2.0 * p.k_qdot;
+                if s + 1 < hp {
+                    q[(2 * n + a) * nx + 2 * n + a] = 2.0 * p.k_du;
+                }
+            }
+            let r = model.input_hessian_mut(s);
+            r.fill(0.0);
+            for l in 0..n {
+                r[l * n + l] = 2.0 * (p.k_u + p.k_du);
+            }
+            let cross = model.cross_hessian_mut(s);
+            cross.fill(0.0);
+            for l in 0..n {
+                cross[(2 * n + l) * n + l] = -2.0 * p.k_du;
+            }
+        }
+        cost
     }
 }
 

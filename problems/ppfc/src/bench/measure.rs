@@ -91,7 +91,7 @@ impl Runner<'_> {
         ppfc: impl Fn(&mut P) -> &mut PpfcProblem,
     ) -> Result<Vec<(Vec<f64>, SolveOutcome)>, BenchError> {
         let mut workspace = problem.workspace();
-        let mut solver = self.solver.instance(self.case.horizon());
+        let mut solver = self.solver.instance(self.case.horizon())?;
         let mut mode_loop = ModeLoop::new();
         let mut mu = vec![0.0; problem.dimension()];
         let mut outcomes = Vec::with_capacity(self.case.len());

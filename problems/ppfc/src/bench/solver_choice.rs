@@ -4,7 +4,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use mpc_core::{CoreError, Problem, SolveReport, Solver, SolverSettings};
-use mpc_solvers::{AnySolver, SolverKind};
+use mpc_solvers::{AnySolver, PgSqp, PgSqpSettings, SolverKind};
 use serde::{Deserialize, Serialize};
 
 use crate::bench::BenchError;
@@ -26,8 +26,11 @@ use crate::bench::PanocSolver;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BenchSolver {
-    /// [`mpc_solvers::PgSqp`], `"pg-sqp"`.
+    /// [`mpc_solvers::PgSqp`], `"pg-sqp"` (Riccati steps on the PPFC's stage structure).
     PgSqp,
+    /// [`mpc_solvers::PgSqp`] with [`PgSqpSettings::stage_structure`] off, `"pg-sqp-dense"`:
+    /// every QP dense (condensed curvature, Cholesky, dual active set).
+    PgSqpDense,
     /// [`mpc_solvers::ClarabelSqp`], `"clarabel-sqp"`.
     ClarabelSqp,
     /// [`PanocSolver`] (OpEn's PANOC inside its augmented Lagrangian method), `"panoc"`.
@@ -40,18 +43,24 @@ impl BenchSolver {
     #[cfg(feature = "panoc")]
     pub const ALL: &'static [BenchSolver] = &[
         BenchSolver::PgSqp,
+        BenchSolver::PgSqpDense,
         BenchSolver::ClarabelSqp,
         BenchSolver::Panoc,
     ];
 
     /// Every solver compiled in, in a stable order.
     #[cfg(not(feature = "panoc"))]
-    pub const ALL: &'static [BenchSolver] = &[BenchSolver::PgSqp, BenchSolver::ClarabelSqp];
+    pub const ALL: &'static [BenchSolver] = &[
+        BenchSolver::PgSqp,
+        BenchSolver::PgSqpDense,
+        BenchSolver::ClarabelSqp,
+    ];
 
     /// The stable name.
     pub fn name(self) -> &'static str {
         match self {
             BenchSolver::PgSqp => SolverKind::PgSqp.name(),
+            BenchSolver::PgSqpDense => "pg-sqp-dense",
             BenchSolver::ClarabelSqp => SolverKind::ClarabelSqp.name(),
             #[cfg(feature = "panoc")]
             BenchSolver::Panoc => PanocSolver::NAME,
@@ -60,11 +69,18 @@ impl BenchSolver {
 
     /// A fresh solver of this kind with its default settings (for PANOC, those of
     /// [`crate::bench::PanocSettings::for_horizon`]).
+    ///
+    /// # Errors
+    /// [`BenchError::Core`] when the solver's settings do not validate.
     #[cfg_attr(not(feature = "panoc"), allow(unused_variables))]
-    pub fn instance(self, horizon: usize) -> BenchSolverInstance {
-        match self {
+    pub fn instance(self, horizon: usize) -> Result<BenchSolverInstance, BenchError> {
+        Ok(match self {
             BenchSolver::PgSqp => {
                 BenchSolverInstance::Sqp(Box::new(AnySolver::new(SolverKind::PgSqp)))
+            }
+            BenchSolver::PgSqpDense => {
+                let dense = PgSqpSettings::default().with_stage_structure(false);
+                BenchSolverInstance::Sqp(Box::new(AnySolver::PgSqp(PgSqp::with_settings(dense)?)))
             }
             BenchSolver::ClarabelSqp => {
                 BenchSolverInstance::Sqp(Box::new(AnySolver::new(SolverKind::ClarabelSqp)))
@@ -73,7 +89,7 @@ impl BenchSolver {
             BenchSolver::Panoc => {
                 BenchSolverInstance::Panoc(Box::new(PanocSolver::for_horizon(horizon)))
             }
-        }
+        })
     }
 }
 

@@ -1,0 +1,138 @@
+//! Optional capability: the stage structure of an optimal control problem, so that a solver can
+//! factor its curvature by a Riccati recursion in O(N) instead of a dense O(N³) factorisation.
+
+use crate::DenseMatrix;
+
+/// Sizes of a problem in stage form: µ = [u_0; …; u_{N−1}] with N inputs of `input_dimension`
+/// entries each, driving states x_1 … x_N of `state_dimension` entries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StageLayout {
+    /// Number of stages N (inputs u_0 … u_{N−1}).
+    pub stages: usize,
+    /// Entries of each state x_k.
+    pub state_dimension: usize,
+    /// Entries of each input u_k.
+    pub input_dimension: usize,
+}
+
+/// A quadratic model of the cost in stage form, around the point µ it was evaluated at: with the
+/// deviations `δx_{k+1} = A δx_k + B δu_k`, `δx_0 = 0`,
+///
+/// `½ δµᵀ H δµ = Σ_{k<N} (½ δx_kᵀ Q_k δx_k + δu_kᵀ S_k δx_k + ½ δu_kᵀ R_k δu_k) + ½ δx_Nᵀ Q_N δx_N`.
+///
+/// `Q_k` (nx × nx), `S_k` (nu × nx) and `R_k` (nu × nu) are column-major; `Q_k` and `R_k` are
+/// symmetric with both triangles filled. `Q_0` and `S_0` multiply `δx_0 = 0` and are ignored.
+///
+/// # Example
+/// ```
+/// use mpc_core::{StageLayout, StageModel};
+/// let layout = StageLayout { stages: 2, state_dimension: 2, input_dimension: 1 };
+/// let mut model = StageModel::new(layout);
+/// model.input_hessian_mut(1)[0] = 3.0;
+/// assert_eq!(model.input_hessian(1), &[3.0]);
+/// assert_eq!(model.state_hessian(2).len(), 4);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageModel {
+    layout: StageLayout,
+    state: Vec<f64>,
+    cross: Vec<f64>,
+    input: Vec<f64>,
+}
+
+impl StageModel {
+    /// A zero model of `layout` (allocates the N + 1 state blocks and N cross and input blocks).
+    pub fn new(layout: StageLayout) -> Self {
+        let (nx, nu, n) = (
+            layout.state_dimension,
+            layout.input_dimension,
+            layout.stages,
+        );
+        Self {
+            layout,
+            state: vec![0.0; (n + 1) * nx * nx],
+            cross: vec![0.0; n * nu * nx],
+            input: vec![0.0; n * nu * nu],
+        }
+    }
+
+    /// The layout the model was made for.
+    pub fn layout(&self) -> StageLayout {
+        self.layout
+    }
+
+    /// Sets every block to zero (no allocation).
+    pub fn clear(&mut self) {
+        self.state.fill(0.0);
+        self.cross.fill(0.0);
+        self.input.fill(0.0);
+    }
+
+    /// `Q_k`, k ∈ 0..=N.
+    pub fn state_hessian(&self, k: usize) -> &[f64] {
+        let size = self.layout.state_dimension * self.layout.state_dimension;
+        &self.state[k * size..(k + 1) * size]
+    }
+
+    /// `Q_k` for writing, k ∈ 0..=N.
+    pub fn state_hessian_mut(&mut self, k: usize) -> &mut [f64] {
+        let size = self.layout.state_dimension * self.layout.state_dimension;
+        &mut self.state[k * size..(k + 1) * size]
+    }
+
+    /// `S_k`, k ∈ 0..N.
+    pub fn cross_hessian(&self, k: usize) -> &[f64] {
+        let size = self.layout.input_dimension * self.layout.state_dimension;
+        &self.cross[k * size..(k + 1) * size]
+    }
+
+    /// `S_k` for writing, k ∈ 0..N.
+    pub fn cross_hessian_mut(&mut self, k: usize) -> &mut [f64] {
+        let size = self.layout.input_dimension * self.layout.state_dimension;
+        &mut self.cross[k * size..(k + 1) * size]
+    }
+
+    /// `R_k`, k ∈ 0..N.
+    pub fn input_hessian(&self, k: usize) -> &[f64] {
+        let size = self.layout.input_dimension * self.layout.input_dimension;
+        &self.input[k * size..(k + 1) * size]
+    }
+
+    /// `R_k` for writing, k ∈ 0..N.
+    pub fn input_hessian_mut(&mut self, k: usize) -> &mut [f64] {
+        let size = self.layout.input_dimension * self.layout.input_dimension;
+        &mut self.input[k * size..(k + 1) * size]
+    }
+}
+
+/// The stage structure of a problem whose decision is the input sequence µ = [u_0; …; u_{N−1}]
+/// of linear dynamics `x_{k+1} = A x_k + B u_k + c_k` from a fixed x_0, and whose cost curvature
+/// is a sum of stage blocks ([`StageModel`]).
+///
+/// A solver condenses nothing: it factors the model by a Riccati recursion, O(N · nx³), where
+/// the condensed m × m matrix (m = N · nu) costs O(N³ · nu³). The model must be the positive
+/// semidefinite curvature the problem's [`crate::Curvature`] would give in condensed form (when
+/// the problem offers both), e.g. the Gauss-Newton matrix.
+pub trait StageStructure {
+    /// The problem's workspace type.
+    type Workspace;
+
+    /// The sizes; `stages · input_dimension` equals the problem's dimension.
+    fn stage_layout(&self) -> StageLayout;
+
+    /// `A` (nx × nx) of the dynamics, the same at every stage.
+    fn state_transition(&self) -> &DenseMatrix;
+
+    /// `B` (nx × nu) of the dynamics, the same at every stage.
+    fn input_matrix(&self) -> &DenseMatrix;
+
+    /// Writes `∇f(µ)` into `gradient` and the stage model of the curvature at µ into `model`
+    /// (every block overwritten); returns `f(µ)`. No allocation.
+    fn cost_gradient_stage_model(
+        &self,
+        workspace: &mut Self::Workspace,
+        mu: &[f64],
+        gradient: &mut [f64],
+        model: &mut StageModel,
+    ) -> f64;
+}

@@ -1,0 +1,589 @@
+//! The Riccati recursion: factors the curvature of a problem in stage form ([`StageModel`]) and
+//! solves `(H + δI) d = −g` in O(N) stages, without forming the condensed `H`.
+
+use mpc_core::{DenseMatrix, StageLayout, StageModel};
+
+/// Nonzeros of a dense matrix, column by column.
+#[derive(Debug, Clone, Default)]
+struct SparseColumns {
+    starts: Vec<usize>,
+    rows: Vec<usize>,
+    values: Vec<f64>,
+}
+
+impl SparseColumns {
+    /// Rebuilds the pattern of `matrix` (allocates only when the number of nonzeros grows).
+    fn load(&mut self, matrix: &DenseMatrix) {
+        self.starts.clear();
+        self.rows.clear();
+        self.values.clear();
+        for col in 0..matrix.cols() {
+            self.starts.push(self.rows.len());
+            for (row, &value) in matrix.column(col).iter().enumerate() {
+                if value != 0.0 {
+                    self.rows.push(row);
+                    self.values.push(value);
+                }
+            }
+        }
+        self.starts.push(self.rows.len());
+    }
+
+    #[inline(always)]
+    fn column(&self, col: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let range = self.starts[col]..self.starts[col + 1];
+        self.rows[range.clone()]
+            .iter()
+            .copied()
+            .zip(self.values[range].iter().copied())
+    }
+
+    #[inline(always)]
+    fn cols(&self) -> usize {
+        self.starts.len() - 1
+    }
+
+    /// `out = M · self` for a column-major `m` with `rows` rows (`out`: rows × self.cols).
+    #[inline(always)]
+    fn right_multiply(&self, m: &[f64], rows: usize, out: &mut [f64]) {
+        out.fill(0.0);
+        for (col, target) in out.chunks_exact_mut(rows).enumerate().take(self.cols()) {
+            for (i, value) in self.column(col) {
+                axpy(value, &m[i * rows..(i + 1) * rows], target);
+            }
+        }
+    }
+
+    /// `out = selfᵀ · v`.
+    #[inline(always)]
+    fn transpose_apply(&self, v: &[f64], out: &mut [f64]) {
+        for (c, o) in out.iter_mut().enumerate() {
+            *o = self.column(c).map(|(i, value)| value * v[i]).sum();
+        }
+    }
+
+    /// `out += self · v`.
+    #[inline(always)]
+    fn add_apply(&self, v: &[f64], out: &mut [f64]) {
+        for (c, &x) in v.iter().enumerate() {
+            for (i, value) in self.column(c) {
+                out[i] += value * x;
+            }
+        }
+    }
+}
+
+/// `y += a · x`.
+#[inline(always)]
+fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y += a * x;
+    }
+}
+
+/// `out = mᵀ` for a column-major `rows × cols` matrix `m`.
+#[inline(always)]
+fn transpose(m: &[f64], rows: usize, cols: usize, out: &mut [f64]) {
+    for (col, column) in m.chunks_exact(rows).enumerate().take(cols) {
+        for (row, &value) in column.iter().enumerate() {
+            out[row * cols + col] = value;
+        }
+    }
+}
+
+/// Riccati factorisation of the condensed curvature `H` of a [`StageModel`] under the dynamics
+/// `δx_{k+1} = A δx_k + B δu_k`, `δx_0 = 0`, with a shift `δ` added to every `R_k` (so to `H`).
+///
+/// Backward, from `P_N = Q_N`: `H_uu = R_k + δI + BᵀP_{k+1}B = L_k L_kᵀ`,
+/// `H_ux = S_k + BᵀP_{k+1}A`, `M_k = L_k⁻¹ H_ux`, `P_k = Q_k + AᵀP_{k+1}A − M_kᵀM_k`. The products
+/// with `A` and `B` skip their zeros, so a stage costs O(nx² nu + nx · nnz(A, B)); the condensed
+/// m × m factorisation (m = N nu) would cost O(N³ nu³).
+///
+/// # Allocation
+/// [`Riccati::factor`] allocates when the layout changes or `A`, `B` gain nonzeros; then neither
+/// it nor [`Riccati::solve`] allocates.
+///
+/// # Example
+/// ```
+/// use mpc_core::{DenseMatrix, StageLayout, StageModel};
+/// use mpc_solvers::Riccati;
+/// // Two steps of x_{k+1} = x_k + u_k with cost ½(x₁² + x₂²) + ½(u₀² + u₁²): H = [[3, 1], [1, 2]].
+/// let layout = StageLayout { stages: 2, state_dimension: 1, input_dimension: 1 };
+/// let mut model = StageModel::new(layout);
+/// for k in 0..2 {
+///     model.input_hessian_mut(k)[0] = 1.0;
+///     model.state_hessian_mut(k + 1)[0] = 1.0;
+/// }
+/// let a = DenseMatrix::from_rows(&[&[1.0]], 1)?;
+/// let mut riccati = Riccati::new();
+/// assert!(riccati.factor(&a, &a, &model, 0.0));
+/// let mut step = [0.0; 2];
+/// riccati.solve(&[-4.0, -3.0], &mut step);
+/// assert!((step[0] - 1.0).abs() < 1e-12 && (step[1] - 1.0).abs() < 1e-12);
+/// # Ok::<(), mpc_core::CoreError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Riccati {
+    layout: StageLayout,
+    a: SparseColumns,
+    b: SparseColumns,
+    /// P_{k+1} during the backward pass (nx × nx).
+    p: Vec<f64>,
+    /// X = P_{k+1} A (nx × nx) and its transpose.
+    pa: Vec<f64>,
+    pa_transposed: Vec<f64>,
+    /// Y = P_{k+1} B (nx × nu) and its transpose.
+    pb: Vec<f64>,
+    pb_transposed: Vec<f64>,
+    /// M_kᵀ per stage (nx × nu each, column-major).
+    reduced: Vec<f64>,
+    /// Cholesky factor L_k of H_uu per stage (nu × nu, lower triangle, column-major).
+    factors: Vec<f64>,
+    /// z_k = L_k⁻¹ (g_k + Bᵀp_{k+1}) per stage (nu each).
+    reduced_gradient: Vec<f64>,
+    /// Vectors of the solve: p_{k+1} and Aᵀp (nx), Bᵀp (nu), the state δx and its successor
+    /// (nx).
+    costate: Vec<f64>,
+    state_costate: Vec<f64>,
+    input_costate: Vec<f64>,
+    state: Vec<f64>,
+    next_state: Vec<f64>,
+}
+
+impl Default for Riccati {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Riccati {
+    /// An empty factorisation; buffers are sized by the first [`Riccati::factor`].
+    pub fn new() -> Self {
+        Self {
+            layout: StageLayout {
+                stages: 0,
+                state_dimension: 0,
+                input_dimension: 0,
+            },
+            a: SparseColumns::default(),
+            b: SparseColumns::default(),
+            p: Vec::new(),
+            pa: Vec::new(),
+            pa_transposed: Vec::new(),
+            pb: Vec::new(),
+            pb_transposed: Vec::new(),
+            reduced: Vec::new(),
+            factors: Vec::new(),
+            reduced_gradient: Vec::new(),
+            costate: Vec::new(),
+            state_costate: Vec::new(),
+            input_costate: Vec::new(),
+            state: Vec::new(),
+            next_state: Vec::new(),
+        }
+    }
+
+    fn resize(&mut self, layout: StageLayout) {
+        if layout == self.layout && self.p.len() == layout.state_dimension.pow(2) {
+            return;
+        }
+        self.layout = layout;
+        let (n, nx, nu) = (
+            layout.stages,
+            layout.state_dimension,
+            layout.input_dimension,
+        );
+        for (buffer, len) in [
+            (&mut self.p, nx * nx),
+            (&mut self.pa, nx * nx),
+            (&mut self.pa_transposed, nx * nx),
+            (&mut self.pb, nx * nu),
+            (&mut self.pb_transposed, nx * nu),
+            (&mut self.reduced, n * nx * nu),
+            (&mut self.factors, n * nu * nu),
+            (&mut self.reduced_gradient, n * nu),
+            (&mut self.costate, nx),
+            (&mut self.state_costate, nx),
+            (&mut self.input_costate, nu),
+            (&mut self.state, nx),
+            (&mut self.next_state, nx),
+        ] {
+            buffer.clear();
+            buffer.resize(len, 0.0);
+        }
+    }
+
+    /// Factors `H + δI` for the model and the dynamics `a` (nx × nx), `b` (nx × nu). Returns
+    /// `false` when some `H_uu` is not positive definite (or not finite): `H + δI` is then not
+    /// positive definite.
+    pub fn factor(
+        &mut self,
+        a: &DenseMatrix,
+        b: &DenseMatrix,
+        model: &StageModel,
+        shift: f64,
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { self.factor_avx2(a, b, model, shift) };
+        }
+        self.factor_stages(a, b, model, shift)
+    }
+
+    /// [`Riccati::factor`] compiled for AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn factor_avx2(
+        &mut self,
+        a: &DenseMatrix,
+        b: &DenseMatrix,
+        model: &StageModel,
+        shift: f64,
+    ) -> bool {
+        self.factor_stages(a, b, model, shift)
+    }
+
+    #[inline(always)]
+    fn factor_stages(
+        &mut self,
+        a: &DenseMatrix,
+        b: &DenseMatrix,
+        model: &StageModel,
+        shift: f64,
+    ) -> bool {
+        let layout = model.layout();
+        self.resize(layout);
+        self.a.load(a);
+        self.b.load(b);
+        let (nx, nu) = (layout.state_dimension, layout.input_dimension);
+        self.p.copy_from_slice(model.state_hessian(layout.stages));
+        for k in (0..layout.stages).rev() {
+            // X = P A, Y = P B; AᵀPA = XᵀA, H_uxᵀ = XᵀB + S_kᵀ and BᵀPB = YᵀB (P symmetric).
+            self.a.right_multiply(&self.p, nx, &mut self.pa);
+            self.b.right_multiply(&self.p, nx, &mut self.pb);
+            transpose(&self.pa, nx, nx, &mut self.pa_transposed);
+            transpose(&self.pb, nx, nu, &mut self.pb_transposed);
+            let factor = &mut self.factors[k * nu * nu..(k + 1) * nu * nu];
+            self.b.right_multiply(&self.pb_transposed, nu, factor);
+            for (f, r) in factor.iter_mut().zip(model.input_hessian(k)) {
+                *f += r;
+            }
+            for i in 0..nu {
+                factor[i * nu + i] += shift;
+            }
+            if !cholesky_in_place(factor, nu) {
+                return false;
+            }
+            let reduced = &mut self.reduced[k * nx * nu..(k + 1) * nx * nu];
+            self.b.right_multiply(&self.pa_transposed, nx, reduced);
+            let cross = model.cross_hessian(k);
+            for (i, column) in reduced.chunks_exact_mut(nx).enumerate() {
+                for (c, value) in column.iter_mut().enumerate() {
+                    *value += cross[c * nu + i];
+                }
+            }
+            // Mᵀ = H_uxᵀ L⁻ᵀ, column by column.
+            for i in 0..nu {
+                let (done, rest) = reduced.split_at_mut(i * nx);
+                let column = &mut rest[..nx];
+                for (j, previous) in done.chunks_exact(nx).enumerate() {
+                    axpy(-factor[j * nu + i], previous, column);
+                }
+                let diagonal = factor[i * nu + i];
+                for value in column.iter_mut() {
+                    *value /= diagonal;
+                }
+            }
+            if k == 0 {
+                break;
+            }
+            // P_k = Q_k + XᵀA − MᵀM.
+            self.a.right_multiply(&self.pa_transposed, nx, &mut self.p);
+            for (p, q) in self.p.iter_mut().zip(model.state_hessian(k)) {
+                *p += q;
+            }
+            for (col, target) in self.p.chunks_exact_mut(nx).enumerate() {
+                for column in reduced.chunks_exact(nx) {
+                    axpy(-column[col], column, target);
+                }
+            }
+            if self.p.iter().any(|v| !v.is_finite()) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Solves `(H + δI) d = −g` with the last successful factorisation: `gradient` and `step`
+    /// hold `N · nu` entries, stage by stage.
+    pub fn solve(&mut self, gradient: &[f64], step: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { self.solve_avx2(gradient, step) };
+        }
+        self.solve_stages(gradient, step);
+    }
+
+    /// [`Riccati::solve`] compiled for AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn solve_avx2(&mut self, gradient: &[f64], step: &mut [f64]) {
+        self.solve_stages(gradient, step);
+    }
+
+    #[inline(always)]
+    fn solve_stages(&mut self, gradient: &[f64], step: &mut [f64]) {
+        let StageLayout {
+            stages,
+            state_dimension: nx,
+            input_dimension: nu,
+        } = self.layout;
+        // Backward: z_k = L⁻¹(g_k + Bᵀp_{k+1}), p_k = Aᵀp_{k+1} − M_kᵀ z_k.
+        self.costate.fill(0.0);
+        for k in (0..stages).rev() {
+            self.b
+                .transpose_apply(&self.costate, &mut self.input_costate);
+            let z = &mut self.reduced_gradient[k * nu..(k + 1) * nu];
+            for ((z, g), c) in z
+                .iter_mut()
+                .zip(&gradient[k * nu..(k + 1) * nu])
+                .zip(&self.input_costate)
+            {
+                *z = g + c;
+            }
+            let factor = &self.factors[k * nu * nu..(k + 1) * nu * nu];
+            forward_substitute(factor, nu, z);
+            self.a
+                .transpose_apply(&self.costate, &mut self.state_costate);
+            self.costate.copy_from_slice(&self.state_costate);
+            let reduced = &self.reduced[k * nx * nu..(k + 1) * nx * nu];
+            for (column, &zi) in reduced.chunks_exact(nx).zip(z.iter()) {
+                axpy(-zi, column, &mut self.costate);
+            }
+        }
+        // Forward: u_k = −L⁻ᵀ(z_k + M_k δx_k), δx_{k+1} = A δx_k + B u_k.
+        self.state.fill(0.0);
+        for k in 0..stages {
+            let input = &mut step[k * nu..(k + 1) * nu];
+            let reduced = &self.reduced[k * nx * nu..(k + 1) * nx * nu];
+            for ((u, column), z) in input
+                .iter_mut()
+                .zip(reduced.chunks_exact(nx))
+                .zip(&self.reduced_gradient[k * nu..(k + 1) * nu])
+            {
+                let mx: f64 = column.iter().zip(&self.state).map(|(m, x)| m * x).sum();
+                *u = -(z + mx);
+            }
+            backward_substitute(&self.factors[k * nu * nu..(k + 1) * nu * nu], nu, input);
+            self.next_state.fill(0.0);
+            self.a.add_apply(&self.state, &mut self.next_state);
+            self.b.add_apply(input, &mut self.next_state);
+            std::mem::swap(&mut self.state, &mut self.next_state);
+        }
+    }
+}
+
+/// In-place Cholesky `M = LLᵀ` of a column-major `n × n` matrix (lower triangle used and
+/// overwritten). Returns `false` when `M` is not positive definite.
+#[inline(always)]
+fn cholesky_in_place(m: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut diagonal = m[j * n + j];
+        for k in 0..j {
+            diagonal -= m[k * n + j] * m[k * n + j];
+        }
+        if !(diagonal > 0.0 && diagonal.is_finite()) {
+            return false;
+        }
+        let root = diagonal.sqrt();
+        m[j * n + j] = root;
+        for i in j + 1..n {
+            let mut value = m[j * n + i];
+            for k in 0..j {
+                value -= m[k * n + i] * m[k * n + j];
+            }
+            m[j * n + i] = value / root;
+        }
+    }
+    true
+}
+
+/// Solves `L x = v` in place with the factor of [`cholesky_in_place`].
+#[inline(always)]
+fn forward_substitute(l: &[f64], n: usize, v: &mut [f64]) {
+    for i in 0..n {
+        let mut value = v[i];
+        for k in 0..i {
+            value -= l[k * n + i] * v[k];
+        }
+        v[i] = value / l[i * n + i];
+    }
+}
+
+/// Solves `Lᵀ x = v` in place with the factor of [`cholesky_in_place`].
+#[inline(always)]
+fn backward_substitute(l: &[f64], n: usize, v: &mut [f64]) {
+    for i in (0..n).rev() {
+        let mut value = v[i];
+        for k in i + 1..n {
+            value -= l[i * n + k] * v[k];
+        }
+        v[i] = value / l[i * n + i];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A seeded generator of values in [−1, 1).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// A random symmetric positive semidefinite `n × n` matrix `GᵀG` with `rank` rows in G.
+    fn semidefinite(rng: &mut Lcg, n: usize, rank: usize) -> Vec<f64> {
+        let g: Vec<f64> = (0..rank * n).map(|_| rng.next()).collect();
+        let mut m = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                m[j * n + i] = (0..rank).map(|r| g[i * rank + r] * g[j * rank + r]).sum();
+            }
+        }
+        m
+    }
+
+    /// The condensed `H` of the model by brute force: stage sensitivities Φ_k = ∂x_k/∂µ.
+    fn condensed(a: &DenseMatrix, b: &DenseMatrix, model: &StageModel) -> DenseMatrix {
+        let StageLayout {
+            stages,
+            state_dimension: nx,
+            input_dimension: nu,
+        } = model.layout();
+        let m = stages * nu;
+        let mut phi = vec![DenseMatrix::zeros(nx, m); stages + 1];
+        for k in 0..stages {
+            let mut next = DenseMatrix::zeros(nx, m);
+            for col in 0..m {
+                for row in 0..nx {
+                    let mut value: f64 = (0..nx).map(|i| a.get(row, i) * phi[k].get(i, col)).sum();
+                    if col / nu == k {
+                        value += b.get(row, col % nu);
+                    }
+                    next.set(row, col, value);
+                }
+            }
+            phi[k + 1] = next;
+        }
+        let mut h = DenseMatrix::zeros(m, m);
+        for (k, sensitivity) in phi.iter().enumerate() {
+            let q = model.state_hessian(k);
+            for i in 0..m {
+                for j in 0..m {
+                    let mut value = 0.0;
+                    for r in 0..nx {
+                        for c in 0..nx {
+                            value += sensitivity.get(r, i) * q[c * nx + r] * sensitivity.get(c, j);
+                        }
+                    }
+                    if k < stages {
+                        let s = model.cross_hessian(k);
+                        let r = model.input_hessian(k);
+                        for c in 0..nx {
+                            if i / nu == k {
+                                value += s[c * nu + i % nu] * sensitivity.get(c, j);
+                            }
+                            if j / nu == k {
+                                value += s[c * nu + j % nu] * sensitivity.get(c, i);
+                            }
+                        }
+                        if i / nu == k && j / nu == k {
+                            value += r[(j % nu) * nu + i % nu];
+                        }
+                    }
+                    h.add(i, j, value);
+                }
+            }
+        }
+        h
+    }
+
+    #[test]
+    fn solves_the_condensed_system_of_random_models() {
+        let mut rng = Lcg(7);
+        for (stages, nx, nu) in [(1, 1, 1), (3, 2, 1), (5, 4, 2), (8, 6, 3)] {
+            let layout = StageLayout {
+                stages,
+                state_dimension: nx,
+                input_dimension: nu,
+            };
+            let mut model = StageModel::new(layout);
+            for k in 0..=stages {
+                model
+                    .state_hessian_mut(k)
+                    .copy_from_slice(&semidefinite(&mut rng, nx, 2));
+            }
+            for k in 0..stages {
+                model
+                    .input_hessian_mut(k)
+                    .copy_from_slice(&semidefinite(&mut rng, nu, nu + 1));
+                for s in model.cross_hessian_mut(k) {
+                    *s = 0.05 * rng.next();
+                }
+            }
+            let mut a = DenseMatrix::zeros(nx, nx);
+            let mut b = DenseMatrix::zeros(nx, nu);
+            for row in 0..nx {
+                a.set(row, row, 1.0);
+                if row + 1 < nx {
+                    a.set(row, row + 1, 0.3 * rng.next());
+                }
+                for col in 0..nu {
+                    if (row + col) % 2 == 0 {
+                        b.set(row, col, rng.next());
+                    }
+                }
+            }
+            let shift = 0.1;
+            let h = condensed(&a, &b, &model);
+            let m = stages * nu;
+            let gradient: Vec<f64> = (0..m).map(|_| rng.next()).collect();
+            let mut riccati = Riccati::new();
+            assert!(riccati.factor(&a, &b, &model, shift), "{layout:?}");
+            let mut step = vec![0.0; m];
+            riccati.solve(&gradient, &mut step);
+            for i in 0..m {
+                let residual: f64 = (0..m).map(|j| h.get(i, j) * step[j]).sum::<f64>()
+                    + shift * step[i]
+                    + gradient[i];
+                assert!(residual.abs() < 1e-10, "{layout:?} row {i}: {residual}");
+            }
+        }
+    }
+
+    #[test]
+    fn indefinite_input_block_is_reported() {
+        let layout = StageLayout {
+            stages: 2,
+            state_dimension: 1,
+            input_dimension: 1,
+        };
+        let mut model = StageModel::new(layout);
+        model.input_hessian_mut(0)[0] = -1.0;
+        let one = DenseMatrix::from_rows(&[&[1.0]], 1).unwrap();
+        assert!(!Riccati::new().factor(&one, &one, &model, 0.0));
+        model.input_hessian_mut(0)[0] = f64::NAN;
+        assert!(!Riccati::new().factor(&one, &one, &model, 0.0));
+    }
+}

@@ -1,0 +1,118 @@
+//! The SQP step of a problem with a [`StageStructure`]: its stage model factored by the Riccati
+//! recursion, used when the unconstrained minimiser of the QP subproblem is feasible.
+
+use mpc_core::{Constraints, Problem, StageModel};
+
+use crate::riccati::Riccati;
+use crate::vectors::norm_inf;
+use crate::CurvatureSettings;
+
+/// The stage model of the current iterate and its Riccati factorisation.
+///
+/// # Allocation
+/// [`StageStep::prepare`] allocates when the stage layout changes; nothing else does.
+pub(crate) struct StageStep {
+    model: Option<StageModel>,
+    /// Boxed so that the variants of `AnySolver` have similar sizes.
+    riccati: Box<Riccati>,
+    active: bool,
+}
+
+impl StageStep {
+    /// No model; inactive.
+    pub(crate) fn new() -> Self {
+        Self {
+            model: None,
+            riccati: Box::new(Riccati::new()),
+            active: false,
+        }
+    }
+
+    /// Activates the step for `problem` when `enabled` and the problem offers a stage structure,
+    /// and sizes the model.
+    pub(crate) fn prepare<P: Problem>(&mut self, problem: &P, enabled: bool) {
+        self.active = false;
+        let Some(stages) = problem.stage_structure().filter(|_| enabled) else {
+            return;
+        };
+        let layout = stages.stage_layout();
+        if self.model.as_ref().map(StageModel::layout) != Some(layout) {
+            self.model = Some(StageModel::new(layout));
+        }
+        self.active = true;
+    }
+
+    /// Whether the last [`StageStep::prepare`] activated the step.
+    pub(crate) fn is_active(&self) -> bool {
+        self.active
+    }
+
+    /// Evaluates `f(µ)` (returned), `∇f(µ)` into `gradient` and the stage model. Call only when
+    /// active.
+    pub(crate) fn evaluate<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &[f64],
+        gradient: &mut [f64],
+    ) -> f64 {
+        match (problem.stage_structure(), self.model.as_mut()) {
+            (Some(stages), Some(model)) => {
+                stages.cost_gradient_stage_model(workspace, mu, gradient, model)
+            }
+            _ => f64::NAN,
+        }
+    }
+
+    /// The minimiser `d = −(H + δI)⁻¹ g` of the QP without its constraints, into `step`, with
+    /// `δ = semidefinite_shift · max(1, largest diagonal entry of the Q_k and R_k)`. Returns
+    /// `false` when the factorisation fails.
+    pub(crate) fn unconstrained_step<P: Problem>(
+        &mut self,
+        problem: &P,
+        settings: &CurvatureSettings,
+        gradient: &[f64],
+        step: &mut [f64],
+    ) -> bool {
+        let (Some(stages), Some(model)) = (problem.stage_structure(), self.model.as_ref()) else {
+            return false;
+        };
+        let layout = model.layout();
+        let (nx, nu) = (layout.state_dimension, layout.input_dimension);
+        let mut scale = 1.0_f64;
+        for k in 0..=layout.stages {
+            let q = model.state_hessian(k);
+            scale = (0..nx).fold(scale, |m, i| m.max(q[i * nx + i].abs()));
+            if k < layout.stages {
+                let r = model.input_hessian(k);
+                scale = (0..nu).fold(scale, |m, i| m.max(r[i * nu + i].abs()));
+            }
+        }
+        let shift = settings.semidefinite_shift * scale;
+        if !self.riccati.factor(
+            stages.state_transition(),
+            stages.input_matrix(),
+            model,
+            shift,
+        ) {
+            return false;
+        }
+        self.riccati.solve(gradient, step);
+        step.iter().all(|d| d.is_finite())
+    }
+}
+
+/// Whether `µ + d` (written into `trial`) satisfies every constraint of `set` to
+/// `tolerance · (1 + ‖µ + d‖∞)`: then the unconstrained minimiser is the QP's solution.
+pub(crate) fn step_is_feasible(
+    set: &Constraints,
+    mu: &[f64],
+    step: &[f64],
+    trial: &mut [f64],
+    tolerance: f64,
+) -> bool {
+    for ((t, m), d) in trial.iter_mut().zip(mu).zip(step) {
+        *t = m + d;
+    }
+    set.max_violation(trial) <= tolerance * (1.0 + norm_inf(trial))
+}

@@ -1,0 +1,227 @@
+//! PG-SQP on a problem with a stage structure: Riccati steps while the unconstrained step is
+//! feasible, the dense QP when a state limit becomes active, and the same optimum as the dense
+//! solver either way.
+
+use mpc_core::{
+    Constraints, Curvature, CurvatureKind, DenseMatrix, LinearConstraints, Problem, Solver,
+    SolverSettings, StageLayout, StageModel, StageStructure,
+};
+use mpc_solvers::{PgSqp, PgSqpSettings};
+
+const STAGES: usize = 12;
+const DT: f64 = 0.1;
+
+/// A double integrator x = [position; velocity] driven by accelerations µ = [u_0 … u_{N−1}] from
+/// rest at 0: cost Σ_k ½ w (p_k − 1)² + ½ r u_k², positions limited to `p_k ≤ limit`, |u| ≤ 100.
+/// The cost is quadratic, so its curvature is exact and constant.
+struct Reach {
+    constraints: Constraints,
+    hessian: DenseMatrix,
+    linear_term: Vec<f64>,
+    offset: f64,
+    a: DenseMatrix,
+    b: DenseMatrix,
+    weight: f64,
+    input_weight: f64,
+}
+
+impl Reach {
+    fn new(limit: f64) -> Self {
+        let (weight, input_weight) = (10.0, 0.01);
+        let a = DenseMatrix::from_rows(&[&[1.0, DT], &[0.0, 1.0]], 2).unwrap();
+        let b = DenseMatrix::from_rows(&[&[0.5 * DT * DT], &[DT]], 1).unwrap();
+        // Position p_k (k = 1 … N) = Σ_{j<k} DT² (k − j − ½) u_j.
+        let mut positions = DenseMatrix::zeros(STAGES, STAGES);
+        for k in 1..=STAGES {
+            for j in 0..k {
+                positions.set(k - 1, j, DT * DT * ((k - j) as f64 - 0.5));
+            }
+        }
+        let mut hessian = DenseMatrix::zeros(STAGES, STAGES);
+        let mut linear_term = vec![0.0; STAGES];
+        for i in 0..STAGES {
+            for j in 0..STAGES {
+                let value: f64 = (0..STAGES)
+                    .map(|k| weight * positions.get(k, i) * positions.get(k, j))
+                    .sum();
+                hessian.set(i, j, value + if i == j { input_weight } else { 0.0 });
+            }
+            linear_term[i] = -(0..STAGES)
+                .map(|k| weight * positions.get(k, i))
+                .sum::<f64>();
+        }
+        let linear = LinearConstraints::new(
+            positions,
+            vec![0.0; STAGES],
+            vec![f64::NEG_INFINITY; STAGES],
+            vec![limit; STAGES],
+        )
+        .unwrap();
+        let constraints = Constraints::with_bounds(vec![-100.0; STAGES], vec![100.0; STAGES])
+            .unwrap()
+            .with_linear(linear)
+            .unwrap();
+        Self {
+            constraints,
+            hessian,
+            linear_term,
+            offset: 0.5 * weight * STAGES as f64,
+            a,
+            b,
+            weight,
+            input_weight,
+        }
+    }
+}
+
+impl Problem for Reach {
+    type Workspace = Vec<f64>;
+
+    fn dimension(&self) -> usize {
+        STAGES
+    }
+
+    fn workspace(&self) -> Vec<f64> {
+        vec![0.0; STAGES]
+    }
+
+    fn constraints(&self) -> &Constraints {
+        &self.constraints
+    }
+
+    fn cost(&self, ws: &mut Vec<f64>, mu: &[f64]) -> f64 {
+        self.hessian.mul_vec(mu, ws);
+        let quadratic: f64 = ws.iter().zip(mu).map(|(h, m)| h * m).sum();
+        let linear: f64 = self.linear_term.iter().zip(mu).map(|(b, m)| b * m).sum();
+        0.5 * quadratic + linear + self.offset
+    }
+
+    fn cost_gradient(&self, ws: &mut Vec<f64>, mu: &[f64], gradient: &mut [f64]) -> f64 {
+        self.hessian.mul_vec(mu, gradient);
+        for (g, b) in gradient.iter_mut().zip(&self.linear_term) {
+            *g += b;
+        }
+        self.cost(ws, mu)
+    }
+
+    fn curvature(&self) -> Option<&dyn Curvature<Workspace = Vec<f64>>> {
+        Some(self)
+    }
+
+    fn stage_structure(&self) -> Option<&dyn StageStructure<Workspace = Vec<f64>>> {
+        Some(self)
+    }
+}
+
+impl Curvature for Reach {
+    type Workspace = Vec<f64>;
+
+    fn curvature_kind(&self) -> CurvatureKind {
+        CurvatureKind::Exact
+    }
+
+    fn cost_gradient_curvature(
+        &self,
+        ws: &mut Vec<f64>,
+        mu: &[f64],
+        gradient: &mut [f64],
+        hessian: &mut DenseMatrix,
+    ) -> f64 {
+        hessian
+            .as_mut_slice()
+            .copy_from_slice(self.hessian.as_slice());
+        self.cost_gradient(ws, mu, gradient)
+    }
+}
+
+impl StageStructure for Reach {
+    type Workspace = Vec<f64>;
+
+    fn stage_layout(&self) -> StageLayout {
+        StageLayout {
+            stages: STAGES,
+            state_dimension: 2,
+            input_dimension: 1,
+        }
+    }
+
+    fn state_transition(&self) -> &DenseMatrix {
+        &self.a
+    }
+
+    fn input_matrix(&self) -> &DenseMatrix {
+        &self.b
+    }
+
+    fn cost_gradient_stage_model(
+        &self,
+        ws: &mut Vec<f64>,
+        mu: &[f64],
+        gradient: &mut [f64],
+        model: &mut StageModel,
+    ) -> f64 {
+        model.clear();
+        for k in 0..STAGES {
+            model.input_hessian_mut(k)[0] = self.input_weight;
+            model.state_hessian_mut(k + 1)[0] = self.weight;
+        }
+        self.cost_gradient(ws, mu, gradient)
+    }
+}
+
+fn solve(problem: &Reach, stage_structure: bool) -> (Vec<f64>, PgSqp) {
+    let settings = PgSqpSettings::default().with_stage_structure(stage_structure);
+    let mut solver = PgSqp::with_settings(settings).unwrap();
+    let mut mu = vec![0.0; STAGES];
+    let mut ws = problem.workspace();
+    let report = solver
+        .solve(
+            problem,
+            &mut ws,
+            &mut mu,
+            &SolverSettings::default().with_tolerance(1e-10),
+        )
+        .unwrap();
+    assert!(report.status.is_converged(), "{report:?}");
+    assert!(report.max_violation <= 1e-9, "{report:?}");
+    (mu, solver)
+}
+
+#[test]
+fn riccati_steps_reach_the_dense_optimum_with_and_without_active_limits() {
+    for (limit, active) in [(10.0, false), (0.6, true)] {
+        let problem = Reach::new(limit);
+        let (staged, staged_solver) = solve(&problem, true);
+        let (dense, dense_solver) = solve(&problem, false);
+        assert!(staged_solver.used_stage_structure());
+        assert!(!dense_solver.used_stage_structure());
+        assert!(dense_solver.dense_qps() >= 1);
+        if active {
+            assert!(
+                staged_solver.dense_qps() >= 1,
+                "the limit must force a dense QP"
+            );
+            let highest = (0..STAGES)
+                .map(|k| {
+                    problem
+                        .constraints()
+                        .linear()
+                        .unwrap()
+                        .row_value(k, &staged)
+                })
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(
+                (highest - limit).abs() <= 1e-9,
+                "limit {limit} not reached: {highest}"
+            );
+        } else {
+            assert_eq!(staged_solver.dense_qps(), 0);
+        }
+        for (s, d) in staged.iter().zip(&dense) {
+            assert!(
+                (s - d).abs() <= 1e-7,
+                "limit {limit}: {staged:?} vs {dense:?}"
+            );
+        }
+    }
+}
