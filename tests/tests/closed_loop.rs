@@ -51,6 +51,11 @@ fn a_small_raster_is_printed_by_every_solver() {
             m.max_violation
         );
         assert!(m.path_completed, "{summary}");
+        assert!(m.at_rest && !m.stopped_safely, "{summary}");
+        assert_eq!(
+            outcome.log.joint_commands[outcome.log.joint_commands.len() - 7..],
+            [0.0; 7]
+        );
         assert!(m.layer_height_error.rms <= 0.05e-3, "{summary}");
         assert!(m.max_violation.joint_position <= 0.0, "{summary}");
         assert!(m.max_violation.joint_velocity <= 0.0, "{summary}");
@@ -74,4 +79,25 @@ fn a_small_raster_is_printed_by_every_solver() {
             "angular RMS differs: {results:?}"
         );
     }
+}
+
+/// A soak over three runs of the small raster: every run completes or stops safely within the
+/// limits, one timing per run, one memory sample before the soak and one after every run.
+#[test]
+fn a_soak_restarts_the_run_and_reports_every_run() {
+    let config = small_scenario(SolverKind::PgSqp);
+    let single = run_scenario(&config, &mut |_| {}).unwrap();
+    let cycles_per_run = single.log.cycles.len();
+    let report = ppfc::run_soak(&config, 2 * cycles_per_run + 300).unwrap();
+    assert_eq!(report.runs, 3, "{report:?}");
+    assert_eq!(report.completed_runs + report.stopped_safely_runs, 3);
+    assert_eq!(report.at_rest_runs, 3);
+    assert_eq!(report.run_timings.len(), 3);
+    assert_eq!(report.run_timings[0].cycles, cycles_per_run);
+    assert_eq!(report.memory.len(), 4);
+    assert!(report.all_commands_finite);
+    assert_eq!(report.max_violation.joint_position, 0.0);
+    assert_eq!(report.max_violation.joint_velocity, 0.0);
+    assert_eq!(report.max_violation.joint_acceleration, 0.0);
+    assert!(report.cycles >= 2 * cycles_per_run + 300);
 }

@@ -61,6 +61,10 @@ pub struct CycleRecord {
 }
 
 /// The log of a closed-loop run: one [`CycleRecord`] per cycle plus the joint data, flat.
+///
+/// # Allocation
+/// Grows with the run (O(cycles · n)); [`run_closed_loop_into`] reuses a log's allocation, so
+/// runs no longer than an earlier one allocate nothing for it.
 #[derive(Debug, Clone, Default)]
 pub struct ClosedLoopLog {
     /// Control period (s).
@@ -77,8 +81,11 @@ pub struct ClosedLoopLog {
     pub completed: bool,
     /// Why the stop rule stopped the run (`None` when the path was completed).
     pub stop_reason: Option<StopReason>,
-    /// Whether a controlled stop brought the robot to rest.
+    /// Whether a controlled stop after the stop rule brought the robot to rest.
     pub stopped_safely: bool,
+    /// Whether the robot was at rest when the run ended (after a completed path the controller
+    /// brakes to rest too, so that the command stream ends at zero velocity).
+    pub at_rest: bool,
     /// The run's events.
     pub events: EventLog,
 }
@@ -95,12 +102,14 @@ pub struct Plant<'a> {
     pub surface_shift: Option<SurfaceShift>,
 }
 
-/// Runs the closed loop until the path is completed or the run is stopped, calling `progress`
-/// with the fraction of the path done after every cycle.
+/// Runs the closed loop until the path is completed or the run is stopped, and the robot then
+/// brought to rest, calling `progress` with the fraction of the path done after every cycle.
 ///
 /// The `stop_rule` is checked after every cycle, and `max_cycles` cycles end the run as
 /// [`StopReason::MaxDuration`]: either way the controller then brakes to rest
 /// ([`PpfcController::brake`]) and the log reports `stopped_safely` once the command is zero.
+/// After the last segment is reached the controller brakes the same way (no stop reason), so
+/// every run ends with a zero command ([`ClosedLoopLog::at_rest`]).
 /// Every fallback, time limit, limit-stage action, sensor dropout, rejected outlier, surface
 /// shift and stop is counted in [`ClosedLoopLog::events`].
 ///
@@ -113,6 +122,24 @@ pub fn run_closed_loop<S: Solver>(
     max_cycles: usize,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ClosedLoopLog, PpfcError> {
+    let mut log = ClosedLoopLog::default();
+    run_closed_loop_into(controller, plant, stop_rule, max_cycles, progress, &mut log)?;
+    Ok(log)
+}
+
+/// [`run_closed_loop`] writing into `log`, which is emptied first with its allocation kept (a
+/// soak reuses one log over many runs).
+///
+/// # Errors
+/// What [`PpfcController::step`] returns; `log` then holds the cycles before the error.
+pub fn run_closed_loop_into<S: Solver>(
+    controller: &mut PpfcController<S>,
+    plant: Plant<'_>,
+    stop_rule: StopRule,
+    max_cycles: usize,
+    progress: &mut dyn FnMut(f64),
+    log: &mut ClosedLoopLog,
+) -> Result<(), PpfcError> {
     let chain = controller.problem().chain().clone();
     let path = controller.problem().path().clone();
     let dt = controller.problem().parameters().dt;
@@ -120,12 +147,16 @@ pub fn run_closed_loop<S: Solver>(
     let mut measured = vec![0.0; n];
     let mut measured_kinematics: KinematicsWorkspace = chain.workspace();
     let mut true_kinematics: KinematicsWorkspace = chain.workspace();
-    let mut log = ClosedLoopLog {
-        dt,
-        dof: n,
-        cycles: Vec::new(),
-        ..ClosedLoopLog::default()
-    };
+    log.dt = dt;
+    log.dof = n;
+    log.cycles.clear();
+    log.joint_positions.clear();
+    log.joint_commands.clear();
+    log.completed = false;
+    log.stop_reason = None;
+    log.stopped_safely = false;
+    log.at_rest = false;
+    log.events.clear();
     let mut monitor = ProgressMonitor::new(stop_rule);
     let mut shifted = false;
     let mut segment = 0;
@@ -134,7 +165,7 @@ pub fn run_closed_loop<S: Solver>(
     for cycle in 0.. {
         let started = Instant::now();
         let time = cycle as f64 * dt;
-        if log.stop_reason.is_none() && cycle >= max_cycles {
+        if log.stop_reason.is_none() && !log.completed && cycle >= max_cycles {
             log.stop_reason = Some(StopReason::MaxDuration);
             log.events.record(
                 cycle,
@@ -193,8 +224,7 @@ pub fn run_closed_loop<S: Solver>(
             braking: false,
             cycle_time_us: 0.0,
         };
-        let mut completed = false;
-        let limit_action = if log.stop_reason.is_some() {
+        let limit_action = if log.stop_reason.is_some() || log.completed {
             let action = controller.brake(&measured)?;
             braking_cycles += 1;
             let (k, lambda) = path.closest_segment(&record.tool_position, segment);
@@ -235,8 +265,8 @@ pub fn run_closed_loop<S: Solver>(
                 }
                 GateDecision::Accepted | GateDecision::Missing => {}
             }
-            completed = report.completed;
-            if !completed {
+            log.completed = report.completed;
+            if !log.completed {
                 if let Some(reason) = monitor.update(time, record.arc_length, report.fallback) {
                     log.stop_reason = Some(reason);
                     log.events
@@ -259,15 +289,10 @@ pub fn run_closed_loop<S: Solver>(
             .extend_from_slice(plant.robot.positions());
         log.joint_commands.extend_from_slice(controller.command());
         progress(record.arc_length / path.length());
-        if completed {
-            record.cycle_time_us = started.elapsed().as_secs_f64() * 1e6;
-            log.cycles.push(record);
-            log.completed = true;
-            break;
-        }
         let at_rest = record.braking && controller.at_rest();
         if at_rest {
-            log.stopped_safely = true;
+            log.at_rest = true;
+            log.stopped_safely = log.stop_reason.is_some();
             log.events.record(cycle, time, EventKind::StoppedAtRest, "");
         }
         plant.robot.advance(controller.command(), dt);
@@ -277,5 +302,5 @@ pub fn run_closed_loop<S: Solver>(
             break;
         }
     }
-    Ok(log)
+    Ok(())
 }

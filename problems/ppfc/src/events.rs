@@ -99,6 +99,12 @@ impl EventLog {
     /// Events kept per kind.
     pub const FIRST_PER_KIND: usize = 5;
 
+    /// Forgets every event, keeping the allocation.
+    pub fn clear(&mut self) {
+        self.counts = [0; EventKind::ALL.len()];
+        self.first.clear();
+    }
+
     /// Records an event.
     pub fn record(&mut self, cycle: usize, time: f64, kind: EventKind, detail: &'static str) {
         let count = &mut self.counts[kind.index()];

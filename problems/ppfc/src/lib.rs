@@ -70,7 +70,7 @@ mod workspace;
 pub mod bench;
 pub mod experiment;
 
-pub use closed_loop::{run_closed_loop, ClosedLoopLog, CycleRecord, Plant};
+pub use closed_loop::{run_closed_loop, run_closed_loop_into, ClosedLoopLog, CycleRecord, Plant};
 pub use controller::{ControllerSettings, PpfcController, StepReport};
 pub use cost_term::{CostTerm, TermMask};
 pub use decoupling::{normal_translation, pseudo_inverse_apply, remove_normal_translation};
@@ -91,10 +91,10 @@ pub use reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
 pub use report::{events_csv, log_csv, paper, table_one, table_two, RmsMax, RmsStdMax, Summary};
 pub use rotation::rotate;
 pub use scenario::{
-    run_scenario, RobotConfig, RunConfig, ScenarioConfig, ScenarioOutcome, SchemeConfig,
-    SolverConfig,
+    run_scenario, run_scenario_reusing, RobotConfig, RunConfig, ScenarioConfig, ScenarioOutcome,
+    SchemeConfig, SolverConfig,
 };
-pub use soak::{resident_memory_kib, run_soak, MemorySample, SoakReport};
+pub use soak::{resident_memory_kib, run_soak, MemorySample, RunTiming, SoakReport};
 pub use stop_rule::{ProgressMonitor, StopReason, StopRule};
 pub use surface_shift::SurfaceShift;
 pub use workspace::PpfcWorkspace;

@@ -64,8 +64,10 @@ pub struct RunMetrics {
     pub fallbacks: usize,
     /// Why the stop rule stopped the run (`None` when the path was completed).
     pub stop_reason: Option<StopReason>,
-    /// Whether a controlled stop brought the robot to rest.
+    /// Whether a controlled stop after the stop rule brought the robot to rest.
     pub stopped_safely: bool,
+    /// Whether the robot was at rest when the run ended.
+    pub at_rest: bool,
     /// Event name → count (see [`crate::EventKind`]).
     pub events: BTreeMap<&'static str, usize>,
     /// The ICP transform d_T_r mapping the desired path onto the executed one.
@@ -152,6 +154,7 @@ pub fn evaluate_run(
         fallbacks: log.cycles.iter().filter(|c| c.fallback).count(),
         stop_reason: log.stop_reason,
         stopped_safely: log.stopped_safely,
+        at_rest: log.at_rest,
         events: log.events.counts(),
         registration,
         registered_path: registered,

@@ -74,8 +74,10 @@ pub struct Summary {
     pub fallbacks: usize,
     /// Why the stop rule stopped the run (`null` when the path was completed).
     pub stop_reason: Option<StopReason>,
-    /// Whether a controlled stop brought the robot to rest.
+    /// Whether a controlled stop after the stop rule brought the robot to rest.
     pub stopped_safely: bool,
+    /// Whether the robot was at rest when the run ended (also after a completed path).
+    pub at_rest: bool,
     /// Event name → count: solver fallbacks and time limits, limit-stage scaling and clamping,
     /// sensor dropouts, rejected outliers, surface shifts, controlled stops.
     pub events: BTreeMap<&'static str, usize>,
@@ -112,6 +114,7 @@ impl Summary {
             fallbacks: metrics.fallbacks,
             stop_reason: metrics.stop_reason,
             stopped_safely: metrics.stopped_safely,
+            at_rest: metrics.at_rest,
             events: metrics.events.clone(),
             wall_time_s,
         }
@@ -221,8 +224,9 @@ pub fn table_two(summary: &Summary) -> String {
     }
     let _ = writeln!(
         out,
-        "  path completed: {}, cycles: {}, converged: {:.1} %, fallbacks: {}",
+        "  path completed: {}, at rest at the end: {}, cycles: {}, converged: {:.1} %, fallbacks: {}",
         summary.path_completed,
+        summary.at_rest,
         summary.cycles,
         100.0 * summary.converged_fraction,
         summary.fallbacks

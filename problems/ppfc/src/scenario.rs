@@ -9,7 +9,7 @@ use mpc_kinematics::{PANDA_BASE_LINK, PANDA_TIP_LINK};
 use mpc_solvers::{AnySolver, SolverKind};
 use serde::{Deserialize, Serialize};
 
-use crate::closed_loop::{run_closed_loop, ClosedLoopLog, Plant};
+use crate::closed_loop::{run_closed_loop_into, ClosedLoopLog, Plant};
 use crate::error::PpfcError;
 use crate::experiment::{
     CalibrationError, DistanceSensor, DistanceSensorConfig, RasterConfig, SurfaceConfig,
@@ -306,6 +306,19 @@ pub fn run_scenario(
     config: &ScenarioConfig,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ScenarioOutcome, PpfcError> {
+    run_scenario_reusing(config, progress, ClosedLoopLog::default())
+}
+
+/// [`run_scenario`] filling `log` (emptied first, its allocation kept; it comes back in the
+/// outcome), so that repeated runs reuse one log's memory.
+///
+/// # Errors
+/// As [`run_scenario`].
+pub fn run_scenario_reusing(
+    config: &ScenarioConfig,
+    progress: &mut dyn FnMut(f64),
+    mut log: ClosedLoopLog,
+) -> Result<ScenarioOutcome, PpfcError> {
     let started = Instant::now();
     let ExperimentSetup {
         chain,
@@ -326,7 +339,7 @@ pub fn run_scenario(
     let mut robot = SimulatedRobot::new(config.plant, &start, dt)?;
     let mut sensor = DistanceSensor::new(&config.sensor)?;
     let max_cycles = (config.run.max_duration / dt).ceil() as usize;
-    let log = run_closed_loop(
+    run_closed_loop_into(
         &mut controller,
         Plant {
             robot: &mut robot,
@@ -337,6 +350,7 @@ pub fn run_scenario(
         config.stop_rule,
         max_cycles,
         progress,
+        &mut log,
     )?;
     let metrics = evaluate_run(
         &log,

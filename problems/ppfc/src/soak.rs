@@ -1,11 +1,13 @@
 //! The soak run: the scenario restarted until a number of control cycles has run, watching the
-//! process's memory and the time per cycle for growth.
+//! process's memory and the time per cycle for growth. Every run reuses one log's allocation, so
+//! memory that grows from run to run is a leak, not the log.
 
 use serde::Serialize;
 
+use crate::closed_loop::ClosedLoopLog;
 use crate::error::PpfcError;
 use crate::metrics::LimitViolations;
-use crate::scenario::{run_scenario, ScenarioConfig};
+use crate::scenario::{run_scenario_reusing, ScenarioConfig};
 
 /// Shortest run of a soak (cycles): a last run cut shorter would leave too few points for the
 /// metrics' registration.
@@ -18,6 +20,18 @@ pub struct MemorySample {
     pub cycle: usize,
     /// VmRSS from `/proc/self/status` (kB); `None` where it is not available.
     pub vm_rss_kib: Option<u64>,
+}
+
+/// Wall time per cycle of one run of a soak.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RunTiming {
+    /// Cycles of the run.
+    pub cycles: usize,
+    /// Mean wall time per cycle of the run (µs).
+    pub mean_cycle_time_us: f64,
+    /// Mean wall time per cycle of the first run over the same cycles (the same stretch of the
+    /// path; µs), to compare with `mean_cycle_time_us`.
+    pub first_run_same_cycles_us: f64,
 }
 
 /// What a soak run measured (`soak.json`).
@@ -34,13 +48,15 @@ pub struct SoakReport {
     pub completed_runs: usize,
     /// Runs that ended with a controlled stop at rest.
     pub stopped_safely_runs: usize,
-    /// Memory before the first run, after the first run, when half the cycles had run, and at
-    /// the end (each taken between runs, after the previous run's log was dropped).
+    /// Runs that ended with the robot at rest (completed or stopped).
+    pub at_rest_runs: usize,
+    /// Memory before the first run and after every run (the reused log still held).
     pub memory: Vec<MemorySample>,
-    /// Mean wall time per cycle over the first 10 % of the requested cycles (µs).
-    pub first_tenth_cycle_time_us: f64,
-    /// Mean wall time per cycle over the last 10 % of the requested cycles (µs).
-    pub last_tenth_cycle_time_us: f64,
+    /// Growth of resident memory from the end of the first run to the end of the soak (kB);
+    /// `None` where memory cannot be read or only one run was made.
+    pub memory_growth_after_first_run_kib: Option<i64>,
+    /// Time per cycle of every run, each beside the first run's over the same cycles.
+    pub run_timings: Vec<RunTiming>,
     /// Worst limit violation over every run (0 within limits).
     pub max_violation: LimitViolations,
     /// Fallbacks over every run.
@@ -65,7 +81,8 @@ pub fn resident_memory_kib() -> Option<u64> {
 /// so slightly more cycles than requested may run).
 ///
 /// # Errors
-/// [`PpfcError::InvalidParameter`] for `cycles` = 0, then what [`run_scenario`] returns.
+/// [`PpfcError::InvalidParameter`] for `cycles` = 0, then what [`run_scenario_reusing`]
+/// returns.
 pub fn run_soak(config: &ScenarioConfig, cycles: usize) -> Result<SoakReport, PpfcError> {
     if cycles == 0 {
         return Err(PpfcError::InvalidParameter {
@@ -76,9 +93,7 @@ pub fn run_soak(config: &ScenarioConfig, cycles: usize) -> Result<SoakReport, Pp
     config.validate()?;
     let started = std::time::Instant::now();
     let dt = config.controller.dt;
-    let tenth = (cycles / 10).max(1);
-    let mut first_time = 0.0;
-    let mut last_time = 0.0;
+    let mut first_run_prefix_us: Vec<f64> = Vec::new();
     let mut memory = vec![MemorySample {
         cycle: 0,
         vm_rss_kib: resident_memory_kib(),
@@ -89,9 +104,10 @@ pub fn run_soak(config: &ScenarioConfig, cycles: usize) -> Result<SoakReport, Pp
         runs: 0,
         completed_runs: 0,
         stopped_safely_runs: 0,
+        at_rest_runs: 0,
         memory: Vec::new(),
-        first_tenth_cycle_time_us: 0.0,
-        last_tenth_cycle_time_us: 0.0,
+        memory_growth_after_first_run_kib: None,
+        run_timings: Vec::new(),
         max_violation: LimitViolations {
             joint_position: 0.0,
             joint_velocity: 0.0,
@@ -101,7 +117,7 @@ pub fn run_soak(config: &ScenarioConfig, cycles: usize) -> Result<SoakReport, Pp
         all_commands_finite: true,
         wall_time_s: 0.0,
     };
-    let mut sampled_middle = false;
+    let mut log = ClosedLoopLog::default();
     while report.cycles < cycles {
         let mut run = config.clone();
         let offset = report.runs as u64;
@@ -109,46 +125,52 @@ pub fn run_soak(config: &ScenarioConfig, cycles: usize) -> Result<SoakReport, Pp
         run.sensor.seed = config.sensor.seed.wrapping_add(offset);
         run.run.max_duration = (cycles - report.cycles).max(MIN_RUN_CYCLES) as f64 * dt;
         {
-            let outcome = run_scenario(&run, &mut |_| {})?;
-            for (i, record) in outcome.log.cycles.iter().enumerate() {
-                let index = report.cycles + i;
-                if index < tenth {
-                    first_time += record.cycle_time_us;
-                } else if (cycles - tenth..cycles).contains(&index) {
-                    last_time += record.cycle_time_us;
-                }
+            let outcome = run_scenario_reusing(&run, &mut |_| {}, log)?;
+            let times = outcome.log.cycles.iter().map(|record| record.cycle_time_us);
+            if report.runs == 0 {
+                first_run_prefix_us = times
+                    .clone()
+                    .scan(0.0, |sum, t| {
+                        *sum += t;
+                        Some(*sum)
+                    })
+                    .collect();
             }
+            let run_cycles = outcome.log.cycles.len();
+            let common = run_cycles.min(first_run_prefix_us.len());
+            report.run_timings.push(RunTiming {
+                cycles: run_cycles,
+                mean_cycle_time_us: times.sum::<f64>() / run_cycles.max(1) as f64,
+                first_run_same_cycles_us: common
+                    .checked_sub(1)
+                    .map_or(0.0, |last| first_run_prefix_us[last] / common as f64),
+            });
             let m = &outcome.metrics;
             report.cycles += outcome.log.cycles.len();
             report.runs += 1;
             report.completed_runs += usize::from(m.path_completed);
             report.stopped_safely_runs += usize::from(m.stopped_safely);
+            report.at_rest_runs += usize::from(m.at_rest);
             report.fallbacks += m.fallbacks;
             let v = &mut report.max_violation;
             v.joint_position = v.joint_position.max(m.max_violation.joint_position);
             v.joint_velocity = v.joint_velocity.max(m.max_violation.joint_velocity);
             v.joint_acceleration = v.joint_acceleration.max(m.max_violation.joint_acceleration);
             report.all_commands_finite &= outcome.log.joint_commands.iter().all(|c| c.is_finite());
+            log = outcome.log;
         }
-        let sample = MemorySample {
+        memory.push(MemorySample {
             cycle: report.cycles,
             vm_rss_kib: resident_memory_kib(),
-        };
-        if report.runs == 1 {
-            memory.push(sample);
-        }
-        if !sampled_middle && report.cycles >= cycles / 2 && report.cycles < cycles {
-            sampled_middle = true;
-            memory.push(sample);
-        }
+        });
     }
-    memory.push(MemorySample {
-        cycle: report.cycles,
-        vm_rss_kib: resident_memory_kib(),
-    });
+    if let ([_, first, .., last], true) = (&memory[..], report.runs > 1) {
+        report.memory_growth_after_first_run_kib = first
+            .vm_rss_kib
+            .zip(last.vm_rss_kib)
+            .map(|(first, last)| last as i64 - first as i64);
+    }
     report.memory = memory;
-    report.first_tenth_cycle_time_us = first_time / tenth as f64;
-    report.last_tenth_cycle_time_us = last_time / tenth as f64;
     report.wall_time_s = started.elapsed().as_secs_f64();
     Ok(report)
 }
