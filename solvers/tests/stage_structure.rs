@@ -39,14 +39,14 @@ impl Reach {
         }
         let mut hessian = DenseMatrix::zeros(STAGES, STAGES);
         let mut linear_term = vec![0.0; STAGES];
-        for i in 0..STAGES {
+        for (i, term) in linear_term.iter_mut().enumerate() {
             for j in 0..STAGES {
                 let value: f64 = (0..STAGES)
                     .map(|k| weight * positions.get(k, i) * positions.get(k, j))
                     .sum();
                 hessian.set(i, j, value + if i == j { input_weight } else { 0.0 });
             }
-            linear_term[i] = -(0..STAGES)
+            *term = -(0..STAGES)
                 .map(|k| weight * positions.get(k, i))
                 .sum::<f64>();
         }
