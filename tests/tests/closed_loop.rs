@@ -1,13 +1,14 @@
 //! A scaled-down Section V experiment in closed loop (same surface, calibration error, sensor,
 //! plant and Table I gains; a 4 mm × 1 mm raster), with every solver.
 //!
-//! Asserted: the path is completed, the layer height is held (RMS ≤ 0.05 mm after the first
-//! second), no joint limit is exceeded, every command is finite, and every solver gives the same
-//! result. Positioning and angular errors are held to what this formulation reaches with
-//! Table I gains at h_p = 8 on this raster (≈ 0.31 mm and ≈ 0.91° RMS, measured), as regression
-//! guards: they are above the issue's acceptance bounds (0.10 mm, 0.50°); the issue note
-//! explains where the error comes from (the short horizon's steady lateral error and the
-//! calibration error's non-rigid part, which ICP cannot remove).
+//! Asserted: the path is completed and the robot brought to rest, the layer height is held (RMS ≤
+//! 0.05 mm after the first second), no joint limit is exceeded, every command is finite, the
+//! angular error is within the issue's bound (RMS ≤ 0.50°; ≈ 0.31° measured), and every solver
+//! gives the same result. The positioning error is held to what this formulation reaches with
+//! Table I gains at h_p = 8 on this raster (≈ 0.31 mm RMS, measured) as a regression guard: it is
+//! above the issue's acceptance bound (0.10 mm); the issue note explains where the error comes
+//! from (the short horizon's steady lateral error and the calibration error's non-rigid part,
+//! which ICP cannot remove).
 
 use mpc_solvers::SolverKind;
 use ppfc::experiment::RasterConfig;
@@ -65,7 +66,7 @@ fn a_small_raster_is_printed_by_every_solver() {
             "{summary}"
         );
         assert!(m.position_error.rms <= 0.35e-3, "{summary}");
-        assert!(m.angle_error.rms.to_degrees() <= 1.0, "{summary}");
+        assert!(m.angle_error.rms.to_degrees() <= 0.5, "{summary}");
         results.push((m.position_error.rms, m.angle_error.rms));
     }
     let (p0, a0) = results[0];

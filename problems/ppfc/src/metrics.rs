@@ -48,8 +48,9 @@ pub struct RunMetrics {
     pub cycles: usize,
     /// Distance from each executed point to the registered desired polyline (m).
     pub position_error: ErrorStatistics,
-    /// Angle between n and the desired interpolated normal n_{d,t} (7) of N_d (not rotated by the
-    /// registration: Table II compares {N, N_d}) at the registered closest point (rad).
+    /// Angle between n and the desired interpolated normal n_{d,t}(p) of (7) at the measured tool
+    /// position p, with k̂ and λ from Algorithm 1 (λ within the segment): Table II's {N, N_d},
+    /// N_d as given to the controller, not moved by the registration (rad).
     pub angle_error: ErrorStatistics,
     /// True nozzle-to-surface distance minus h_d after the first second (m); all zero with
     /// `count` 0 when no surface was in the sensor's range then.
@@ -83,9 +84,12 @@ pub struct RunMetrics {
 /// Computes [`RunMetrics`] as in Section V: the executed tool path P (forward kinematics of the
 /// measured joints, every cycle) is registered to the desired path P_d by ICP (the desired path
 /// is moved onto P), then the positioning errors are measured against the registered polyline
-/// P_r ({P, P_r} of Table II) and the angular errors against the desired normals N_d at the
-/// registered closest point ({N, N_d}). The closest point is sought near the segment the
-/// controller tracked (see `ASSOCIATION_WINDOW`).
+/// P_r ({P, P_r} of Table II; the closest point is sought near the segment the controller
+/// tracked, see `ASSOCIATION_WINDOW`) and the angular errors against the desired normals
+/// ({N, N_d}) as the paper defines the desired orientation for a tool position: n_{d,t}(p) of
+/// (7), k̂ and λ from Algorithm 1. (Taking N_d at the registered closest point instead mixes the
+/// registered frame with unregistered normals: on the default scenario with k_a × 10, a run at
+/// 0.035° RMS by (7) scored 0.44° that way.)
 ///
 /// # Errors
 /// [`PpfcError::Experiment`] for an empty log, a non-finite logged value or a failed
@@ -108,11 +112,9 @@ pub fn evaluate_run(
     for record in &log.cycles {
         let nearest = nearest_on_window(&registered, &record.tool_position, record.tracked_segment);
         position_errors.push(nearest.distance);
-        // Table II compares N with N_d itself: the normals the controller was given, at the
-        // point of the path the executed point is registered to.
-        let normal = path
-            .segment(nearest.segment)
-            .interpolated_normal(nearest.lambda);
+        let (k, lambda) = path.closest_segment(&record.tool_position, record.tracked_segment);
+        let segment = path.segment(k);
+        let normal = segment.interpolated_normal(lambda.clamp(0.0, segment.length));
         angle_errors.push(record.tool_axis.angle(&normal));
     }
     let settle = (1.0 / log.dt).round() as usize;
@@ -229,4 +231,101 @@ fn limit_violations(log: &ClosedLoopLog, limits: &JointLimits) -> LimitViolation
         }
     }
     worst
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Rotation3, Unit};
+
+    use super::*;
+    use crate::closed_loop::CycleRecord;
+
+    /// An L-shaped path (two 10 mm legs, 0.25 mm spacing) whose normals twist 0.4 rad about the
+    /// first leg and stay constant along the second.
+    fn twisted_path() -> DesiredPath {
+        let mut points = Vec::new();
+        let mut normals = Vec::new();
+        for k in 0..=40 {
+            points.push(Vector3::new(0.25e-3 * k as f64, 0.0, 0.0));
+            let twist = Rotation3::from_axis_angle(&Vector3::x_axis(), 0.01 * k as f64);
+            normals.push(twist * Vector3::z());
+        }
+        let last = *normals.last().unwrap();
+        for k in 1..=40 {
+            points.push(Vector3::new(10e-3, 0.25e-3 * k as f64, 0.0));
+            normals.push(last);
+        }
+        DesiredPath::new(points, normals).unwrap()
+    }
+
+    #[test]
+    fn angle_error_is_measured_against_the_interpolated_normal_at_the_tool() {
+        let path = twisted_path();
+        let tilt = 0.02;
+        let mut log = ClosedLoopLog {
+            dt: 0.01,
+            dof: 1,
+            completed: true,
+            at_rest: true,
+            ..ClosedLoopLog::default()
+        };
+        let mut tracked = 0;
+        for c in 0..230 {
+            // Along the path at 1/3 of a spacing per cycle, off the points.
+            let s = (c as f64 + 0.5) * 0.25e-3 / 3.0;
+            let p = if s < 10e-3 {
+                Vector3::new(s, 0.0, 0.0)
+            } else {
+                Vector3::new(10e-3, s - 10e-3, 0.0)
+            };
+            let (k, lambda) = path.closest_segment(&p, tracked);
+            tracked = k;
+            let desired = path.segment(k).interpolated_normal(lambda);
+            let side = Unit::new_normalize(path.segment(k).direction.cross(&desired));
+            let axis = Rotation3::from_axis_angle(&side, tilt) * desired;
+            log.cycles.push(CycleRecord {
+                time: c as f64 * log.dt,
+                tool_position: p,
+                tool_axis: axis,
+                true_position: p,
+                true_layer_height: Some(0.8e-3),
+                measured_layer_height: Some(0.8e-3),
+                tracked_segment: k,
+                arc_length: s,
+                solve_time_us: 10.0,
+                outer_iterations: 1,
+                iterations: 1,
+                converged: true,
+                fallback: false,
+                normal_speed: 0.0,
+                limited: false,
+                braking: false,
+                cycle_time_us: 20.0,
+            });
+            log.joint_positions.push(0.0);
+            log.joint_commands.push(0.0);
+        }
+        let limits = JointLimits {
+            position_min: vec![-1.0],
+            position_max: vec![1.0],
+            velocity_max: vec![1.0],
+            acceleration_max: vec![1.0],
+            jerk_max: vec![1.0],
+        };
+        let metrics = evaluate_run(&log, &path, &limits, 0.8e-3).unwrap();
+        assert!(
+            (metrics.angle_error.rms - tilt).abs() < 1e-9,
+            "{:?}",
+            metrics.angle_error
+        );
+        assert!((metrics.angle_error.max - tilt).abs() < 1e-9);
+        // Point-to-point ICP on points between the path's points: a fraction of the 0.25 mm spacing.
+        assert!(
+            metrics.position_error.rms < 5e-5,
+            "{:?}",
+            metrics.position_error
+        );
+        assert_eq!(metrics.layer_height_error.max, 0.0);
+        assert!(metrics.path_completed && metrics.at_rest && !metrics.stopped_safely);
+    }
 }
