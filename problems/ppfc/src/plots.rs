@@ -7,6 +7,10 @@ use plotters::prelude::*;
 
 use crate::closed_loop::ClosedLoopLog;
 use crate::error::PpfcError;
+use crate::experiment::percentile;
+
+/// Percentile of the solve times at which the histogram's range ends.
+const HISTOGRAM_PERCENTILE: f64 = 99.5;
 
 /// Per-cycle errors the plots show, in display units.
 #[derive(Debug, Clone, Default)]
@@ -187,21 +191,31 @@ pub fn write_plots(dir: &Path, log: &ClosedLoopLog, series: &PlotSeries) -> Resu
         let file = dir.join("solve_time.svg");
         let root = SVGBackend::new(&file, (900, 450)).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
-        let times: Vec<f64> = log.cycles.iter().map(|c| c.solve_time_us).collect();
+        let mut times: Vec<f64> = log.cycles.iter().map(|c| c.solve_time_us).collect();
+        times.sort_by(f64::total_cmp);
         let (_, t1) = range(times.iter().copied());
+        // The range ends at the 99.5th percentile: one descheduled cycle would otherwise squeeze
+        // every other one into the first bin. The last bin also counts the cycles beyond.
+        let upper = percentile(&times, HISTOGRAM_PERCENTILE)
+            .unwrap_or(t1)
+            .max(1.0);
+        let beyond = times.iter().filter(|t| **t > upper).count();
         let bins = 60usize;
-        let width = t1.max(1.0) / bins as f64;
+        let width = upper / bins as f64;
         let mut counts = vec![0u32; bins];
         for t in &times {
             counts[((t / width) as usize).min(bins - 1)] += 1;
         }
         let top = counts.iter().copied().max().unwrap_or(1).max(1);
+        let caption = format!(
+            "solve time histogram (µs); last bin includes {beyond} cycles above {upper:.0} µs (max {t1:.0} µs)"
+        );
         let mut chart = ChartBuilder::on(&root)
-            .caption("solve time histogram (µs)", ("sans-serif", 18))
+            .caption(caption, ("sans-serif", 16))
             .margin(10)
             .x_label_area_size(35)
             .y_label_area_size(55)
-            .build_cartesian_2d(0.0..t1.max(1.0), 0u32..top + 1)
+            .build_cartesian_2d(0.0..upper, 0u32..top + 1)
             .map_err(plot_error)?;
         chart
             .configure_mesh()
