@@ -494,20 +494,8 @@ impl PpfcProblem {
         for t in (0..hp).rev() {
             let beta = dt2 * (t as f64 + 0.5);
             for a in 0..n {
-                let ga = &ws.residual_jacobian_q[(t * n + a) * NONLINEAR_ROWS..][..NONLINEAR_ROWS];
-                let ka =
-                    &ws.residual_jacobian_qdot[(t * n + a) * NONLINEAR_ROWS..][..NONLINEAR_ROWS];
                 for b in 0..n {
-                    let gb =
-                        &ws.residual_jacobian_q[(t * n + b) * NONLINEAR_ROWS..][..NONLINEAR_ROWS];
-                    let kb = &ws.residual_jacobian_qdot[(t * n + b) * NONLINEAR_ROWS..]
-                        [..NONLINEAR_ROWS];
-                    let (mut gg, mut gk, mut kk) = (0.0, 0.0, 0.0);
-                    for r in 0..NONLINEAR_ROWS {
-                        gg += ga[r] * gb[r];
-                        gk += ga[r] * kb[r];
-                        kk += ka[r] * kb[r];
-                    }
+                    let (gg, gk, kk) = ws.residual_products(n, t, a, b);
                     let e = a * n + b;
                     let sums = &mut ws.suffix_sums;
                     sums[e] += beta * beta * gg;
@@ -678,20 +666,8 @@ impl StageStructure for PpfcProblem {
             let q = model.state_hessian_mut(s + 1);
             q.fill(0.0);
             for a in 0..n {
-                let ga = &ws.residual_jacobian_q[(s * n + a) * NONLINEAR_ROWS..][..NONLINEAR_ROWS];
-                let ka =
-                    &ws.residual_jacobian_qdot[(s * n + a) * NONLINEAR_ROWS..][..NONLINEAR_ROWS];
                 for b in 0..n {
-                    let gb =
-                        &ws.residual_jacobian_q[(s * n + b) * NONLINEAR_ROWS..][..NONLINEAR_ROWS];
-                    let kb = &ws.residual_jacobian_qdot[(s * n + b) * NONLINEAR_ROWS..]
-                        [..NONLINEAR_ROWS];
-                    let (mut gg, mut gk, mut kk) = (0.0, 0.0, 0.0);
-                    for r in 0..NONLINEAR_ROWS {
-                        gg += ga[r] * gb[r];
-                        gk += ga[r] * kb[r];
-                        kk += ka[r] * kb[r];
-                    }
+                    let (gg, gk, kk) = ws.residual_products(n, s, a, b);
                     q[b * nx + a] = gg;
                     q[(n + b) * nx + a] = gk;
                     q[a * nx + n + b] = gk;

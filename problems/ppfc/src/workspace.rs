@@ -50,6 +50,37 @@ impl PpfcWorkspace {
         }
     }
 
+    /// Entry (a, b) of GᵀG, GᵀK and KᵀK for stage `stage`, G and K the Jacobians of its nonlinear
+    /// residuals with respect to q and q̇ (of the last evaluation with residual blocks).
+    #[inline]
+    pub(crate) fn residual_products(
+        &self,
+        dof: usize,
+        stage: usize,
+        a: usize,
+        b: usize,
+    ) -> (f64, f64, f64) {
+        fn block(jacobian: &[f64], start: usize) -> &[f64] {
+            &jacobian[start * NONLINEAR_ROWS..(start + 1) * NONLINEAR_ROWS]
+        }
+        let (a, b) = (stage * dof + a, stage * dof + b);
+        let (ga, ka) = (
+            block(&self.residual_jacobian_q, a),
+            block(&self.residual_jacobian_qdot, a),
+        );
+        let (gb, kb) = (
+            block(&self.residual_jacobian_q, b),
+            block(&self.residual_jacobian_qdot, b),
+        );
+        let (mut gg, mut gk, mut kk) = (0.0, 0.0, 0.0);
+        for r in 0..NONLINEAR_ROWS {
+            gg += ga[r] * gb[r];
+            gk += ga[r] * kb[r];
+            kk += ka[r] * kb[r];
+        }
+        (gg, gk, kk)
+    }
+
     /// Predicted joint positions of the last evaluation, stage-major (h_p · n, rad).
     pub fn predicted_positions(&self) -> &[f64] {
         &self.q
