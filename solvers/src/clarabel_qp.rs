@@ -3,7 +3,12 @@
 //! `min ½dᵀPd + qᵀd` s.t. `A d + s = b`, `s ∈ {0}ᵉ × R₊ᵏ`, where `P` is the full upper triangle
 //! of the (shifted) curvature, and the rows are, equalities first: `dᵢ = hiᵢ − µᵢ` for fixed
 //! variables, `aⱼd = uⱼ − (Aµ + c)ⱼ` for equality rows; then `dᵢ ≤ hiᵢ − µᵢ`, `−dᵢ ≤ µᵢ − loᵢ`,
-//! `aⱼd ≤ uⱼ − (Aµ + c)ⱼ`, `−aⱼd ≤ (Aµ + c)ⱼ − lⱼ` for every finite side.
+//! `aⱼd ≤ uⱼ − (Aµ + c)ⱼ`, `−aⱼd ≤ (Aµ + c)ⱼ − lⱼ` for every finite side — except the sides of
+//! linear rows that no step within the bounds reaches (`max{aⱼd : lo − µ ≤ d ≤ hi − µ} ≤
+//! uⱼ − (Aµ + c)ⱼ`, and likewise below). Those are redundant (their multipliers are zero), and an
+//! MPC state-limit row usually is one: PPFC's position rows have coefficients of order ∆t² and
+//! slacks of order 0.1–10 rad, so dropping them halves the KKT system (hp 8: 112 instead of 336
+//! rows). The layout, and with it the solver, changes when a side becomes reachable.
 //!
 //! The pattern of `A` holds the nonzero entries of the (dense-stored) constraint matrix, not all
 //! of them: the rows of an MPC prediction map are block-triangular and mostly zero (PPFC: at most
@@ -14,8 +19,14 @@
 //!
 //! Clarabel 0.11 allows `update_P`, `update_q`, `update_A`, `update_b` on an existing solver when
 //! presolve is off and structural zeros are kept; the solver is therefore built once per row
-//! layout and pattern and updated in place afterwards (the equilibration computed at setup is
-//! reapplied to the new data).
+//! layout and pattern and updated in place afterwards.
+//!
+//! Clarabel's Ruiz equilibration is off. On the PPFC subproblems it scales the ∆t²-sized
+//! state-limit rows up by its 10⁴ cap against slacks of order 1, which gives an initial point with
+//! a barrier parameter near 10⁸; with the SQP's 10⁻¹⁰ tolerances the iterates then trip Clarabel's
+//! "residuals going backwards" test around the eighth iteration, and the QP ends in
+//! `InsufficientProgress` far from its solution (4 of 50 bench states fail so at hp 4, 21 at hp 32). Without
+//! it the same QPs solve in about 8 iterations instead of 14.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -67,6 +78,9 @@ pub(crate) struct ClarabelQp {
     q: Vec<f64>,
     b: Vec<f64>,
     row_values: Vec<f64>,
+    /// For each linear row, the smallest and largest change of its value over the steps that
+    /// satisfy the bounds.
+    reach: Vec<(f64, f64)>,
     /// Column-major `rows × n` flags: whether entry `(row, col)` of the linear constraint matrix
     /// is in the pattern of `A`.
     linear_pattern: Vec<bool>,
@@ -88,6 +102,7 @@ impl ClarabelQp {
             q: Vec::new(),
             b: Vec::new(),
             row_values: Vec::new(),
+            reach: Vec::new(),
             linear_pattern: Vec::new(),
             solver: None,
             setups: 0,
@@ -120,8 +135,8 @@ impl ClarabelQp {
         settings: &DefaultSettings<f64>,
     ) -> ClarabelOutcome {
         let n = mu.len();
-        self.build_layout(set, n);
         let same_size = self.n == n && self.row_values.len() == set.linear_rows();
+        self.build_layout(set, mu);
         let reuse = self.solver.is_some()
             && same_size
             && self.scratch_layout == self.layout
@@ -141,12 +156,8 @@ impl ClarabelQp {
                     && solver.update_settings(settings.clone()).is_ok()
             });
         if updated {
-            let outcome = self.run();
-            // An updated solver keeps the equilibration of its first data; when the data have
-            // drifted far from it Clarabel may fail, and a fresh setup re-equilibrates.
-            if outcome != ClarabelOutcome::Failed {
-                return outcome;
-            }
+            // Without equilibration an updated solver solves exactly the problem a fresh one would.
+            return self.run(false);
         }
         let cones = [
             SupportedConeT::ZeroConeT(self.equalities),
@@ -157,14 +168,27 @@ impl ClarabelQp {
             DefaultSolver::new(&self.p, &self.q, &self.a, &self.b, &cones, settings.clone())
                 .ok()
                 .map(Box::new);
-        self.run()
+        self.run(true)
     }
 
-    /// Runs the current solver and classifies its status.
-    fn run(&mut self) -> ClarabelOutcome {
+    /// Runs the current solver (`fresh`: built in this call) and classifies its status.
+    ///
+    /// Clarabel 0.11 checks `time_limit` against the sum of its top-level timers, and only resets
+    /// the `solve` one at each solve: the `setup` time of an updated solver was spent in an earlier
+    /// call, and the `post-process` timer accumulates over every solve of the solver (about 1 µs
+    /// each, which after tens of thousands of closed-loop solves exceeds a millisecond budget and
+    /// makes every solve stop at `MaxTime` after no iteration). Both are reset so that the limit
+    /// bounds the time spent in this call.
+    fn run(&mut self, fresh: bool) -> ClarabelOutcome {
         let Some(solver) = self.solver.as_mut() else {
             return ClarabelOutcome::Failed;
         };
+        if let Some(timers) = solver.timers.as_mut() {
+            timers.reset_timer("post-process");
+            if !fresh {
+                timers.reset_timer("setup");
+            }
+        }
         solver.solve();
         match solver.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved
@@ -180,8 +204,27 @@ impl ClarabelQp {
         }
     }
 
-    /// Writes the row layout of `set` into `scratch_layout`.
-    fn build_layout(&mut self, set: &Constraints, n: usize) {
+    /// Writes the row layout of `set` at `mu` into `scratch_layout`, and `Aµ + c` into
+    /// `row_values`.
+    fn build_layout(&mut self, set: &Constraints, mu: &[f64]) {
+        let n = mu.len();
+        self.compute_reach(set, mu);
+        let reach = &self.reach;
+        let row_values = &self.row_values;
+        // A side of a linear row that no step within the bounds can reach is redundant: its
+        // multiplier is zero and leaving it out does not change the QP.
+        let reachable = |index: usize, side: Side| {
+            index < n || {
+                let (value, (low, high)) = (row_values[index - n], reach[index - n]);
+                let (lower, upper) = set
+                    .linear()
+                    .map_or((0.0, 0.0), |l| (l.lower()[index - n], l.upper()[index - n]));
+                match side {
+                    Side::Upper => value + high > upper,
+                    Side::Lower => value + low < lower,
+                }
+            }
+        };
         let layout = &mut self.scratch_layout;
         layout.clear();
         let intervals = || {
@@ -206,13 +249,13 @@ impl ClarabelQp {
             if lower == upper {
                 continue;
             }
-            if upper < f64::INFINITY {
+            if upper < f64::INFINITY && reachable(index, Side::Upper) {
                 layout.push(Row {
                     index,
                     side: Side::Upper,
                 });
             }
-            if lower > f64::NEG_INFINITY {
+            if lower > f64::NEG_INFINITY && reachable(index, Side::Lower) {
                 layout.push(Row {
                     index,
                     side: Side::Lower,
@@ -220,6 +263,32 @@ impl ClarabelQp {
             }
         }
         debug_assert!(layout.iter().all(|row| row.index < n + set.linear_rows()));
+    }
+
+    /// Fills `row_values` with `Aµ + c` and `reach` with the range of `A d` over the steps `d`
+    /// with `lo − µ ≤ d ≤ hi − µ` (infinite when a coefficient multiplies an unbounded step).
+    fn compute_reach(&mut self, set: &Constraints, mu: &[f64]) {
+        let rows = set.linear_rows();
+        self.row_values.resize(rows, 0.0);
+        self.reach.clear();
+        self.reach.resize(rows, (0.0, 0.0));
+        let Some(linear) = set.linear() else {
+            return;
+        };
+        linear.apply(mu, &mut self.row_values);
+        let columns = linear.matrix().as_slice().chunks_exact(rows.max(1));
+        for (column, ((m, lo), hi)) in columns.zip(mu.iter().zip(set.lower()).zip(set.upper())) {
+            let (down, up) = (lo - m, hi - m);
+            for ((low, high), a) in self.reach.iter_mut().zip(column) {
+                if *a > 0.0 {
+                    *low += a * down;
+                    *high += a * up;
+                } else if *a < 0.0 {
+                    *low += a * up;
+                    *high += a * down;
+                }
+            }
+        }
     }
 
     /// Whether every nonzero entry of the linear constraint matrix is in the pattern of `A`.
@@ -284,7 +353,6 @@ impl ClarabelQp {
         self.a = CscMatrix::new(rows, n, colptr, rowval, vec![0.0; nnz]);
         self.q = vec![0.0; n];
         self.b = vec![0.0; rows];
-        self.row_values = vec![0.0; set.linear_rows()];
         self.solver = None;
     }
 
@@ -305,9 +373,6 @@ impl ClarabelQp {
             }
         }
         self.q.copy_from_slice(gradient);
-        if let Some(linear) = set.linear() {
-            linear.apply(mu, &mut self.row_values);
-        }
         let linear_rows = set.linear_rows();
         let mut k = 0;
         for col in 0..n {
@@ -379,7 +444,8 @@ impl ClarabelQp {
 
 /// Clarabel settings for SQP subproblems: quiet, presolve off (so data updates are allowed; chordal
 /// decomposition only exists with the `sdp` feature, which this crate does not enable),
-/// the given tolerance on gaps and feasibility, and an iteration cap.
+/// equilibration off (see the module documentation), the given tolerance on gaps and
+/// feasibility, and an iteration cap.
 pub(crate) fn subproblem_settings(tolerance: f64, max_iterations: u32) -> DefaultSettings<f64> {
     DefaultSettings {
         verbose: false,
@@ -390,6 +456,7 @@ pub(crate) fn subproblem_settings(tolerance: f64, max_iterations: u32) -> Defaul
         tol_feas: tolerance,
         tol_ktratio: tolerance.max(1e-12),
         max_iter: max_iterations,
+        equilibrate_enable: false,
         ..DefaultSettings::default()
     }
 }
@@ -454,7 +521,8 @@ mod tests {
 
     #[test]
     fn the_pattern_of_a_holds_only_nonzero_entries_and_grows_when_needed() {
-        // Two variables, two rows: [1e-4, 0] (one-sided) and [0, 0.01] (two-sided).
+        // Two variables, two rows: [1e-4, 0] (one-sided) and [0, 0.01] (two-sided), with limits
+        // that steps within the bounds reach.
         let rows = |second: f64| {
             Constraints::with_bounds(vec![-1.0; 2], vec![1.0; 2])
                 .unwrap()
@@ -463,8 +531,8 @@ mod tests {
                         mpc_core::DenseMatrix::from_rows(&[&[1e-4, 0.0], &[second, 0.01]], 2)
                             .unwrap(),
                         vec![0.0, 0.0],
-                        vec![-INF, -1.0],
-                        vec![1.0, 1.0],
+                        vec![-INF, -0.005],
+                        vec![1e-5, 0.005],
                     )
                     .unwrap(),
                 )
@@ -493,6 +561,79 @@ mod tests {
         let outcome = qp.solve(&sparse, &[0.0; 2], &curvature, 0.0, &gradient, &settings);
         assert_eq!(outcome, ClarabelOutcome::Solved);
         assert_eq!(qp.setups(), 2);
+    }
+
+    #[test]
+    fn sides_no_step_within_the_bounds_reaches_are_left_out() {
+        // |d| ≤ 1; the row 1e-4 d₀ + c ≤ 1 is out of reach unless c > 1 − 1e-4.
+        let set = |offset: f64| {
+            Constraints::with_bounds(vec![-1.0; 2], vec![1.0; 2])
+                .unwrap()
+                .with_linear(
+                    mpc_core::LinearConstraints::new(
+                        mpc_core::DenseMatrix::from_rows(&[&[1e-4, 0.0], &[1.0, 1.0]], 2).unwrap(),
+                        vec![offset, 0.0],
+                        vec![-INF, -INF],
+                        vec![1.0, 0.5],
+                    )
+                    .unwrap(),
+                )
+                .unwrap()
+        };
+        let settings = subproblem_settings(1e-10, 100);
+        let (curvature, gradient) = ([2.0, 0.0, 0.0, 2.0], [-2.0, -2.0]);
+        let mut qp = ClarabelQp::new();
+        let far = set(0.5);
+        let outcome = qp.solve(&far, &[0.0; 2], &curvature, 0.0, &gradient, &settings);
+        assert_eq!(outcome, ClarabelOutcome::Solved);
+        assert_eq!(qp.layout.len(), 4 + 1);
+        for d in qp.solution() {
+            assert!((d - 0.25).abs() < 1e-8, "{:?}", qp.solution());
+        }
+        // g + Aᵀz = −P d at the solution, with z of the rows that are kept.
+        let mut work = [0.0; 2];
+        assert!((qp.kkt_residual_at_origin(&gradient, &mut work) - 0.5).abs() < 1e-7);
+        // Within reach, the side is a row again (a new layout, so a new solver), and it binds.
+        let near = set(1.0 - 0.5e-4);
+        let gradient = [-20.0, 2.0];
+        let outcome = qp.solve(&near, &[0.0; 2], &curvature, 0.0, &gradient, &settings);
+        assert_eq!(outcome, ClarabelOutcome::Solved);
+        assert_eq!((qp.layout.len(), qp.setups()), (4 + 2, 2));
+        let (fresh, _) = solve_fresh(&near, &[0.0; 2], &curvature, &gradient);
+        for (a, b) in qp.solution().iter().zip(&fresh) {
+            assert!((a - b).abs() < 1e-8);
+        }
+        assert!((qp.solution()[0] - 0.5).abs() < 1e-6, "{:?}", qp.solution());
+    }
+
+    #[test]
+    fn an_updated_solver_counts_only_its_own_solve_against_the_time_limit() {
+        let set = Constraints::with_bounds(vec![-1.0; 2], vec![1.0; 2]).unwrap();
+        let settings = subproblem_settings(1e-10, 100);
+        let mut qp = ClarabelQp::new();
+        for k in 0..300 {
+            let gradient = [1.0 + f64::from(k) * 1e-3, -1.0];
+            let start = std::time::Instant::now();
+            let outcome = qp.solve(
+                &set,
+                &[0.0; 2],
+                &[2.0, 0.0, 0.0, 2.0],
+                0.0,
+                &gradient,
+                &settings,
+            );
+            let wall = start.elapsed().as_secs_f64();
+            assert_eq!(outcome, ClarabelOutcome::Solved);
+            let counted = qp
+                .solver
+                .as_ref()
+                .map_or(f64::NAN, |s| s.solution.solve_time);
+            assert!(
+                counted <= wall,
+                "solve {k}: Clarabel counts {counted} s of {wall} s"
+            );
+        }
+        assert_eq!(qp.setups(), 1);
     }
 
     #[test]

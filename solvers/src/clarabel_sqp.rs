@@ -30,10 +30,15 @@ use crate::{ClarabelSqpSettings, CurvatureSource};
 /// violate the linear constraints (and, from an infeasible warm start, the bounds) until a full
 /// step is taken.
 ///
-/// The Clarabel solver and its CSC sparsity pattern are built once per row layout (problem size
-/// and set of finite constraint sides) and updated in place with `update_P`/`update_q`/
-/// `update_A`/`update_b` afterwards, across iterations and across solves (presolve and chordal
-/// decomposition are off and structural zeros are kept, as Clarabel 0.11 requires for updates).
+/// Sides of linear rows that no step within the bounds can reach are left out of the QP (they are
+/// redundant). The Clarabel solver and its CSC sparsity pattern are built once per row layout
+/// (problem size and set of finite, reachable constraint sides) and updated in place with
+/// `update_P`/`update_q`/`update_A`/`update_b` afterwards, across iterations and across solves
+/// (presolve and chordal decomposition are off and structural zeros are kept, as Clarabel 0.11
+/// requires for updates). Clarabel's equilibration is off (it makes the ∆t²-scaled state-limit
+/// rows of MPC problems fail with `InsufficientProgress`). Each QP gets what is left of
+/// `time_limit`, counted from the start of that QP solve (Clarabel 0.11 would also count the setup
+/// and the post-processing of every earlier solve of a reused solver).
 ///
 /// # Termination
 /// As [`crate::PgSqp`], with the KKT residual
@@ -169,7 +174,7 @@ impl ClarabelSqp {
     }
 
     /// How many times a Clarabel solver has been constructed (data updates reuse it while the
-    /// problem size and the set of finite constraint sides stay the same).
+    /// problem size and the set of finite, reachable constraint sides stay the same).
     pub fn qp_setups(&self) -> usize {
         self.qp.setups()
     }
