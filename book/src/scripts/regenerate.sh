@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Regenerates the measured outputs the book includes (book/src/generated/) on this machine.
+# Run from the repository root: bash book/src/scripts/regenerate.sh
+# It runs the release binary several times (a few minutes on two cores) and writes the run
+# directories (ppfc-out*, twisted-h*) into the repository root, like the commands in the book.
+set -euo pipefail
+
+out=book/src/generated
+cargo build --release
+ppfc=target/release/ppfc
+
+# `cmd TITLE ARGS...` prints "$ TITLE" then the Table II part of what the binary prints with ARGS.
+cmd() {
+  local title=$1
+  shift
+  echo "\$ $title"
+  "$ppfc" "$@" | sed -n '/^Table II /,/^  max limit violation/p'
+}
+
+{
+  echo '$ nproc'
+  nproc
+  echo "\$ grep -m1 'model name' /proc/cpuinfo"
+  grep -m1 'model name' /proc/cpuinfo
+  echo '$ rustc --version'
+  rustc --version
+} >"$out/machine.txt"
+
+"$ppfc" simulate --out ppfc-out | sed -n '/^Table I /,$p' >"$out/default-run.txt"
+cp ppfc-out/summary.json "$out/default-summary.json"
+
+{
+  cmd "cargo run --release -- simulate --quiet --solver pg-sqp --out ppfc-out-pg" \
+    simulate --quiet --solver pg-sqp --out ppfc-out-pg
+  echo
+  cmd "cargo run --release -- simulate --quiet --solver clarabel-sqp --out ppfc-out-clarabel" \
+    simulate --quiet --solver clarabel-sqp --out ppfc-out-clarabel
+} >"$out/closed-loop-solvers.txt"
+
+cmd "cargo run --release -- simulate --quiet --path ppfc-out/path.csv --out ppfc-out-csv" \
+  simulate --quiet --path ppfc-out/path.csv --out ppfc-out-csv >"$out/csv-run.txt"
+cmd "cargo run --release -- simulate --quiet --robot problems/kinematics/urdf/panda.urdf --out ppfc-out-urdf" \
+  simulate --quiet --robot problems/kinematics/urdf/panda.urdf --out ppfc-out-urdf \
+  >"$out/urdf-run.txt"
+
+python3 book/src/scripts/twisted_path.py >twisted.csv
+for h in 8 16 32; do
+  "$ppfc" simulate --config book/src/scripts/twisted.toml --horizon "$h" --quiet --out "twisted-h$h" >/dev/null
+done
+{
+  for h in 8 16 32; do
+    echo "\$ python3 book/src/scripts/lateral_error.py twisted-h$h"
+    python3 book/src/scripts/lateral_error.py "twisted-h$h"
+  done
+} >"$out/twisted-lateral.txt"
+
+"$ppfc" bench --horizons 8 --states 20 >"$out/bench-h8.txt" 2>&1
+
+cp ppfc-out/path.svg ppfc-out/errors.svg ppfc-out/layer_height.svg ppfc-out/solve_time.svg book/src/images/
