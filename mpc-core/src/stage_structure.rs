@@ -22,6 +22,7 @@ pub struct StageLayout {
 ///
 /// `Q_k` (nx × nx), `S_k` (nu × nx) and `R_k` (nu × nu) are column-major; `Q_k` and `R_k` are
 /// symmetric with both triangles filled. `Q_0` and `S_0` multiply `δx_0 = 0` and are ignored.
+/// The block accessors panic for a stage index out of range (k > N for `Q_k`, k ≥ N otherwise).
 ///
 /// # Example
 /// ```

@@ -318,6 +318,9 @@ impl Riccati {
 
     /// Solves `(H + δI) d = −g` with the last successful factorisation: `gradient` and `step`
     /// hold `N · nu` entries, stage by stage.
+    ///
+    /// # Panics
+    /// When `gradient` or `step` is shorter than `N · nu`.
     pub fn solve(&mut self, gradient: &[f64], step: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
