@@ -21,7 +21,8 @@ pub struct StageLayout {
 /// `½ δµᵀ H δµ = Σ_{k<N} (½ δx_kᵀ Q_k δx_k + δu_kᵀ S_k δx_k + ½ δu_kᵀ R_k δu_k) + ½ δx_Nᵀ Q_N δx_N`.
 ///
 /// `Q_k` (nx × nx), `S_k` (nu × nx) and `R_k` (nu × nu) are column-major; `Q_k` and `R_k` are
-/// symmetric with both triangles filled. `Q_0` and `S_0` multiply `δx_0 = 0` and are ignored.
+/// symmetric with both triangles filled. `Q_0` and `S_0` multiply `δx_0 = 0`: `Q_0` is not read,
+/// `S_0` must be finite.
 /// The block accessors panic for a stage index out of range (k > N for `Q_k`, k ≥ N otherwise).
 ///
 /// # Example

@@ -27,12 +27,15 @@ use crate::{CurvatureChoice, CurvatureSource, PgSqpSettings};
 ///    exactly. If the factorisation or the QP fails, the step is the projected-gradient step
 ///    `d = P(µ − g) − µ`.
 ///
-///    When the problem offers a [`mpc_core::StageStructure`] (and
-///    [`PgSqpSettings::stage_structure`] is on, with [`crate::CurvatureChoice::Automatic`]), `B`
-///    is its stage model, never formed: the Riccati recursion ([`crate::Riccati`], O(N) stages)
-///    gives the QP's unconstrained minimiser `d = −(B + δI)⁻¹g`, which is the QP's solution when
-///    `µ + d` satisfies every constraint (to `qp_feasibility_tolerance · (1 + ‖µ + d‖∞)`).
-///    Otherwise that iteration evaluates the dense curvature at µ and solves the QP as above.
+///    When the problem offers a [`mpc_core::StageStructure`] as well as a dense curvature
+///    (`Curvature` or `GaussNewton`; [`PgSqpSettings::stage_structure`] on,
+///    [`crate::CurvatureChoice::Automatic`]), `B` is its stage model, never formed: the Riccati
+///    recursion ([`crate::Riccati`], O(N) stages) gives the QP's unconstrained minimiser
+///    `d = −(B + δI)⁻¹g` (δ relative to the largest diagonal entry of the stage blocks, not of
+///    the condensed `B`), which is the QP's solution when `µ + d` satisfies every constraint (to
+///    `qp_feasibility_tolerance · (1 + ‖µ + d‖∞)`). Otherwise that iteration evaluates the dense
+///    curvature at µ (counted in [`SolveReport::gradient_evaluations`]) and solves the QP as
+///    above.
 /// 3. An Armijo backtracking line search on `f` along `d` (first trial `α = 1`) gives
 ///    `µ ← µ + αd`. The constraint set is convex and `µ + d` feasible, so every iterate is
 ///    feasible (to the QP's rounding tolerance) and `f` decreases monotonically (up to the
@@ -97,6 +100,7 @@ pub struct PgSqp {
     source: Option<CurvatureSource>,
     stages: StageStep,
     dense_qps: usize,
+    dense_evaluations: usize,
 }
 
 impl Default for PgSqp {
@@ -126,6 +130,7 @@ impl PgSqp {
             source: None,
             stages: StageStep::new(),
             dense_qps: 0,
+            dense_evaluations: 0,
         }
     }
 
@@ -160,7 +165,8 @@ impl PgSqp {
         self.source
     }
 
-    /// Whether the last solve used the problem's stage structure (Riccati steps).
+    /// Whether the last solve had its Riccati steps on (the problem's stage structure); the
+    /// iterations that fell back to a dense QP are counted by [`PgSqp::dense_qps`].
     pub fn used_stage_structure(&self) -> bool {
         self.stages.is_active()
     }
@@ -229,6 +235,7 @@ impl PgSqp {
             }
             self.curvature
                 .evaluate(problem, workspace, mu, &mut self.work);
+            self.dense_evaluations += 1;
         }
         self.dense_qps += 1;
         self.qp.load_shifted(set, mu);
@@ -277,6 +284,8 @@ impl Solver for PgSqp {
         self.qp.load_matrix(set.linear());
         self.source = None;
         self.dense_qps = 0;
+        self.dense_evaluations = 0;
+        self.stages.reset();
         let mut report = SolveReport::new(SolveStatus::Converged);
 
         self.trial.copy_from_slice(mu);
@@ -294,7 +303,8 @@ impl Solver for PgSqp {
         self.stages.prepare(
             problem,
             self.settings.stage_structure
-                && self.settings.curvature.choice == CurvatureChoice::Automatic,
+                && self.settings.curvature.choice == CurvatureChoice::Automatic
+                && self.curvature.source() != CurvatureSource::Bfgs,
         );
         let mut cost = Self::evaluate(
             &mut self.stages,
@@ -401,6 +411,7 @@ impl Solver for PgSqp {
             report.iterations += 1;
         };
         report.cost = cost;
+        report.gradient_evaluations += self.dense_evaluations;
         report.max_violation = set.max_violation(mu);
         report.elapsed = start.elapsed();
         Ok(report)

@@ -316,8 +316,9 @@ impl Riccati {
         true
     }
 
-    /// Solves `(H + δI) d = −g` with the last successful factorisation: `gradient` and `step`
-    /// hold `N · nu` entries, stage by stage.
+    /// Solves `(H + δI) d = −g` with the last factorisation, which must have succeeded (a failed
+    /// [`Riccati::factor`] leaves it partly overwritten): `gradient` and `step` hold `N · nu`
+    /// entries, stage by stage.
     ///
     /// # Panics
     /// When `gradient` or `step` is shorter than `N · nu`.

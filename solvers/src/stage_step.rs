@@ -28,14 +28,27 @@ impl StageStep {
         }
     }
 
-    /// Activates the step for `problem` when `enabled` and the problem offers a stage structure,
-    /// and sizes the model.
+    /// Deactivates the step (before a solve has prepared it).
+    pub(crate) fn reset(&mut self) {
+        self.active = false;
+    }
+
+    /// Activates the step for `problem` when `enabled` and the problem offers a stage structure
+    /// whose layout matches its dimension and whose `A` (nx × nx) and `B` (nx × nu) have the
+    /// layout's sizes, and sizes the model.
     pub(crate) fn prepare<P: Problem>(&mut self, problem: &P, enabled: bool) {
         self.active = false;
         let Some(stages) = problem.stage_structure().filter(|_| enabled) else {
             return;
         };
         let layout = stages.stage_layout();
+        let (a, b) = (stages.state_transition(), stages.input_matrix());
+        let (nx, nu) = (layout.state_dimension, layout.input_dimension);
+        if layout.stages * nu != problem.dimension()
+            || (a.rows(), a.cols(), b.rows(), b.cols()) != (nx, nx, nx, nu)
+        {
+            return;
+        }
         if self.model.as_ref().map(StageModel::layout) != Some(layout) {
             self.model = Some(StageModel::new(layout));
         }

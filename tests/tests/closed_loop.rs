@@ -95,6 +95,10 @@ fn a_soak_restarts_the_run_and_reports_every_run() {
     assert_eq!(report.at_rest_runs, 3);
     assert_eq!(report.run_timings.len(), 3);
     assert_eq!(report.run_timings[0].cycles, cycles_per_run);
+    for timing in &report.run_timings {
+        assert_eq!(timing.compared_cycles, timing.cycles.min(cycles_per_run));
+        assert!(timing.mean_cycle_time_us > 0.0 && timing.first_run_same_cycles_us > 0.0);
+    }
     assert_eq!(report.memory.len(), 4);
     assert!(report.all_commands_finite);
     assert_eq!(report.max_violation.joint_position, 0.0);

@@ -28,7 +28,7 @@ pub enum EventKind {
     SurfaceShift,
     /// The stop rule fired; the controller brakes to rest (the detail names the reason).
     ControlledStop,
-    /// The robot came to rest after a controlled stop.
+    /// The robot came to rest, after a controlled stop or after the last segment.
     StoppedAtRest,
 }
 

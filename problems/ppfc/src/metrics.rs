@@ -55,11 +55,12 @@ pub struct RunMetrics {
     /// True nozzle-to-surface distance minus h_d after the first second (m); all zero with
     /// `count` 0 when no surface was in the sensor's range then.
     pub layer_height_error: ErrorStatistics,
-    /// Solve times.
+    /// Solve times of the cycles that solved the OCP (braking cycles excluded; all zero when
+    /// none did).
     pub solve_time: SolveTimeStatistics,
     /// Limit violations.
     pub max_violation: LimitViolations,
-    /// Fraction of cycles whose solve converged.
+    /// Fraction of the cycles that solved the OCP whose solve converged.
     pub converged_fraction: f64,
     /// Cycles that used the fallback.
     pub fallbacks: usize,
@@ -124,9 +125,32 @@ pub fn evaluate_run(
         .skip(settle)
         .filter_map(|c| c.true_layer_height.map(|h| h - desired_height))
         .collect();
-    let mut times: Vec<f64> = log.cycles.iter().map(|c| c.solve_time_us).collect();
-    let time_stats = ErrorStatistics::from_values(&times)?;
-    times.sort_by(f64::total_cmp);
+    // Braking cycles (a controlled stop, or the stop after the last segment) solve no OCP.
+    let mut times: Vec<f64> = log
+        .cycles
+        .iter()
+        .filter(|c| !c.braking)
+        .map(|c| c.solve_time_us)
+        .collect();
+    let solve_time = if times.is_empty() {
+        SolveTimeStatistics {
+            mean: 0.0,
+            std: 0.0,
+            p50: 0.0,
+            p99: 0.0,
+            max: 0.0,
+        }
+    } else {
+        let time_stats = ErrorStatistics::from_values(&times)?;
+        times.sort_by(f64::total_cmp);
+        SolveTimeStatistics {
+            mean: time_stats.mean,
+            std: time_stats.std,
+            p50: percentile(&times, 50.0)?,
+            p99: percentile(&times, 99.0)?,
+            max: time_stats.max,
+        }
+    };
     Ok(RunMetrics {
         path_completed: log.completed,
         cycles: log.cycles.len(),
@@ -143,16 +167,10 @@ pub fn evaluate_run(
         } else {
             ErrorStatistics::from_values(&height_errors)?
         },
-        solve_time: SolveTimeStatistics {
-            mean: time_stats.mean,
-            std: time_stats.std,
-            p50: percentile(&times, 50.0)?,
-            p99: percentile(&times, 99.0)?,
-            max: time_stats.max,
-        },
+        solve_time,
         max_violation: limit_violations(log, limits),
         converged_fraction: log.cycles.iter().filter(|c| c.converged).count() as f64
-            / log.cycles.len().max(1) as f64,
+            / times.len().max(1) as f64,
         fallbacks: log.cycles.iter().filter(|c| c.fallback).count(),
         stop_reason: log.stop_reason,
         stopped_safely: log.stopped_safely,

@@ -27,11 +27,13 @@ pub struct MemorySample {
 pub struct RunTiming {
     /// Cycles of the run.
     pub cycles: usize,
-    /// Mean wall time per cycle of the run (µs).
+    /// Mean wall time per cycle over the run's first `compared_cycles` cycles (µs).
     pub mean_cycle_time_us: f64,
-    /// Mean wall time per cycle of the first run over the same cycles (the same stretch of the
-    /// path; µs), to compare with `mean_cycle_time_us`.
+    /// Mean wall time per cycle of the first run over its first `compared_cycles` cycles (the
+    /// same stretch of the path; µs), to compare with `mean_cycle_time_us`.
     pub first_run_same_cycles_us: f64,
+    /// Cycles compared: the shorter of this run and the first.
+    pub compared_cycles: usize,
 }
 
 /// What a soak run measured (`soak.json`).
@@ -138,12 +140,14 @@ pub fn run_soak(config: &ScenarioConfig, cycles: usize) -> Result<SoakReport, Pp
             }
             let run_cycles = outcome.log.cycles.len();
             let common = run_cycles.min(first_run_prefix_us.len());
+            let mean_over_common = |sum: f64| sum / common.max(1) as f64;
             report.run_timings.push(RunTiming {
                 cycles: run_cycles,
-                mean_cycle_time_us: times.sum::<f64>() / run_cycles.max(1) as f64,
+                mean_cycle_time_us: mean_over_common(times.take(common).sum()),
                 first_run_same_cycles_us: common
                     .checked_sub(1)
-                    .map_or(0.0, |last| first_run_prefix_us[last] / common as f64),
+                    .map_or(0.0, |last| mean_over_common(first_run_prefix_us[last])),
+                compared_cycles: common,
             });
             let m = &outcome.metrics;
             report.cycles += outcome.log.cycles.len();
