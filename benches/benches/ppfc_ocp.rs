@@ -9,7 +9,8 @@
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::measurement::WallTime;
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion};
 use mpc_benches::{Fixture, HorizonStates};
 use mpc_core::{Curvature, DenseMatrix, DiscreteModes, ModeLoop, Problem};
 use mpc_solvers::{FiniteDifference, FiniteDifferenceScheme};
@@ -126,6 +127,30 @@ fn time_solves<P: DiscreteModes>(
     total
 }
 
+/// Registers the benchmark `id`: full solves of `problems` (one per recorded state of `states`)
+/// by `solver`.
+fn bench_solves<P: DiscreteModes>(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    id: BenchmarkId,
+    mut problems: Vec<P>,
+    states: &HorizonStates,
+    solver: BenchSolver,
+    fixture: &Fixture,
+) {
+    group.bench_function(id, |b| {
+        b.iter_custom(|n| {
+            time_solves(
+                &mut problems,
+                &states.warm_starts,
+                solver,
+                states.horizon,
+                fixture,
+                n,
+            )
+        })
+    });
+}
+
 fn solves(c: &mut Criterion, fixture: &Fixture) {
     let mut group = c.benchmark_group("solve");
     group.sample_size(10);
@@ -137,36 +162,22 @@ fn solves(c: &mut Criterion, fixture: &Fixture) {
             for gradient in GradientKind::ALL {
                 let id = BenchmarkId::new(format!("{solver}/{gradient}"), hp);
                 match gradient {
-                    GradientKind::Analytic => {
-                        let mut problems = states.problems.clone();
-                        group.bench_function(id, |b| {
-                            b.iter_custom(|n| {
-                                time_solves(
-                                    &mut problems,
-                                    &states.warm_starts,
-                                    solver,
-                                    hp,
-                                    fixture,
-                                    n,
-                                )
-                            })
-                        });
-                    }
-                    GradientKind::FiniteDifference => {
-                        let mut problems = finite_difference(states);
-                        group.bench_function(id, |b| {
-                            b.iter_custom(|n| {
-                                time_solves(
-                                    &mut problems,
-                                    &states.warm_starts,
-                                    solver,
-                                    hp,
-                                    fixture,
-                                    n,
-                                )
-                            })
-                        });
-                    }
+                    GradientKind::Analytic => bench_solves(
+                        &mut group,
+                        id,
+                        states.problems.clone(),
+                        states,
+                        solver,
+                        fixture,
+                    ),
+                    GradientKind::FiniteDifference => bench_solves(
+                        &mut group,
+                        id,
+                        finite_difference(states),
+                        states,
+                        solver,
+                        fixture,
+                    ),
                 }
             }
         }

@@ -90,6 +90,18 @@ pub struct ClosedLoopLog {
     pub events: EventLog,
 }
 
+impl ClosedLoopLog {
+    /// Solve times (µs) of the cycles that solved the OCP, in cycle order: braking cycles (a
+    /// controlled stop, or the stop after the last segment) solve none.
+    pub fn solve_times_us(&self) -> Vec<f64> {
+        self.cycles
+            .iter()
+            .filter(|c| !c.braking)
+            .map(|c| c.solve_time_us)
+            .collect()
+    }
+}
+
 /// Everything the closed loop needs besides the controller.
 pub struct Plant<'a> {
     /// The simulated robot.

@@ -125,13 +125,7 @@ pub fn evaluate_run(
         .skip(settle)
         .filter_map(|c| c.true_layer_height.map(|h| h - desired_height))
         .collect();
-    // Braking cycles (a controlled stop, or the stop after the last segment) solve no OCP.
-    let mut times: Vec<f64> = log
-        .cycles
-        .iter()
-        .filter(|c| !c.braking)
-        .map(|c| c.solve_time_us)
-        .collect();
+    let mut times = log.solve_times_us();
     let solve_time = if times.is_empty() {
         SolveTimeStatistics {
             mean: 0.0,

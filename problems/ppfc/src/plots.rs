@@ -191,12 +191,7 @@ pub fn write_plots(dir: &Path, log: &ClosedLoopLog, series: &PlotSeries) -> Resu
         let file = dir.join("solve_time.svg");
         let root = SVGBackend::new(&file, (900, 450)).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
-        let mut times: Vec<f64> = log
-            .cycles
-            .iter()
-            .filter(|c| !c.braking)
-            .map(|c| c.solve_time_us)
-            .collect();
+        let mut times = log.solve_times_us();
         times.sort_by(f64::total_cmp);
         let (_, t1) = range(times.iter().copied());
         // The range ends at the 99.5th percentile: one descheduled cycle would otherwise squeeze
