@@ -15,9 +15,9 @@ pub struct HorizonStates {
     pub warm_starts: Vec<Vec<f64>>,
 }
 
-/// The default scenario's closed loop recorded with PG-SQP, `states` states spread over it, and
-/// the OCP at every benchmarked horizon on them. Deterministic: the scenario is seeded and the
-/// recording has no wall-time budget.
+/// At every benchmarked horizon, the default scenario's closed loop at that horizon recorded with
+/// PG-SQP and the OCP on `states` states spread over it. Deterministic: the scenario is seeded
+/// and the recordings have no wall-time budget.
 #[derive(Debug, Clone)]
 pub struct Fixture {
     /// The settings of every benchmarked solve (the controller's; 1 s budget).
@@ -29,36 +29,38 @@ pub struct Fixture {
 }
 
 impl Fixture {
-    /// Records the default scenario and prepares `states` states at each of `horizons`.
+    /// Records the default scenario at each of `horizons` and prepares `states` states of each.
     ///
     /// # Errors
-    /// What the recording or the preparation of the warm starts returns.
+    /// [`BenchError::InvalidOption`] for no horizon; what a recording returns.
     pub fn new(horizons: &[usize], states: usize) -> Result<Self, BenchError> {
         let options = BenchOptions::default();
-        let recording = StateRecording::record(&options.scenario()?, None)?;
-        let selected = recording.select(states);
-        let (settings, loop_settings) = options.solver_settings(&recording);
-        let horizons = horizons
-            .iter()
-            .map(|&horizon| {
-                let case =
-                    HorizonCase::new(&recording, horizon, &selected, &settings, &loop_settings)?;
-                let problems = (0..case.len())
+        let mut settings = None;
+        let mut prepared = Vec::with_capacity(horizons.len());
+        for &horizon in horizons {
+            let recording = StateRecording::record(&options.scenario_at(horizon)?, None)?;
+            settings.get_or_insert_with(|| options.solver_settings(&recording));
+            let case = HorizonCase::new(&recording, &recording.select(states))?;
+            prepared.push(HorizonStates {
+                horizon,
+                problems: (0..case.len())
                     .map(|i| case.problem_at(&recording, i))
-                    .collect::<Result<_, _>>()?;
-                Ok(HorizonStates {
-                    horizon,
-                    problems,
-                    warm_starts: (0..case.len())
-                        .map(|i| case.warm_start(i).to_vec())
-                        .collect(),
-                })
-            })
-            .collect::<Result<_, BenchError>>()?;
+                    .collect::<Result<_, _>>()?,
+                warm_starts: (0..case.len())
+                    .map(|i| case.warm_start(i).to_vec())
+                    .collect(),
+            });
+        }
+        let Some((settings, loop_settings)) = settings else {
+            return Err(BenchError::InvalidOption {
+                option: "horizons",
+                reason: "give at least one horizon".into(),
+            });
+        };
         Ok(Self {
             settings,
             loop_settings,
-            horizons,
+            horizons: prepared,
         })
     }
 }

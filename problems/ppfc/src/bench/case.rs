@@ -1,19 +1,19 @@
-//! The benchmark's OCP at one horizon, on the selected recorded states.
+//! The benchmark's OCP on the selected recorded states.
 
-use mpc_core::{DiscreteModes, ModeLoop, ModeLoopSettings, Problem, SolverSettings};
-use mpc_solvers::PgSqp;
+use mpc_core::{DiscreteModes, Problem};
 
 use crate::bench::{BenchError, StateRecording};
 use crate::{PpfcProblem, PpfcWorkspace};
 
-/// The recorded run's OCP rebuilt with horizon h_p, the selected states and one warm start per
-/// state, identical for every solver.
+/// The recorded run's OCP, at the recording's horizon, on the selected states, each with the
+/// warm start the controller had (its previous solution shifted by one stage), identical for
+/// every solver.
 ///
-/// The warm start at the recorded horizon is the controller's (the shifted previous solution).
-/// At any other horizon it is what a controller running at that horizon would have had: the
-/// previous cycle's state solved at h_p by PG-SQP (from the previous cycle's warm start,
-/// truncated or padded with its last stage) and shifted by one stage; where that solve is not
-/// usable, the state's own recorded warm start truncated or padded.
+/// Each horizon is benchmarked on a recording made at that horizon
+/// ([`crate::bench::BenchOptions::scenario_at`]): the states are the ones a controller at that
+/// horizon visits, and its warm starts are consistent with them. (A state visited at one horizon
+/// is not one a controller at another horizon reaches from its own previous prediction, so a warm
+/// start built for it there starts farther from the solution than the controller's would.)
 #[derive(Debug, Clone)]
 pub struct HorizonCase {
     problem: PpfcProblem,
@@ -25,18 +25,12 @@ pub struct HorizonCase {
 }
 
 impl HorizonCase {
-    /// Builds the case for `horizon` on the snapshots `states` of `recording`, preparing the warm
-    /// starts with `settings` (see the type's docs).
+    /// Builds the case on the snapshots `states` of `recording`.
     ///
     /// # Errors
-    /// A zero horizon, an index out of range, or a set-up error of the preparation solves.
-    pub fn new(
-        recording: &StateRecording,
-        horizon: usize,
-        states: &[usize],
-        settings: &SolverSettings,
-        loop_settings: &ModeLoopSettings,
-    ) -> Result<Self, BenchError> {
+    /// [`BenchError::InvalidOption`] for an index that is 0 (cycle 0 has no previous solution) or
+    /// out of range.
+    pub fn new(recording: &StateRecording, states: &[usize]) -> Result<Self, BenchError> {
         if let Some(bad) = states
             .iter()
             .find(|s| **s == 0 || **s >= recording.snapshots().len())
@@ -49,41 +43,16 @@ impl HorizonCase {
                 ),
             });
         }
-        let mut problem = recording.problem(horizon)?;
-        let mut workspace = problem.workspace();
-        let dof = problem.dof();
-        let recorded = recording.parameters().horizon;
-        let mut warm_starts = Vec::with_capacity(states.len());
-        let mut solver = PgSqp::new();
-        let mut mode_loop = ModeLoop::new();
-        for &state in states {
-            let own = recording.snapshots()[state].warm_start_for(horizon, dof);
-            if horizon == recorded {
-                warm_starts.push(own);
-                continue;
-            }
-            recording.set_state(&mut problem, state - 1)?;
-            let mut mu = recording.snapshots()[state - 1].warm_start_for(horizon, dof);
-            let report = mode_loop.run(
-                &mut problem,
-                &mut workspace,
-                &mut solver,
-                &mut mu,
-                settings,
-                loop_settings,
-            )?;
-            if report.solve.status.is_usable() {
-                problem.shift_warm_start(&mut mu);
-                warm_starts.push(mu);
-            } else {
-                warm_starts.push(own);
-            }
-        }
+        let problem = recording.problem()?;
+        let warm_starts = states
+            .iter()
+            .map(|&state| recording.snapshots()[state].warm_start.clone())
+            .collect();
         Ok(Self {
             evaluator: problem.clone(),
-            modes: vec![0; horizon],
+            modes: vec![0; problem.horizon()],
+            workspace: problem.workspace(),
             problem,
-            workspace,
             states: states.to_vec(),
             warm_starts,
         })

@@ -13,7 +13,7 @@ use crate::ScenarioConfig;
 /// [`BenchOptions::default`] equals the command line's defaults.
 #[derive(Debug, Clone, PartialEq, clap::Args)]
 pub struct BenchOptions {
-    /// Prediction horizons h_p to benchmark (the states are recorded at the scenario's h_p).
+    /// Prediction horizons h_p to benchmark (each on the closed loop recorded at that h_p).
     #[arg(long, value_delimiter = ',', default_values_t = [4, 8, 16, 32])]
     pub horizons: Vec<usize>,
     /// Solvers to benchmark (pg-sqp, clarabel-sqp and, with the `panoc` feature, panoc).
@@ -28,13 +28,14 @@ pub struct BenchOptions {
     /// Write the report as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// A TOML scenario to record the states from (default: the default scenario).
+    /// A TOML scenario to record the states from (default: the default scenario; its h_p is
+    /// replaced by each benchmarked one).
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Seed of every random draw of the scenario (noise, dropouts, calibration error).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Record at most this many control cycles (default: the whole run).
+    /// Record at most this many control cycles per horizon (default: the whole run).
     #[arg(long)]
     pub cycles: Option<usize>,
     /// Wall-time budget of one benchmarked OCP solve, Algorithm 2 included (ms).
@@ -109,6 +110,17 @@ impl BenchOptions {
             config.sensor.seed = seed;
             config.calibration.seed = seed;
         }
+        Ok(config)
+    }
+
+    /// [`BenchOptions::scenario`] with the prediction horizon h_p set to `horizon`: the
+    /// scenario whose closed loop the states of that horizon are recorded from.
+    ///
+    /// # Errors
+    /// As [`BenchOptions::scenario`].
+    pub fn scenario_at(&self, horizon: usize) -> Result<ScenarioConfig, BenchError> {
+        let mut config = self.scenario()?;
+        config.controller.horizon = horizon;
         Ok(config)
     }
 

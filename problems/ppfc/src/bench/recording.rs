@@ -7,17 +7,19 @@ use mpc_solvers::{AnySolver, SolverKind};
 
 use crate::bench::OcpSnapshot;
 use crate::experiment::DistanceSensor;
+use crate::stop_rule::ProgressMonitor;
 use crate::{
     ControllerSettings, DesiredPath, ExperimentSetup, PpfcController, PpfcError, PpfcParameters,
-    PpfcProblem, ScenarioConfig, SimulatedRobot,
+    PpfcProblem, ScenarioConfig, SimulatedRobot, StopReason,
 };
 
 /// The OCP data of every cycle of a closed-loop run of a scenario with PG-SQP, and what is needed
 /// to rebuild its problem at any horizon.
 ///
 /// The run is the one [`crate::run_scenario`] performs (same set-up, same order of measurement,
-/// control and plant update, same seeds) except that the solves have no wall-time budget, so the
-/// recorded states do not depend on the machine's load. It is driven cycle by cycle so each
+/// control and plant update, same seeds, same stop rule; the braking after a stop is not
+/// recorded) except that the solves have no wall-time budget, so the recorded states do not
+/// depend on the machine's load. It is driven cycle by cycle so each
 /// cycle's OCP data can be read off the controller: q₀ is the measured q, q̇₀ the controller's PPFC velocity before the
 /// cycle, u₀ and the warm start the previous solution (its first stage, and shifted), k₀ the
 /// segment the cycle tracked.
@@ -29,12 +31,13 @@ pub struct StateRecording {
     settings: ControllerSettings,
     snapshots: Vec<OcpSnapshot>,
     completed: bool,
+    stop_reason: Option<StopReason>,
 }
 
 impl StateRecording {
     /// Runs the closed loop of `config` with PG-SQP (whatever solver the config names) for at most
-    /// `max_cycles` cycles (default: until the path is completed or the scenario's
-    /// `run.max_duration`), snapshotting every cycle.
+    /// `max_cycles` cycles (default: until the path is completed, the stop rule stops the run or
+    /// the scenario's `run.max_duration` ends), snapshotting every cycle.
     ///
     /// # Errors
     /// What setting up the scenario or a control cycle returns.
@@ -65,6 +68,8 @@ impl StateRecording {
         let mut true_kinematics = chain.workspace();
         let mut snapshots = Vec::with_capacity(cycles.min(1 << 16));
         let mut completed = false;
+        let mut stop_reason = None;
+        let mut monitor = ProgressMonitor::new(config.stop_rule);
         for cycle in 0..cycles {
             robot.measure(&mut measured);
             chain
@@ -94,6 +99,11 @@ impl StateRecording {
                 completed = true;
                 break;
             }
+            let arc_length = path.arc_length(report.tracked_segment, report.abscissa);
+            stop_reason = monitor.update(cycle as f64 * dt, arc_length, report.fallback);
+            if stop_reason.is_some() {
+                break;
+            }
             robot.advance(controller.command(), dt);
         }
         Ok(Self {
@@ -103,6 +113,7 @@ impl StateRecording {
             settings,
             snapshots,
             completed,
+            stop_reason,
         })
     }
 
@@ -114,6 +125,11 @@ impl StateRecording {
     /// Whether the run completed the path.
     pub fn completed(&self) -> bool {
         self.completed
+    }
+
+    /// Why the stop rule stopped the run, if it did.
+    pub fn stop_reason(&self) -> Option<StopReason> {
+        self.stop_reason
     }
 
     /// The robot chain (with the print head).
@@ -136,16 +152,12 @@ impl StateRecording {
         &self.settings
     }
 
-    /// The run's OCP with horizon `horizon` (the state is set per snapshot by the caller).
+    /// The run's OCP (the state is set per snapshot by the caller).
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] for a zero horizon.
-    pub fn problem(&self, horizon: usize) -> Result<PpfcProblem, PpfcError> {
-        let parameters = PpfcParameters {
-            horizon,
-            ..self.parameters
-        };
-        PpfcProblem::new(self.chain.clone(), self.path.clone(), parameters)
+    /// What [`PpfcProblem::new`] returns (nothing for the parameters the run was recorded with).
+    pub fn problem(&self) -> Result<PpfcProblem, PpfcError> {
+        PpfcProblem::new(self.chain.clone(), self.path.clone(), self.parameters)
     }
 
     /// Sets `problem`'s state to snapshot `index`.
@@ -186,8 +198,7 @@ mod tests {
         let recording = StateRecording::record(&ScenarioConfig::default(), Some(40)).unwrap();
         assert_eq!(recording.snapshots().len(), 40);
         assert!(!recording.completed());
-        let horizon = recording.parameters().horizon;
-        let mut problem = recording.problem(horizon).unwrap();
+        let mut problem = recording.problem().unwrap();
         let mut workspace = problem.workspace();
         let settings = recording.controller_settings();
         assert_eq!(settings.solver.time_limit, None);
@@ -228,6 +239,22 @@ mod tests {
         reseeded.plant.seed += 1;
         let other = StateRecording::record(&reseeded, Some(6)).unwrap();
         assert_ne!(first.snapshots()[1].q0, other.snapshots()[1].q0);
+    }
+
+    #[test]
+    fn the_stop_rule_ends_a_recording_as_it_ends_the_run() {
+        let mut config = ScenarioConfig::default();
+        // Progress of 1 m is impossible: the rule stops the run at the first cycle 0.045 s or
+        // more after cycle 0, cycle 5 (∆t = 10 ms), which is the last one recorded.
+        config.stop_rule.min_progress = 1.0;
+        config.stop_rule.no_progress_time = 0.045;
+        let recording = StateRecording::record(&config, Some(100)).unwrap();
+        assert_eq!(recording.stop_reason(), Some(StopReason::NoProgress));
+        assert!(!recording.completed());
+        assert_eq!(recording.snapshots().len(), 6);
+        let unlimited = StateRecording::record(&ScenarioConfig::default(), Some(10)).unwrap();
+        assert_eq!(unlimited.stop_reason(), None);
+        assert_eq!(unlimited.snapshots().len(), 10);
     }
 
     #[test]

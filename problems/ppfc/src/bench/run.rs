@@ -10,12 +10,12 @@ use crate::bench::{
 /// Analytic cost + gradient evaluations timed per state for `eval_time_us`.
 const EVALUATION_REPEATS: usize = 50;
 
-/// Runs the benchmark `options` describes:
+/// Runs the benchmark `options` describes, per horizon:
 ///
-/// 1. records the closed loop of the scenario with PG-SQP ([`StateRecording::record`]) and picks
-///    `options.states` states spread over it;
-/// 2. per horizon, rebuilds the OCP at that horizon with one warm start per state
-///    ([`HorizonCase::new`]) and times one analytic cost + gradient evaluation;
+/// 1. records the closed loop of the scenario at that horizon with PG-SQP
+///    ([`StateRecording::record`], [`BenchOptions::scenario_at`]) and picks `options.states`
+///    states spread over it, each with the controller's warm start ([`HorizonCase::new`]);
+/// 2. times one analytic cost + gradient evaluation;
 /// 3. per solver and gradient, solves every state through Algorithm 2 ([`solve_states`]);
 /// 4. computes each configuration's cost gap to the best cost found on each state
 ///    ([`mean_cost_gaps`], shift k_a·h_p).
@@ -29,26 +29,30 @@ pub fn run_bench(
     progress: &mut dyn FnMut(&str),
 ) -> Result<BenchReport, BenchError> {
     options.validate()?;
-    let config = options.scenario()?;
-    progress("recording the closed loop with pg-sqp");
-    let recording = StateRecording::record(&config, options.cycles)?;
-    let cycles = recording.snapshots().len();
-    if cycles < 2 {
-        return Err(BenchError::TooFewCycles { cycles });
-    }
-    let states = recording.select(options.states);
-    progress(&format!(
-        "recorded {cycles} cycles (path completed: {}); benchmarking {} states",
-        recording.completed(),
-        states.len()
-    ));
-    let (settings, loop_settings) = options.solver_settings(&recording);
-    let k_a = recording.parameters().k_a;
     let mut eval_time_us = BTreeMap::new();
     let mut records = Vec::new();
     for &horizon in &options.horizons {
-        progress(&format!("h_p {horizon}: preparing the warm starts"));
-        let mut case = HorizonCase::new(&recording, horizon, &states, &settings, &loop_settings)?;
+        progress(&format!(
+            "h_p {horizon}: recording the closed loop with pg-sqp"
+        ));
+        let recording = StateRecording::record(&options.scenario_at(horizon)?, options.cycles)?;
+        let cycles = recording.snapshots().len();
+        if cycles < 2 {
+            return Err(BenchError::TooFewCycles { cycles });
+        }
+        let states = recording.select(options.states);
+        let ending = match (recording.completed(), recording.stop_reason()) {
+            (true, _) => "path completed".to_owned(),
+            (false, Some(reason)) => format!("path not completed: stopped by {}", reason.name()),
+            (false, None) => "path not completed".to_owned(),
+        };
+        progress(&format!(
+            "h_p {horizon}: recorded {cycles} cycles ({ending}); benchmarking {} states",
+            states.len()
+        ));
+        let (settings, loop_settings) = options.solver_settings(&recording);
+        let k_a = recording.parameters().k_a;
+        let mut case = HorizonCase::new(&recording, &states)?;
         let mut gradient = vec![0.0; case.problem().horizon() * case.problem().dof()];
         let mut total = 0.0;
         for i in 0..case.len() {
@@ -114,7 +118,7 @@ mod tests {
         };
         let mut lines = Vec::new();
         let report = run_bench(&options, &mut |line| lines.push(line.to_owned())).unwrap();
-        assert!(lines[0].contains("recording"));
+        assert!(lines[0].contains("h_p 4: recording"), "{lines:?}");
         let configurations = BenchSolver::ALL.len() * GradientKind::ALL.len();
         assert_eq!(report.records.len(), 2 * configurations);
         assert_eq!(
