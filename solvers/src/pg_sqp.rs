@@ -36,6 +36,13 @@ use crate::{CurvatureChoice, CurvatureSource, PgSqpSettings};
 ///    `qp_feasibility_tolerance · (1 + ‖µ + d‖∞)`). Otherwise that iteration evaluates the dense
 ///    curvature at µ (counted in [`SolveReport::gradient_evaluations`]) and solves the QP as
 ///    above.
+///
+///    After an iteration whose step was the Riccati step, `f` and `∇f` are evaluated first at
+///    the new iterate `µ₊`; if `‖∇f(µ₊)‖∞ ≤ max(factor_reuse · ‖∇f(µ)‖∞, tolerance)`
+///    ([`PgSqpSettings::factor_reuse`]) the next step is `d = −(B_prev + δI)⁻¹∇f(µ₊)` with the
+///    Riccati factors already computed (a simplified-Newton step: no stage model is evaluated
+///    and nothing is factored; [`PgSqp::reused_factorisations`] counts them); otherwise the
+///    stage model is evaluated at `µ₊` (a second evaluation) and factored.
 /// 3. An Armijo backtracking line search on `f` along `d` (first trial `α = 1`) gives
 ///    `µ ← µ + αd`. The constraint set is convex and `µ + d` feasible, so every iterate is
 ///    feasible (to the QP's rounding tolerance) and `f` decreases monotonically (up to the
@@ -101,6 +108,11 @@ pub struct PgSqp {
     stages: StageStep,
     dense_qps: usize,
     dense_evaluations: usize,
+    /// Whether the last direction was the Riccati step (no dense QP).
+    riccati_direction: bool,
+    /// Whether the next direction reuses the Riccati factors.
+    reuse_factors: bool,
+    reused_factorisations: usize,
 }
 
 impl Default for PgSqp {
@@ -131,6 +143,9 @@ impl PgSqp {
             stages: StageStep::new(),
             dense_qps: 0,
             dense_evaluations: 0,
+            riccati_direction: false,
+            reuse_factors: false,
+            reused_factorisations: 0,
         }
     }
 
@@ -177,6 +192,12 @@ impl PgSqp {
         self.dense_qps
     }
 
+    /// Iterations of the last solve that reused the Riccati factors of an earlier iterate
+    /// ([`PgSqpSettings::factor_reuse`]).
+    pub fn reused_factorisations(&self) -> usize {
+        self.reused_factorisations
+    }
+
     /// `f(µ)` and `∇f(µ)` into `self.gradient`, with the stage model or the dense curvature.
     fn evaluate<P: Problem>(
         stages: &mut StageStep,
@@ -191,6 +212,48 @@ impl PgSqp {
         } else {
             curvature.evaluate(problem, workspace, mu, gradient)
         }
+    }
+
+    /// `f` and `∇f` at the accepted point `self.trial`, and the curvature there unless the next
+    /// iteration reuses the Riccati factors: it does when this iteration's step was the Riccati
+    /// step and `‖∇f(µ₊)‖∞ ≤ max(factor_reuse · ‖∇f(µ)‖∞, tolerance)` (`∇f(µ)` is in
+    /// `self.previous_gradient`). Returns the cost and the number of evaluations.
+    fn evaluate_after_step<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        tolerance: f64,
+    ) -> (f64, usize) {
+        self.reuse_factors = false;
+        if self.riccati_direction && self.settings.factor_reuse > 0.0 {
+            let cost = problem.cost_gradient(workspace, &self.trial, &mut self.gradient);
+            let limit =
+                (self.settings.factor_reuse * norm_inf(&self.previous_gradient)).max(tolerance);
+            if !(cost.is_finite() && all_finite(&self.gradient))
+                || norm_inf(&self.gradient) <= limit
+            {
+                self.reuse_factors = true;
+                return (cost, 1);
+            }
+            let cost = Self::evaluate(
+                &mut self.stages,
+                &mut self.curvature,
+                problem,
+                workspace,
+                &self.trial,
+                &mut self.gradient,
+            );
+            return (cost, 2);
+        }
+        let cost = Self::evaluate(
+            &mut self.stages,
+            &mut self.curvature,
+            problem,
+            workspace,
+            &self.trial,
+            &mut self.gradient,
+        );
+        (cost, 1)
     }
 
     fn resize(&mut self, n: usize, rows: usize) {
@@ -218,19 +281,29 @@ impl PgSqp {
         mu: &[f64],
     ) -> Option<f64> {
         let set = problem.constraints();
+        self.riccati_direction = false;
         if self.stages.is_active() {
-            if self.stages.unconstrained_step(
-                problem,
-                &self.settings.curvature,
-                &self.gradient,
-                &mut self.step,
-            ) && step_is_feasible(
-                set,
-                mu,
-                &self.step,
-                &mut self.trial,
-                self.settings.qp_feasibility_tolerance,
-            ) {
+            let stepped = if self.reuse_factors {
+                self.stages.reused_step(&self.gradient, &mut self.step)
+            } else {
+                self.stages.unconstrained_step(
+                    problem,
+                    &self.settings.curvature,
+                    &self.gradient,
+                    &mut self.step,
+                )
+            };
+            if stepped
+                && step_is_feasible(
+                    set,
+                    mu,
+                    &self.step,
+                    &mut self.trial,
+                    self.settings.qp_feasibility_tolerance,
+                )
+            {
+                self.riccati_direction = true;
+                self.reused_factorisations += usize::from(self.reuse_factors);
                 return Some(norm_inf(&self.gradient));
             }
             self.curvature
@@ -285,6 +358,9 @@ impl Solver for PgSqp {
         self.source = None;
         self.dense_qps = 0;
         self.dense_evaluations = 0;
+        self.reused_factorisations = 0;
+        self.reuse_factors = false;
+        self.riccati_direction = false;
         self.stages.reset();
         let mut report = SolveReport::new(SolveStatus::Converged);
 
@@ -374,15 +450,8 @@ impl Solver for PgSqp {
             }
 
             self.previous_gradient.copy_from_slice(&self.gradient);
-            let new_cost = Self::evaluate(
-                &mut self.stages,
-                &mut self.curvature,
-                problem,
-                workspace,
-                &self.trial,
-                &mut self.gradient,
-            );
-            report.gradient_evaluations += 1;
+            let (new_cost, evaluations) = self.evaluate_after_step(problem, workspace, tolerance);
+            report.gradient_evaluations += evaluations;
             if !(new_cost.is_finite() && all_finite(&self.gradient)) {
                 self.gradient.copy_from_slice(&self.previous_gradient);
                 break SolveStatus::NumericalFailure;

@@ -15,6 +15,7 @@ use crate::{CurvatureSettings, LineSearchSettings};
 ///     .with_curvature(CurvatureSettings::default().with_choice(CurvatureChoice::Bfgs));
 /// assert!(settings.validate().is_ok());
 /// assert!(settings.with_qp_feasibility_tolerance(0.0).validate().is_err());
+/// assert!(settings.with_factor_reuse(1.0).validate().is_err());
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PgSqpSettings {
@@ -33,10 +34,21 @@ pub struct PgSqpSettings {
     /// [`crate::PgSqp`]) under [`crate::CurvatureChoice::Automatic`]. Default `true`.
     #[serde(default = "stage_structure_default")]
     pub stage_structure: bool,
+    /// Contraction that lets the next iteration reuse the Riccati factors (a simplified-Newton
+    /// step, see [`crate::PgSqp`]): after an iteration whose step was the Riccati step, when
+    /// `‖∇f(µ₊)‖∞ ≤ factor_reuse · ‖∇f(µ)‖∞`, the next iteration evaluates only `f` and `∇f` and
+    /// solves with the factors of the previous stage model. `0` turns reuse off. Unitless, in
+    /// `[0, 1)`. Default `0.1`.
+    #[serde(default = "factor_reuse_default")]
+    pub factor_reuse: f64,
 }
 
 fn stage_structure_default() -> bool {
     true
+}
+
+fn factor_reuse_default() -> f64 {
+    0.1
 }
 
 impl Default for PgSqpSettings {
@@ -47,6 +59,7 @@ impl Default for PgSqpSettings {
             max_qp_iterations: 1000,
             qp_feasibility_tolerance: 1e-12,
             stage_structure: true,
+            factor_reuse: factor_reuse_default(),
         }
     }
 }
@@ -82,6 +95,12 @@ impl PgSqpSettings {
         self
     }
 
+    /// Sets [`PgSqpSettings::factor_reuse`].
+    pub fn with_factor_reuse(mut self, factor_reuse: f64) -> Self {
+        self.factor_reuse = factor_reuse;
+        self
+    }
+
     /// Checks every field.
     ///
     /// # Errors
@@ -93,6 +112,12 @@ impl PgSqpSettings {
             return Err(CoreError::InvalidSetting {
                 field: "max_qp_iterations",
                 reason: "must be at least 1".into(),
+            });
+        }
+        if !(0.0..1.0).contains(&self.factor_reuse) {
+            return Err(CoreError::InvalidSetting {
+                field: "factor_reuse",
+                reason: format!("must be in [0, 1), got {}", self.factor_reuse),
             });
         }
         positive("qp_feasibility_tolerance", self.qp_feasibility_tolerance)

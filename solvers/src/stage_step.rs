@@ -16,6 +16,8 @@ pub(crate) struct StageStep {
     /// Boxed so that the variants of `AnySolver` have similar sizes.
     riccati: Box<Riccati>,
     active: bool,
+    /// Whether the Riccati factors hold a successful factorisation of this solve.
+    factored: bool,
 }
 
 impl StageStep {
@@ -25,12 +27,14 @@ impl StageStep {
             model: None,
             riccati: Box::new(Riccati::new()),
             active: false,
+            factored: false,
         }
     }
 
     /// Deactivates the step (before a solve has prepared it).
     pub(crate) fn reset(&mut self) {
         self.active = false;
+        self.factored = false;
     }
 
     /// Activates the step for `problem` when `enabled` and the problem offers a stage structure
@@ -38,6 +42,7 @@ impl StageStep {
     /// layout's sizes, and sizes the model.
     pub(crate) fn prepare<P: Problem>(&mut self, problem: &P, enabled: bool) {
         self.active = false;
+        self.factored = false;
         let Some(stages) = problem.stage_structure().filter(|_| enabled) else {
             return;
         };
@@ -102,12 +107,20 @@ impl StageStep {
             }
         }
         let shift = settings.semidefinite_shift * scale;
-        if !self.riccati.factor(
+        self.factored = self.riccati.factor(
             stages.state_transition(),
             stages.input_matrix(),
             model,
             shift,
-        ) {
+        );
+        self.reused_step(gradient, step)
+    }
+
+    /// The step `d = −(H_prev + δI)⁻¹ g` with the factors of the last successful
+    /// [`StageStep::unconstrained_step`] of this solve (whose stage model may be older than `g`),
+    /// into `step`. Returns `false` when there are none or the step is not finite.
+    pub(crate) fn reused_step(&mut self, gradient: &[f64], step: &mut [f64]) -> bool {
+        if !self.factored {
             return false;
         }
         self.riccati.solve(gradient, step);
