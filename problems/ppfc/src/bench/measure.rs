@@ -15,6 +15,8 @@ pub struct SolveOutcome {
     pub time_us: f64,
     /// Solver iterations summed over the loop's inner solves.
     pub iterations: usize,
+    /// Inner solves of the loop (Algorithm 2 passes).
+    pub passes: usize,
     /// Whether the returned solve converged.
     pub converged: bool,
     /// The OCP's cost at the returned µ, under the modes Algorithm 1 assigns to it
@@ -113,6 +115,7 @@ impl Runner<'_> {
                 SolveOutcome {
                     time_us,
                     iterations: report.total_iterations,
+                    passes: report.outer_iterations,
                     converged: report.solve.status.is_converged(),
                     cost: f64::NAN,
                     violation: f64::NAN,

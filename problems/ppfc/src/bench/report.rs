@@ -31,6 +31,10 @@ pub struct BenchRecord {
     /// whose shape is fixed.
     #[serde(skip)]
     pub converged: usize,
+    /// Inner solves of Algorithm 2 per OCP solve (its passes), averaged over the states. Shown
+    /// in the table; not part of the JSON.
+    #[serde(skip)]
+    pub passes_mean: f64,
 }
 
 /// A benchmark run: the machine, the cost + gradient evaluation time per horizon and one
@@ -107,6 +111,7 @@ mod tests {
                 cost_gap: 1e-9,
                 max_violation: 0.0,
                 converged: 3,
+                passes_mean: 1.5,
             }],
         }
     }
@@ -151,12 +156,14 @@ mod tests {
     }
 
     #[test]
-    fn json_round_trips_except_the_converged_count() {
+    fn json_round_trips_except_the_table_only_fields() {
         let report = sample();
         let back: BenchReport = serde_json::from_str(&report.to_json().unwrap()).unwrap();
         assert_eq!(back.records[0].converged, 0);
+        assert_eq!(back.records[0].passes_mean, 0.0);
         let mut expected = report;
         expected.records[0].converged = 0;
+        expected.records[0].passes_mean = 0.0;
         assert_eq!(back, expected);
     }
 

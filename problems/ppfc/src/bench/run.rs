@@ -86,6 +86,8 @@ pub fn run_bench(
                     cost_gap: f64::NAN,
                     max_violation: outcomes.iter().map(|o| o.violation).fold(0.0, f64::max),
                     converged: outcomes.iter().filter(|o| o.converged).count(),
+                    passes_mean: outcomes.iter().map(|o| o.passes as f64).sum::<f64>()
+                        / solves as f64,
                 });
                 costs.push(outcomes.iter().map(|o| o.cost).collect());
             }

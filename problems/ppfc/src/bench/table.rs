@@ -6,7 +6,7 @@ use crate::bench::BenchReport;
 
 /// One row per record: solves, converged solves, the solve time statistics (µs), the mean solve
 /// time in units of one analytic cost + gradient evaluation at that horizon (`mean/eval`), mean
-/// iterations, mean cost gap and largest violation.
+/// iterations, mean Algorithm 2 passes (inner solves), mean cost gap and largest violation.
 pub(crate) fn format(report: &BenchReport) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "PPFC OCP solve benchmark — {}", report.machine);
@@ -22,7 +22,7 @@ pub(crate) fn format(report: &BenchReport) -> String {
     );
     let _ = writeln!(
         out,
-        "{:<13} {:>3} {:<17} {:>6} {:>5} {:>10} {:>10} {:>10} {:>10} {:>9} {:>7} {:>9} {:>9}",
+        "{:<13} {:>3} {:<17} {:>6} {:>5} {:>10} {:>10} {:>10} {:>10} {:>9} {:>7} {:>6} {:>9} {:>9}",
         "solver",
         "h_p",
         "gradient",
@@ -34,6 +34,7 @@ pub(crate) fn format(report: &BenchReport) -> String {
         "max µs",
         "mean/eval",
         "iters",
+        "passes",
         "cost gap",
         "max viol"
     );
@@ -45,7 +46,7 @@ pub(crate) fn format(report: &BenchReport) -> String {
         let t = &r.solve_time_us;
         let _ = writeln!(
             out,
-            "{:<13} {:>3} {:<17} {:>6} {:>5} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>9.1} {:>7.2} {:>9.1e} {:>9.1e}",
+            "{:<13} {:>3} {:<17} {:>6} {:>5} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>9.1} {:>7.2} {:>6.2} {:>9.1e} {:>9.1e}",
             r.solver.name(),
             r.horizon,
             r.gradient.name(),
@@ -57,6 +58,7 @@ pub(crate) fn format(report: &BenchReport) -> String {
             t.max,
             per_eval,
             r.iterations_mean,
+            r.passes_mean,
             r.cost_gap,
             r.max_violation
         );
