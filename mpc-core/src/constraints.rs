@@ -80,15 +80,24 @@ impl LinearConstraints {
         (&self.row_columns[range.clone()], &self.row_values[range])
     }
 
-    /// `(A µ)_row + c_row`, from the nonzeros of the row.
+    /// `(A µ)_row + c_row`, from the nonzeros of the row (summed in four interleaved partial
+    /// sums, so the additions need not wait for one another).
     pub fn row_value(&self, row: usize, mu: &[f64]) -> f64 {
         let (columns, values) = self.sparse_row(row);
-        columns
+        let mut partial = [0.0; 4];
+        let (column_chunks, value_chunks) = (columns.chunks_exact(4), values.chunks_exact(4));
+        let tail: f64 = column_chunks
+            .remainder()
             .iter()
-            .zip(values)
+            .zip(value_chunks.remainder())
             .map(|(&col, a)| a * mu[col])
-            .sum::<f64>()
-            + self.offset[row]
+            .sum();
+        for (cols, vals) in column_chunks.zip(value_chunks) {
+            for lane in 0..4 {
+                partial[lane] += vals[lane] * mu[cols[lane]];
+            }
+        }
+        (partial[0] + partial[1]) + (partial[2] + partial[3]) + tail + self.offset[row]
     }
 
     /// The offset `c`.
@@ -412,6 +421,30 @@ mod tests {
         assert_eq!(linear.row_value(1, &mu), -8.0);
         assert_eq!(linear.row_value(2, &mu), 1.0);
         assert_eq!(linear.max_violation(&mu), 8.0);
+    }
+
+    #[test]
+    fn long_rows_sum_every_nonzero() {
+        // Rows of 1 … 11 nonzeros: every length modulo the four partial sums, small integers so
+        // the sums are exact.
+        let n = 11;
+        let rows: Vec<Vec<f64>> = (0..n)
+            .map(|r| {
+                (0..n)
+                    .map(|c| if c <= r { (c + 1) as f64 } else { 0.0 })
+                    .collect()
+            })
+            .collect();
+        let refs: Vec<&[f64]> = rows.iter().map(Vec::as_slice).collect();
+        let a = DenseMatrix::from_rows(&refs, n).unwrap();
+        let linear =
+            LinearConstraints::new(a, vec![0.25; n], vec![f64::NEG_INFINITY; n], vec![0.0; n])
+                .unwrap();
+        let mu: Vec<f64> = (0..n).map(|c| c as f64 - 3.0).collect();
+        for (r, row) in rows.iter().enumerate() {
+            let expected: f64 = row.iter().zip(&mu).map(|(a, m)| a * m).sum::<f64>() + 0.25;
+            assert_eq!(linear.row_value(r, &mu), expected, "row {r}");
+        }
     }
 
     #[test]
