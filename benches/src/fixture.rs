@@ -17,7 +17,8 @@ pub struct HorizonStates {
 
 /// At every benchmarked horizon, the default scenario's closed loop at that horizon recorded with
 /// PG-SQP and the OCP on `states` states spread over it. Deterministic: the scenario is seeded
-/// and the recordings have no wall-time budget.
+/// and the recordings have no wall-time budget. Setting up runs one whole closed loop per horizon
+/// (about 20,000 cycles each; seconds at h_p = 32 in a release build).
 #[derive(Debug, Clone)]
 pub struct Fixture {
     /// The settings of every benchmarked solve (the controller's; 1 s budget).
@@ -32,13 +33,18 @@ impl Fixture {
     /// Records the default scenario at each of `horizons` and prepares `states` states of each.
     ///
     /// # Errors
-    /// [`BenchError::InvalidOption`] for no horizon; what a recording returns.
+    /// [`BenchError::InvalidOption`] for no horizon, [`BenchError::TooFewCycles`] for a recording
+    /// of fewer than two cycles; what a recording returns.
     pub fn new(horizons: &[usize], states: usize) -> Result<Self, BenchError> {
         let options = BenchOptions::default();
         let mut settings = None;
         let mut prepared = Vec::with_capacity(horizons.len());
         for &horizon in horizons {
             let recording = StateRecording::record(&options.scenario_at(horizon)?, None)?;
+            let cycles = recording.snapshots().len();
+            if cycles < 2 {
+                return Err(BenchError::TooFewCycles { cycles });
+            }
             settings.get_or_insert_with(|| options.solver_settings(&recording));
             let case = HorizonCase::new(&recording, &recording.select(states))?;
             prepared.push(HorizonStates {

@@ -42,7 +42,9 @@ use crate::{CurvatureChoice, CurvatureSource, PgSqpSettings};
 ///    ([`PgSqpSettings::factor_reuse`]) the next step is `d = −(B_prev + δI)⁻¹∇f(µ₊)` with the
 ///    Riccati factors already computed (a simplified-Newton step: no stage model is evaluated
 ///    and nothing is factored; [`PgSqp::reused_factorisations`] counts them); otherwise the
-///    stage model is evaluated at `µ₊` (a second evaluation) and factored.
+///    stage model is evaluated at `µ₊` (a second evaluation) and factored. A reused step that is
+///    not finite or not feasible is replaced by the fresh Riccati step at that iterate (one more
+///    evaluation), and that by the dense QP as above.
 /// 3. An Armijo backtracking line search on `f` along `d` (first trial `α = 1`) gives
 ///    `µ ← µ + αd`. The constraint set is convex and `µ + d` feasible, so every iterate is
 ///    feasible (to the QP's rounding tolerance) and `f` decreases monotonically (up to the
@@ -107,7 +109,9 @@ pub struct PgSqp {
     source: Option<CurvatureSource>,
     stages: StageStep,
     dense_qps: usize,
-    dense_evaluations: usize,
+    /// Evaluations made inside `direction` (dense curvature for a fallback QP, stage model
+    /// after a reused step failed), added to the report's gradient evaluations.
+    direction_evaluations: usize,
     /// Whether the last direction was the Riccati step (no dense QP).
     riccati_direction: bool,
     /// Whether the next direction reuses the Riccati factors.
@@ -142,7 +146,7 @@ impl PgSqp {
             source: None,
             stages: StageStep::new(),
             dense_qps: 0,
-            dense_evaluations: 0,
+            direction_evaluations: 0,
             riccati_direction: false,
             reuse_factors: false,
             reused_factorisations: 0,
@@ -192,8 +196,9 @@ impl PgSqp {
         self.dense_qps
     }
 
-    /// Iterations of the last solve that reused the Riccati factors of an earlier iterate
-    /// ([`PgSqpSettings::factor_reuse`]).
+    /// Steps of the last solve computed with the Riccati factors of an earlier iterate
+    /// ([`PgSqpSettings::factor_reuse`]; a step computed just before the solve stopped — at its
+    /// iteration or time limit, or stalled — counts too, as in [`PgSqp::dense_qps`]).
     pub fn reused_factorisations(&self) -> usize {
         self.reused_factorisations
     }
@@ -227,11 +232,12 @@ impl PgSqp {
         self.reuse_factors = false;
         if self.riccati_direction && self.settings.factor_reuse > 0.0 {
             let cost = problem.cost_gradient(workspace, &self.trial, &mut self.gradient);
+            if !(cost.is_finite() && all_finite(&self.gradient)) {
+                return (cost, 1);
+            }
             let limit =
                 (self.settings.factor_reuse * norm_inf(&self.previous_gradient)).max(tolerance);
-            if !(cost.is_finite() && all_finite(&self.gradient))
-                || norm_inf(&self.gradient) <= limit
-            {
+            if norm_inf(&self.gradient) <= limit {
                 self.reuse_factors = true;
                 return (cost, 1);
             }
@@ -283,32 +289,42 @@ impl PgSqp {
         let set = problem.constraints();
         self.riccati_direction = false;
         if self.stages.is_active() {
-            let stepped = if self.reuse_factors {
-                self.stages.reused_step(&self.gradient, &mut self.step)
-            } else {
-                self.stages.unconstrained_step(
-                    problem,
-                    &self.settings.curvature,
-                    &self.gradient,
-                    &mut self.step,
-                )
-            };
-            if stepped
-                && step_is_feasible(
-                    set,
-                    mu,
-                    &self.step,
-                    &mut self.trial,
-                    self.settings.qp_feasibility_tolerance,
-                )
-            {
+            if self.reuse_factors {
+                if self.stages.reused_step(&self.gradient, &mut self.step)
+                    && step_is_feasible(
+                        set,
+                        mu,
+                        &self.step,
+                        &mut self.trial,
+                        self.settings.qp_feasibility_tolerance,
+                    )
+                {
+                    self.riccati_direction = true;
+                    self.reused_factorisations += 1;
+                    return Some(norm_inf(&self.gradient));
+                }
+                // The stale step failed: the stage model at µ for a fresh Riccati step.
+                self.stages.evaluate(problem, workspace, mu, &mut self.work);
+                self.direction_evaluations += 1;
+            }
+            if self.stages.unconstrained_step(
+                problem,
+                &self.settings.curvature,
+                &self.gradient,
+                &mut self.step,
+            ) && step_is_feasible(
+                set,
+                mu,
+                &self.step,
+                &mut self.trial,
+                self.settings.qp_feasibility_tolerance,
+            ) {
                 self.riccati_direction = true;
-                self.reused_factorisations += usize::from(self.reuse_factors);
                 return Some(norm_inf(&self.gradient));
             }
             self.curvature
                 .evaluate(problem, workspace, mu, &mut self.work);
-            self.dense_evaluations += 1;
+            self.direction_evaluations += 1;
         }
         self.dense_qps += 1;
         self.qp.load_shifted(set, mu);
@@ -357,7 +373,7 @@ impl Solver for PgSqp {
         self.qp.load_matrix(set.linear());
         self.source = None;
         self.dense_qps = 0;
-        self.dense_evaluations = 0;
+        self.direction_evaluations = 0;
         self.reused_factorisations = 0;
         self.reuse_factors = false;
         self.riccati_direction = false;
@@ -480,7 +496,7 @@ impl Solver for PgSqp {
             report.iterations += 1;
         };
         report.cost = cost;
-        report.gradient_evaluations += self.dense_evaluations;
+        report.gradient_evaluations += self.direction_evaluations;
         report.max_violation = set.max_violation(mu);
         report.elapsed = start.elapsed();
         Ok(report)

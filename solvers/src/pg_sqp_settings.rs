@@ -35,10 +35,11 @@ pub struct PgSqpSettings {
     #[serde(default = "stage_structure_default")]
     pub stage_structure: bool,
     /// Contraction that lets the next iteration reuse the Riccati factors (a simplified-Newton
-    /// step, see [`crate::PgSqp`]): after an iteration whose step was the Riccati step, when
-    /// `‖∇f(µ₊)‖∞ ≤ factor_reuse · ‖∇f(µ)‖∞` (or `∇f(µ₊)` already meets the tolerance), the next
-    /// iteration evaluates only `f` and `∇f` and solves with the factors of the previous stage
-    /// model. `0` turns reuse off. Unitless, in `[0, 1)`. Default `0.1`.
+    /// step, see [`crate::PgSqp`]). An iteration whose step was the Riccati step ends by
+    /// evaluating only `f` and `∇f` at the new iterate `µ₊`; when `‖∇f(µ₊)‖∞ ≤ factor_reuse ·
+    /// ‖∇f(µ)‖∞` (or `∇f(µ₊)` already meets the tolerance) the next iteration solves with the
+    /// factors it has, otherwise the stage model at `µ₊` is evaluated and factored. `0` turns
+    /// reuse off. Unitless, in `[0, 1)`. Default `0.1`.
     #[serde(default = "factor_reuse_default")]
     pub factor_reuse: f64,
 }

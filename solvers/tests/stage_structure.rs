@@ -1,6 +1,6 @@
 //! PG-SQP on a problem with a stage structure: Riccati steps while the unconstrained step is
-//! feasible, the dense QP when a state limit becomes active, and the same optimum as the dense
-//! solver either way.
+//! feasible, the dense QP when a state limit becomes active, reused Riccati factors on a
+//! nonlinear cost, and the same optimum as the dense solver in every case.
 
 use mpc_core::{
     Constraints, Curvature, CurvatureKind, DenseMatrix, LinearConstraints, Problem, Solver,
@@ -12,10 +12,13 @@ const STAGES: usize = 12;
 const DT: f64 = 0.1;
 
 /// A double integrator x = [position; velocity] driven by accelerations µ = [u_0 … u_{N−1}] from
-/// rest at 0: cost Σ_k ½ w (p_k − 1)² + ½ r u_k², positions limited to `p_k ≤ limit`, |u| ≤ 100.
-/// The cost is quadratic, so its curvature is exact and constant.
+/// rest at 0: cost Σ_k ½ w (p_k − 1)² + ½ b sin²(p_k) + ½ r u_k², positions limited to
+/// `p_k ≤ limit`, |u| ≤ 100. With `b = 0` the cost is quadratic and its curvature exact and
+/// constant; otherwise the curvature is the Gauss-Newton one of the residuals √b sin(p_k).
 struct Reach {
     constraints: Constraints,
+    positions: DenseMatrix,
+    bend: f64,
     hessian: DenseMatrix,
     linear_term: Vec<f64>,
     offset: f64,
@@ -27,6 +30,10 @@ struct Reach {
 
 impl Reach {
     fn new(limit: f64) -> Self {
+        Self::bent(limit, 0.0)
+    }
+
+    fn bent(limit: f64, bend: f64) -> Self {
         let (weight, input_weight) = (10.0, 0.01);
         let a = DenseMatrix::from_rows(&[&[1.0, DT], &[0.0, 1.0]], 2).unwrap();
         let b = DenseMatrix::from_rows(&[&[0.5 * DT * DT], &[DT]], 1).unwrap();
@@ -51,7 +58,7 @@ impl Reach {
                 .sum::<f64>();
         }
         let linear = LinearConstraints::new(
-            positions,
+            positions.clone(),
             vec![0.0; STAGES],
             vec![f64::NEG_INFINITY; STAGES],
             vec![limit; STAGES],
@@ -63,6 +70,8 @@ impl Reach {
             .unwrap();
         Self {
             constraints,
+            positions,
+            bend,
             hessian,
             linear_term,
             offset: 0.5 * weight * STAGES as f64,
@@ -93,13 +102,22 @@ impl Problem for Reach {
         self.hessian.mul_vec(mu, ws);
         let quadratic: f64 = ws.iter().zip(mu).map(|(h, m)| h * m).sum();
         let linear: f64 = self.linear_term.iter().zip(mu).map(|(b, m)| b * m).sum();
-        0.5 * quadratic + linear + self.offset
+        self.positions.mul_vec(mu, ws);
+        let bend: f64 = ws.iter().map(|p| p.sin().powi(2)).sum();
+        0.5 * quadratic + linear + self.offset + 0.5 * self.bend * bend
     }
 
     fn cost_gradient(&self, ws: &mut Vec<f64>, mu: &[f64], gradient: &mut [f64]) -> f64 {
         self.hessian.mul_vec(mu, gradient);
         for (g, b) in gradient.iter_mut().zip(&self.linear_term) {
             *g += b;
+        }
+        self.positions.mul_vec(mu, ws);
+        for (k, p) in ws.iter().enumerate() {
+            let slope = self.bend * p.sin() * p.cos();
+            for (j, g) in gradient.iter_mut().enumerate() {
+                *g += slope * self.positions.get(k, j);
+            }
         }
         self.cost(ws, mu)
     }
@@ -117,7 +135,11 @@ impl Curvature for Reach {
     type Workspace = Vec<f64>;
 
     fn curvature_kind(&self) -> CurvatureKind {
-        CurvatureKind::Exact
+        if self.bend == 0.0 {
+            CurvatureKind::Exact
+        } else {
+            CurvatureKind::PositiveSemidefinite
+        }
     }
 
     fn cost_gradient_curvature(
@@ -130,6 +152,17 @@ impl Curvature for Reach {
         hessian
             .as_mut_slice()
             .copy_from_slice(self.hessian.as_slice());
+        self.positions.mul_vec(mu, ws);
+        for (k, p) in ws.iter().enumerate() {
+            let weight = self.bend * p.cos().powi(2);
+            for i in 0..STAGES {
+                for j in 0..STAGES {
+                    let value = hessian.get(i, j)
+                        + weight * self.positions.get(k, i) * self.positions.get(k, j);
+                    hessian.set(i, j, value);
+                }
+            }
+        }
         self.cost_gradient(ws, mu, gradient)
     }
 }
@@ -161,16 +194,23 @@ impl StageStructure for Reach {
         model: &mut StageModel,
     ) -> f64 {
         model.clear();
-        for k in 0..STAGES {
+        self.positions.mul_vec(mu, ws);
+        for (k, p) in ws.iter().enumerate() {
             model.input_hessian_mut(k)[0] = self.input_weight;
-            model.state_hessian_mut(k + 1)[0] = self.weight;
+            model.state_hessian_mut(k + 1)[0] = self.weight + self.bend * p.cos().powi(2);
         }
         self.cost_gradient(ws, mu, gradient)
     }
 }
 
 fn solve(problem: &Reach, stage_structure: bool) -> (Vec<f64>, PgSqp) {
-    let settings = PgSqpSettings::default().with_stage_structure(stage_structure);
+    solve_with(
+        problem,
+        PgSqpSettings::default().with_stage_structure(stage_structure),
+    )
+}
+
+fn solve_with(problem: &Reach, settings: PgSqpSettings) -> (Vec<f64>, PgSqp) {
     let mut solver = PgSqp::with_settings(settings).unwrap();
     let mut mu = vec![0.0; STAGES];
     let mut ws = problem.workspace();
@@ -224,4 +264,32 @@ fn riccati_steps_reach_the_dense_optimum_with_and_without_active_limits() {
             );
         }
     }
+}
+
+#[test]
+fn reused_factors_reach_the_dense_optimum_on_a_nonlinear_cost() {
+    let mut reused = 0;
+    // The bend pulls the positions down to ≈ 0.2: a limit of 0.15 is active at the optimum.
+    for (limit, active) in [(10.0, false), (0.15, true)] {
+        let problem = Reach::bent(limit, 40.0);
+        let (fresh, fresh_solver) =
+            solve_with(&problem, PgSqpSettings::default().with_factor_reuse(0.0));
+        let (staged, staged_solver) = solve(&problem, true);
+        let (dense, _) = solve(&problem, false);
+        assert_eq!(fresh_solver.reused_factorisations(), 0);
+        reused += staged_solver.reused_factorisations();
+        if active {
+            assert!(
+                staged_solver.dense_qps() >= 1,
+                "the limit must force a dense QP"
+            );
+        }
+        for ((s, f), d) in staged.iter().zip(&fresh).zip(&dense) {
+            assert!(
+                (s - d).abs() <= 1e-7 && (f - d).abs() <= 1e-7,
+                "limit {limit}: {staged:?} / {fresh:?} vs {dense:?}"
+            );
+        }
+    }
+    assert!(reused > 0, "no factorisation was reused");
 }

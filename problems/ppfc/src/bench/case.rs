@@ -29,7 +29,7 @@ impl HorizonCase {
     ///
     /// # Errors
     /// [`BenchError::InvalidOption`] for an index that is 0 (cycle 0 has no previous solution) or
-    /// out of range.
+    /// out of range; [`BenchError::Ppfc`] if the recording's problem cannot be rebuilt.
     pub fn new(recording: &StateRecording, states: &[usize]) -> Result<Self, BenchError> {
         if let Some(bad) = states
             .iter()

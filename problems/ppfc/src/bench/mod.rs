@@ -2,7 +2,7 @@
 //!
 //! - [`StateRecording`]: the closed loop of a scenario run with PG-SQP, one [`OcpSnapshot`]
 //!   (q₀, q̇₀, u₀, k₀, warm start, solution) per control cycle;
-//! - [`HorizonCase`]: the OCP rebuilt at any horizon on selected states, with warm starts;
+//! - [`HorizonCase`]: a recording's OCP on selected states, with the controller's warm starts;
 //! - [`solve_states`]: every state solved through Algorithm 2 ([`mpc_core::ModeLoop`]) by a
 //!   [`BenchSolver`] on [`GradientKind::Analytic`] or [`GradientKind::FiniteDifference`]
 //!   gradients, each solve timed;

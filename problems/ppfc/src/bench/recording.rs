@@ -14,7 +14,7 @@ use crate::{
 };
 
 /// The OCP data of every cycle of a closed-loop run of a scenario with PG-SQP, and what is needed
-/// to rebuild its problem at any horizon.
+/// to rebuild its problem (at the scenario's horizon).
 ///
 /// The run is the one [`crate::run_scenario`] performs (same set-up, same order of measurement,
 /// control and plant update, same seeds, same stop rule; the braking after a stop is not
@@ -68,7 +68,7 @@ impl StateRecording {
         let mut true_kinematics = chain.workspace();
         let mut snapshots = Vec::with_capacity(cycles.min(1 << 16));
         let mut completed = false;
-        let mut stop_reason = None;
+        let mut stopped = None;
         let mut monitor = ProgressMonitor::new(config.stop_rule);
         for cycle in 0..cycles {
             robot.measure(&mut measured);
@@ -100,12 +100,17 @@ impl StateRecording {
                 break;
             }
             let arc_length = path.arc_length(report.tracked_segment, report.abscissa);
-            stop_reason = monitor.update(cycle as f64 * dt, arc_length, report.fallback);
-            if stop_reason.is_some() {
+            stopped = monitor.update(cycle as f64 * dt, arc_length, report.fallback);
+            if stopped.is_some() {
                 break;
             }
             robot.advance(controller.command(), dt);
         }
+        // Without a cycle cap, a loop that ran out ended at the scenario's max_duration.
+        let stop_reason = match stopped {
+            None if !completed && max_cycles.is_none() => Some(StopReason::MaxDuration),
+            other => other,
+        };
         Ok(Self {
             chain,
             path,
@@ -127,7 +132,9 @@ impl StateRecording {
         self.completed
     }
 
-    /// Why the stop rule stopped the run, if it did.
+    /// Why the run stopped before completing the path: the stop rule's reason, or
+    /// [`StopReason::MaxDuration`] when the scenario's `run.max_duration` ran out; `None` when
+    /// the path was completed or the `max_cycles` cap ended the recording.
     pub fn stop_reason(&self) -> Option<StopReason> {
         self.stop_reason
     }
