@@ -4,7 +4,8 @@
 use std::time::Instant;
 
 use mpc_core::{
-    check_solve_arguments, CoreError, Problem, SolveReport, SolveStatus, Solver, SolverSettings,
+    check_solve_arguments, Constraints, CoreError, Problem, SolveReport, SolveStatus, Solver,
+    SolverSettings,
 };
 
 use crate::curvature_model::CurvatureModel;
@@ -230,26 +231,19 @@ impl PgSqp {
         tolerance: f64,
     ) -> (f64, usize) {
         self.reuse_factors = false;
+        let mut evaluations = 0;
         if self.riccati_direction && self.settings.factor_reuse > 0.0 {
             let cost = problem.cost_gradient(workspace, &self.trial, &mut self.gradient);
+            evaluations = 1;
             if !(cost.is_finite() && all_finite(&self.gradient)) {
-                return (cost, 1);
+                return (cost, evaluations);
             }
             let limit =
                 (self.settings.factor_reuse * norm_inf(&self.previous_gradient)).max(tolerance);
             if norm_inf(&self.gradient) <= limit {
                 self.reuse_factors = true;
-                return (cost, 1);
+                return (cost, evaluations);
             }
-            let cost = Self::evaluate(
-                &mut self.stages,
-                &mut self.curvature,
-                problem,
-                workspace,
-                &self.trial,
-                &mut self.gradient,
-            );
-            return (cost, 2);
         }
         let cost = Self::evaluate(
             &mut self.stages,
@@ -259,7 +253,7 @@ impl PgSqp {
             &self.trial,
             &mut self.gradient,
         );
-        (cost, 1)
+        (cost, evaluations + 1)
     }
 
     fn resize(&mut self, n: usize, rows: usize) {
@@ -278,6 +272,18 @@ impl PgSqp {
         self.qp.resize(n, rows);
     }
 
+    /// Whether `mu + self.step` (written into `self.trial`) satisfies every constraint to the
+    /// QP's feasibility tolerance.
+    fn step_is_feasible(&mut self, set: &Constraints, mu: &[f64]) -> bool {
+        step_is_feasible(
+            set,
+            mu,
+            &self.step,
+            &mut self.trial,
+            self.settings.qp_feasibility_tolerance,
+        )
+    }
+
     /// Computes the step `d` into `self.step` at `mu`; returns the first-order residual, or
     /// `None` when even the projected-gradient QP failed.
     fn direction<P: Problem>(
@@ -291,13 +297,7 @@ impl PgSqp {
         if self.stages.is_active() {
             if self.reuse_factors {
                 if self.stages.reused_step(&self.gradient, &mut self.step)
-                    && step_is_feasible(
-                        set,
-                        mu,
-                        &self.step,
-                        &mut self.trial,
-                        self.settings.qp_feasibility_tolerance,
-                    )
+                    && self.step_is_feasible(set, mu)
                 {
                     self.riccati_direction = true;
                     self.reused_factorisations += 1;
@@ -312,13 +312,8 @@ impl PgSqp {
                 &self.settings.curvature,
                 &self.gradient,
                 &mut self.step,
-            ) && step_is_feasible(
-                set,
-                mu,
-                &self.step,
-                &mut self.trial,
-                self.settings.qp_feasibility_tolerance,
-            ) {
+            ) && self.step_is_feasible(set, mu)
+            {
                 self.riccati_direction = true;
                 return Some(norm_inf(&self.gradient));
             }
