@@ -6,7 +6,9 @@ use mpc_core::{
     Constraints, Curvature, CurvatureKind, DenseMatrix, LinearConstraints, Problem, Solver,
     SolverSettings, StageLayout, StageModel, StageStructure,
 };
-use mpc_solvers::{PgSqp, PgSqpSettings};
+use mpc_solvers::{
+    check_curvature, check_gradient, GradientCheckOptions, PgSqp, PgSqpSettings, Riccati,
+};
 
 const STAGES: usize = 12;
 const DT: f64 = 0.1;
@@ -261,6 +263,46 @@ fn riccati_steps_reach_the_dense_optimum_with_and_without_active_limits() {
             assert!(
                 (s - d).abs() <= 1e-7,
                 "limit {limit}: {staged:?} vs {dense:?}"
+            );
+        }
+    }
+}
+
+/// The bent problem's gradient against finite differences, its curvature's checks, and its stage
+/// model against its dense curvature: the Riccati step solves `H d = −g` with the dense `H`.
+#[test]
+fn the_bent_problem_has_consistent_derivatives() {
+    let problem = Reach::bent(10.0, 40.0);
+    let mut ws = problem.workspace();
+    let options = GradientCheckOptions::default();
+    for offset in [0.0, 0.7, -1.3] {
+        let mu: Vec<f64> = (0..STAGES)
+            .map(|i| offset + 0.4 * (i as f64).sin())
+            .collect();
+        let report = check_gradient(&problem, &mut ws, &mu, &options).unwrap();
+        assert!(report.passed, "{report}");
+        let report = check_curvature(&problem, &mut ws, &mu, &options)
+            .unwrap()
+            .unwrap();
+        assert!(report.passed, "{report}");
+
+        let mut hessian = DenseMatrix::zeros(STAGES, STAGES);
+        let mut gradient = vec![0.0; STAGES];
+        problem.cost_gradient_curvature(&mut ws, &mu, &mut gradient, &mut hessian);
+        let mut model = StageModel::new(problem.stage_layout());
+        let mut stage_gradient = vec![0.0; STAGES];
+        problem.cost_gradient_stage_model(&mut ws, &mu, &mut stage_gradient, &mut model);
+        assert_eq!(stage_gradient, gradient);
+        let mut riccati = Riccati::new();
+        assert!(riccati.factor(&problem.a, &problem.b, &model, 0.0));
+        let mut step = vec![0.0; STAGES];
+        riccati.solve(&gradient, &mut step);
+        let mut product = vec![0.0; STAGES];
+        hessian.mul_vec(&step, &mut product);
+        for (h, g) in product.iter().zip(&gradient) {
+            assert!(
+                (h + g).abs() <= 1e-9 * g.abs().max(1.0),
+                "{product:?} vs {gradient:?}"
             );
         }
     }
