@@ -1,7 +1,7 @@
 //! The recorded states every benchmark runs on.
 
 use mpc_core::{ModeLoopSettings, SolverSettings};
-use ppfc::bench::{BenchError, BenchOptions, HorizonCase, StateRecording};
+use ppfc::bench::{BenchError, BenchOptions, HorizonCase};
 use ppfc::PpfcProblem;
 
 /// The OCP at one horizon, set to each benchmarked state, with the state's warm start.
@@ -40,11 +40,7 @@ impl Fixture {
         let mut settings = None;
         let mut prepared = Vec::with_capacity(horizons.len());
         for &horizon in horizons {
-            let recording = StateRecording::record(&options.scenario_at(horizon)?, None)?;
-            let cycles = recording.snapshots().len();
-            if cycles < 2 {
-                return Err(BenchError::TooFewCycles { cycles });
-            }
+            let recording = options.record_at(horizon)?;
             settings.get_or_insert_with(|| options.solver_settings(&recording));
             let case = HorizonCase::new(&recording, &recording.select(states))?;
             prepared.push(HorizonStates {

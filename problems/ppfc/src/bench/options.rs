@@ -124,6 +124,21 @@ impl BenchOptions {
         Ok(config)
     }
 
+    /// The closed loop of [`BenchOptions::scenario_at`] `horizon`, recorded for at most
+    /// `--cycles` cycles ([`StateRecording::record`]).
+    ///
+    /// # Errors
+    /// As [`BenchOptions::scenario`] and [`StateRecording::record`];
+    /// [`BenchError::TooFewCycles`] for a recording of fewer than two cycles.
+    pub fn record_at(&self, horizon: usize) -> Result<StateRecording, BenchError> {
+        let recording = StateRecording::record(&self.scenario_at(horizon)?, self.cycles)?;
+        let cycles = recording.snapshots().len();
+        if cycles < 2 {
+            return Err(BenchError::TooFewCycles { cycles });
+        }
+        Ok(recording)
+    }
+
     /// The settings of every benchmarked solve: the recorded controller's (tolerance, iteration
     /// cap, Algorithm 2 settings) with the wall-time budget `--time-limit-ms`.
     pub fn solver_settings(

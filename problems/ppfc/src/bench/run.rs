@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use crate::bench::{
     machine_description, mean_cost_gaps, solve_states, BenchError, BenchOptions, BenchRecord,
-    BenchReport, HorizonCase, StateRecording, TimeSummary,
+    BenchReport, HorizonCase, TimeSummary,
 };
 
 /// Analytic cost + gradient evaluations timed per state for `eval_time_us`.
@@ -13,7 +13,7 @@ const EVALUATION_REPEATS: usize = 50;
 /// Runs the benchmark `options` describes, per horizon:
 ///
 /// 1. records the closed loop of the scenario at that horizon with PG-SQP
-///    ([`StateRecording::record`], [`BenchOptions::scenario_at`]) and picks `options.states`
+///    ([`BenchOptions::record_at`]) and picks `options.states`
 ///    states spread over it, each with the controller's warm start ([`HorizonCase::new`]);
 /// 2. times one analytic cost + gradient evaluation;
 /// 3. per solver and gradient, solves every state through Algorithm 2 ([`solve_states`]);
@@ -35,11 +35,8 @@ pub fn run_bench(
         progress(&format!(
             "h_p {horizon}: recording the closed loop with pg-sqp"
         ));
-        let recording = StateRecording::record(&options.scenario_at(horizon)?, options.cycles)?;
+        let recording = options.record_at(horizon)?;
         let cycles = recording.snapshots().len();
-        if cycles < 2 {
-            return Err(BenchError::TooFewCycles { cycles });
-        }
         let states = recording.select(options.states);
         let ending = match (recording.completed(), recording.stop_reason()) {
             (true, _) => "path completed".to_owned(),
