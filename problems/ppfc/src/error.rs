@@ -86,6 +86,21 @@ pub enum PpfcError {
         /// What is wrong.
         reason: String,
     },
+    /// A scenario setting is outside its valid range: names the scenario file (when the setting
+    /// was read from one), the TOML section and key, what would be valid and the value found,
+    /// e.g. `scenario.toml: [plant] latency: must be in [0, 1] s, got 1e9`.
+    #[error("{}[{section}] {key}: {reason}", .file.as_deref().map(|f| format!("{f}: ")).unwrap_or_default())]
+    InvalidSetting {
+        /// The scenario file the setting was read from; `None` for a setting made in code or
+        /// given on the command line.
+        file: Option<String>,
+        /// The TOML section (`controller`, `plant`, …).
+        section: &'static str,
+        /// The key within the section (`horizon`, `latency`, …).
+        key: &'static str,
+        /// What is wrong: what would be valid, and the value found.
+        reason: String,
+    },
     /// The robot chain cannot drive the PPFC.
     #[error("the robot chain has {dof} joints; the decoupled PPFC needs at least 6")]
     TooFewJoints {
@@ -109,4 +124,26 @@ pub enum PpfcError {
     /// A framework error (dimensions, constraints).
     #[error(transparent)]
     Core(#[from] mpc_core::CoreError),
+}
+
+impl PpfcError {
+    /// The error with `file` named as the scenario file its setting was read from. Only
+    /// [`PpfcError::InvalidSetting`] carries a file (one already named keeps its name); every
+    /// other error comes back unchanged.
+    pub fn in_file(self, file: &str) -> Self {
+        match self {
+            PpfcError::InvalidSetting {
+                file: None,
+                section,
+                key,
+                reason,
+            } => PpfcError::InvalidSetting {
+                file: Some(file.to_owned()),
+                section,
+                key,
+                reason,
+            },
+            other => other,
+        }
+    }
 }

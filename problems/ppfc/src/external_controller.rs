@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::PpfcError;
+use crate::scenario::{count_within, setting, within};
 
 /// An external controller: from its feedback signal, the tool speed along the tool axis n (m/s,
 /// positive along n). The scheme turns it into joint velocities that translate the tool along n
@@ -25,13 +26,14 @@ pub trait ExternalController {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LayerHeightController {
-    /// Gain k_lh (1/s). Table I: 4.0.
+    /// Gain k_lh (1/s). Table I: 4.0. Valid: [0, 1000] 1/s.
     pub gain: f64,
-    /// Desired layer height h_d (m). Section V: 0.8 mm.
+    /// Desired layer height h_d (m). Section V: 0.8 mm. Valid: [0, 0.1] m (the sensor's
+    /// default range; a printed layer is at most a few millimetres).
     pub desired_height: f64,
-    /// Largest speed along n (m/s). Default 20 mm/s.
+    /// Largest speed along n (m/s). Default 20 mm/s. Valid: [0, 1] m/s.
     pub max_speed: f64,
-    /// Cycles a reading is held through dropouts. Default 5.
+    /// Cycles a reading is held through dropouts. Default 5. Valid: 0..=100,000 cycles.
     pub hold_cycles: usize,
     #[serde(skip)]
     last: Option<(f64, usize)>,
@@ -50,24 +52,31 @@ impl Default for LayerHeightController {
 }
 
 impl LayerHeightController {
-    /// Checks every field.
+    /// Checks every field against its documented range.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] naming the bad field.
+    /// [`PpfcError::InvalidSetting`] naming `[layer_height]`, the bad key and its valid range.
     pub fn validate(&self) -> Result<(), PpfcError> {
-        for (field, value) in [
-            ("gain", self.gain),
-            ("desired_height", self.desired_height),
-            ("max_speed", self.max_speed),
-        ] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(PpfcError::InvalidParameter {
-                    field,
-                    reason: format!("must be finite and ≥ 0, got {value}"),
-                });
-            }
-        }
-        Ok(())
+        const SECTION: &str = "layer_height";
+        within(self.gain, (0.0, 1000.0), "1/s", setting(SECTION, "gain"))?;
+        within(
+            self.desired_height,
+            (0.0, 0.1),
+            "m",
+            setting(SECTION, "desired_height"),
+        )?;
+        within(
+            self.max_speed,
+            (0.0, 1.0),
+            "m/s",
+            setting(SECTION, "max_speed"),
+        )?;
+        count_within(
+            self.hold_cycles,
+            0..=100_000,
+            "cycles",
+            setting(SECTION, "hold_cycles"),
+        )
     }
 }
 

@@ -1,14 +1,17 @@
 //! `ppfc`: the simulated bioprinting experiment of Section V (the default command) and friends.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use ppfc::{
     events_csv, log_csv, run_scenario, run_soak, table_one, table_two, write_plots, PlotSeries,
-    ScenarioConfig, Summary,
+    PpfcParameters, ScenarioConfig, Summary,
 };
+
+/// Most control cycles of a soak: about 14 h at 50 µs per cycle.
+const MAX_SOAK_CYCLES: u64 = 1_000_000_000;
 
 /// The decoupled predictive path following controller (PPFC), in simulation.
 #[derive(Debug, Parser)]
@@ -30,8 +33,9 @@ enum Command {
 
 #[derive(Debug, clap::Args)]
 struct SoakArgs {
-    /// Control cycles to run in total.
-    #[arg(long, default_value_t = 100_000)]
+    /// Control cycles to run in total (1 to 10⁹).
+    #[arg(long, default_value_t = 100_000, allow_negative_numbers = true,
+          value_parser = integer_in("cycle count", 1, MAX_SOAK_CYCLES))]
     cycles: usize,
     /// A TOML scenario (default: the default raster).
     #[arg(long)]
@@ -58,11 +62,12 @@ struct SimulateArgs {
     /// Solver name: pg-sqp or clarabel-sqp.
     #[arg(long)]
     solver: Option<String>,
-    /// Prediction horizon h_p.
-    #[arg(long)]
+    /// Prediction horizon h_p (1 to 200 steps).
+    #[arg(long, allow_negative_numbers = true,
+          value_parser = integer_in("horizon", 1, PpfcParameters::MAX_HORIZON as u64))]
     horizon: Option<usize>,
     /// Seed of every random draw (noise, dropouts, calibration error).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = seed)]
     seed: Option<u64>,
     /// Output directory.
     #[arg(long, default_value = "ppfc-out")]
@@ -70,6 +75,63 @@ struct SimulateArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+/// A parser of an integer flag in lo..=hi (`what` names it in the message), so that a negative
+/// or out-of-range value is an error saying what would be valid instead of clap's "unexpected
+/// argument".
+fn integer_in(
+    what: &'static str,
+    lo: u64,
+    hi: u64,
+) -> impl Fn(&str) -> Result<usize, String> + Clone + Send + Sync + 'static {
+    move |text| {
+        text.trim()
+            .parse::<i128>()
+            .ok()
+            .filter(|v| (i128::from(lo)..=i128::from(hi)).contains(v))
+            .and_then(|v| usize::try_from(v).ok())
+            .ok_or_else(|| {
+                format!("{text} is not a valid {what}: must be an integer in {lo}..={hi}")
+            })
+    }
+}
+
+/// The parser of `--seed`: any integer in 0..=2⁶⁴ − 1.
+fn seed(text: &str) -> Result<u64, String> {
+    text.trim().parse::<u64>().map_err(|_| {
+        format!(
+            "{text} is not a valid seed: must be an integer in 0..={}",
+            u64::MAX
+        )
+    })
+}
+
+/// Checks before any work that `out` can take the output files: an existing path must be a
+/// directory, a missing one is created.
+fn prepare_out(flag: &str, out: &Path) -> Result<(), String> {
+    if out.exists() && !out.is_dir() {
+        return Err(format!(
+            "{flag} {}: exists and is not a directory: give a directory (existing, or one to create)",
+            out.display()
+        ));
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| format!("{flag} {}: cannot create the directory: {e}", out.display()))
+}
+
+/// The scenario of `--config` (validated, its errors naming the file) or the default one.
+fn load_scenario(config: Option<&Path>) -> Result<ScenarioConfig, String> {
+    match config {
+        Some(file) => {
+            let config = ScenarioConfig::from_toml_file(file).map_err(|e| e.to_string())?;
+            config
+                .validate_named(&file.display().to_string())
+                .map_err(|e| e.to_string())?;
+            Ok(config)
+        }
+        None => Ok(ScenarioConfig::default()),
+    }
 }
 
 fn main() -> ExitCode {
@@ -103,10 +165,7 @@ fn bench(options: &ppfc::bench::BenchOptions) -> Result<(), String> {
 }
 
 fn simulate(args: &SimulateArgs) -> Result<(), String> {
-    let mut config = match &args.config {
-        Some(file) => ScenarioConfig::from_toml_file(file).map_err(|e| e.to_string())?,
-        None => ScenarioConfig::default(),
-    };
+    let mut config = load_scenario(args.config.as_deref())?;
     if let Some(robot) = &args.robot {
         config.robot.urdf = Some(robot.clone());
     }
@@ -129,6 +188,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
         return Ok(());
     }
     config.validate().map_err(|e| e.to_string())?;
+    prepare_out("--out", &args.out)?;
     println!("{}", table_one(&config.controller, &config.layer_height));
     let bar = if args.quiet {
         ProgressBar::hidden()
@@ -152,8 +212,6 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
     );
     println!("{}", table_two(&summary));
 
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| format!("cannot create {}: {e}", args.out.display()))?;
     let write = |name: &str, text: String| {
         let file = args.out.join(name);
         std::fs::write(&file, text).map_err(|e| format!("cannot write {}: {e}", file.display()))
@@ -177,16 +235,14 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
 }
 
 fn soak(args: &SoakArgs) -> Result<(), String> {
-    let config = match &args.config {
-        Some(file) => ScenarioConfig::from_toml_file(file).map_err(|e| e.to_string())?,
-        None => ScenarioConfig::default(),
-    };
+    let config = load_scenario(args.config.as_deref())?;
+    if let Some(out) = &args.out {
+        prepare_out("--out", out)?;
+    }
     let report = run_soak(&config, args.cycles).map_err(|e| e.to_string())?;
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     println!("{json}");
     if let Some(out) = &args.out {
-        std::fs::create_dir_all(out)
-            .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
         let file = out.join("soak.json");
         std::fs::write(&file, json).map_err(|e| format!("cannot write {}: {e}", file.display()))?;
     }

@@ -6,21 +6,26 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
 use crate::error::PpfcError;
+use crate::scenario::{count_within, setting, shown, within};
 
-/// Parameters of the simulated robot.
+/// Parameters of the simulated robot (the `[plant]` section).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlantConfig {
     /// Time constant τ of the first-order lag with which joint velocities track the command (s).
-    /// Default 5 ms.
+    /// Default 5 ms. Valid: [0, 1] s (0: no lag).
     pub time_constant: f64,
     /// Latency before a command takes effect (s), rounded to internal steps. Default 1 ms.
+    /// Valid: [0, 1] s, and at most [`PlantConfig::MAX_DELAY_STEPS`] internal steps
+    /// (latency · substeps / ∆t, the length of the delay line the robot allocates).
     pub latency: f64,
-    /// Internal integration steps per control period. Default 10.
+    /// Internal integration steps per control period. Default 10. Valid: 1..=1000 (each cycle
+    /// integrates every one of them).
     pub substeps: usize,
     /// Standard deviation of the joint position measurement noise (rad). Default 2e-6 rad.
+    /// Valid: [0, 0.1] rad.
     pub position_noise: f64,
-    /// Seed of the measurement noise.
+    /// Seed of the measurement noise. Valid: any.
     pub seed: u64,
 }
 
@@ -36,30 +41,61 @@ impl Default for PlantConfig {
     }
 }
 
+/// The scenario section of the plant, for error messages.
+const SECTION: &str = "plant";
+
 impl PlantConfig {
-    /// Checks every field.
+    /// Longest delay line (internal steps): one joint command per step, so 10⁵ steps are
+    /// 5.6 MB for 7 joints (the default has 1; 1 s of latency at ∆t = 10 ms and 10 substeps
+    /// has 1000).
+    pub const MAX_DELAY_STEPS: usize = 100_000;
+
+    /// Checks every field against its documented range.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] naming the bad field.
+    /// [`PpfcError::InvalidSetting`] naming `[plant]`, the bad key and its valid range.
     pub fn validate(&self) -> Result<(), PpfcError> {
-        let invalid = |field, reason: String| Err(PpfcError::InvalidParameter { field, reason });
-        if !(self.time_constant.is_finite() && self.time_constant >= 0.0) {
-            return invalid(
-                "time_constant",
-                format!("must be ≥ 0 s, got {}", self.time_constant),
-            );
-        }
-        if !(self.latency.is_finite() && self.latency >= 0.0) {
-            return invalid("latency", format!("must be ≥ 0 s, got {}", self.latency));
-        }
-        if self.substeps == 0 {
-            return invalid("substeps", "must be at least 1".into());
-        }
-        if !(self.position_noise.is_finite() && self.position_noise >= 0.0) {
-            return invalid(
-                "position_noise",
-                format!("must be ≥ 0 rad, got {}", self.position_noise),
-            );
+        within(
+            self.time_constant,
+            (0.0, 1.0),
+            "s",
+            setting(SECTION, "time_constant"),
+        )?;
+        within(self.latency, (0.0, 1.0), "s", setting(SECTION, "latency"))?;
+        count_within(
+            self.substeps,
+            1..=1000,
+            "steps per control period",
+            setting(SECTION, "substeps"),
+        )?;
+        within(
+            self.position_noise,
+            (0.0, 0.1),
+            "rad",
+            setting(SECTION, "position_noise"),
+        )
+    }
+
+    /// [`PlantConfig::validate`], and that the delay line at control period `dt` (s),
+    /// latency · substeps / dt internal steps, has at most [`PlantConfig::MAX_DELAY_STEPS`].
+    ///
+    /// # Errors
+    /// As [`PlantConfig::validate`]; [`PpfcError::InvalidSetting`] naming `[plant] latency` for
+    /// too long a delay line (or a `dt` that is not positive and finite).
+    pub fn validate_for_period(&self, dt: f64) -> Result<(), PpfcError> {
+        self.validate()?;
+        let steps = self.latency * self.substeps as f64 / dt;
+        if !(dt.is_finite() && dt > 0.0 && steps <= Self::MAX_DELAY_STEPS as f64) {
+            return Err(setting(SECTION, "latency")(format!(
+                "gives latency · substeps / dt = {} · {} / {} = {} delay steps, more than {}: \
+                 must be at most {} s at this dt and substeps",
+                shown(self.latency),
+                self.substeps,
+                shown(dt),
+                shown(steps),
+                Self::MAX_DELAY_STEPS,
+                shown(Self::MAX_DELAY_STEPS as f64 * dt / self.substeps as f64)
+            )));
         }
         Ok(())
     }

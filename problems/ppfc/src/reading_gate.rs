@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::PpfcError;
+use crate::scenario::{above, count_within, setting};
 
 /// Settings of the [`ReadingGate`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -11,9 +12,11 @@ pub struct ReadingGateSettings {
     /// Largest jump (m) of a reading from the last accepted one; larger jumps are rejected as
     /// outliers. `inf` disables the gate. Default 0.5 mm: 25 times the sensor noise and more than
     /// twice what the layer-height controller can move the tool in one cycle at its 20 mm/s.
+    /// Valid: (0, 1] m, or `inf`.
     pub max_jump: f64,
     /// Consecutive rejected readings, each within `max_jump` of the first of the run, after which
     /// the gate takes them as the new reference (the surface really moved). Default 25 cycles.
+    /// Valid: 1..=100,000 cycles.
     pub reacquire_after: usize,
 }
 
@@ -27,27 +30,26 @@ impl Default for ReadingGateSettings {
 }
 
 impl ReadingGateSettings {
-    /// Checks every field.
+    /// Checks every field against its documented range.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] naming the bad field.
+    /// [`PpfcError::InvalidSetting`] naming `[reading_gate]`, the bad key and its valid range.
     pub fn validate(&self) -> Result<(), PpfcError> {
-        if self.max_jump.is_nan() || self.max_jump <= 0.0 {
-            return Err(PpfcError::InvalidParameter {
-                field: "reading_gate.max_jump",
-                reason: format!(
-                    "must be > 0 m (inf disables the gate), got {}",
-                    self.max_jump
-                ),
-            });
+        const SECTION: &str = "reading_gate";
+        if self.max_jump != f64::INFINITY {
+            above(
+                self.max_jump,
+                (0.0, 1.0),
+                "m (or inf)",
+                setting(SECTION, "max_jump"),
+            )?;
         }
-        if self.reacquire_after == 0 {
-            return Err(PpfcError::InvalidParameter {
-                field: "reading_gate.reacquire_after",
-                reason: "must be at least 1 cycle".into(),
-            });
-        }
-        Ok(())
+        count_within(
+            self.reacquire_after,
+            1..=100_000,
+            "cycles",
+            setting(SECTION, "reacquire_after"),
+        )
     }
 }
 

@@ -1,5 +1,6 @@
 //! The simulated bioprinting experiment of Section V, configured from one TOML file.
 
+use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -12,7 +13,8 @@ use serde::{Deserialize, Serialize};
 use crate::closed_loop::{run_closed_loop_into, ClosedLoopLog, Plant};
 use crate::error::PpfcError;
 use crate::experiment::{
-    CalibrationError, DistanceSensor, DistanceSensorConfig, RasterConfig, SurfaceConfig,
+    CalibrationError, DistanceSensor, DistanceSensorConfig, ExperimentError, RasterConfig,
+    SurfaceConfig,
 };
 use crate::experiment_setup::ExperimentSetup;
 use crate::metrics::{evaluate_run, RunMetrics};
@@ -24,21 +26,25 @@ use crate::{
     PpfcParameters, PpfcProblem, SimulatedRobot,
 };
 
-/// The solver and its termination settings.
+/// The solver and its termination settings (the `[solver]` section).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SolverConfig {
     /// Solver name: `pg-sqp` or `clarabel-sqp`. Default `pg-sqp`.
     pub name: String,
-    /// Optimality tolerance of each inner solve. Default 1e-6.
+    /// Optimality tolerance of each inner solve. Default 1e-6. Valid: [1e-15, 1] (below 1e-15
+    /// the residual is rounding noise).
     pub tolerance: f64,
-    /// Iteration cap of each inner solve. Default 50.
+    /// Iteration cap of each inner solve. Default 50. Valid: 1..=10,000 (the time limit ends a
+    /// solve long before).
     pub max_iterations: usize,
-    /// Wall-time budget of one OCP solve, Algorithm 2 included (ms). Default 8 ms.
+    /// Wall-time budget of one OCP solve, Algorithm 2 included (ms). Default 8 ms. Valid:
+    /// (0, 10,000] ms: a budget of more than 10 s per cycle is no real-time controller.
     pub time_limit_ms: f64,
-    /// Outer iteration cap of Algorithm 2. Default 10.
+    /// Outer iteration cap of Algorithm 2. Default 10. Valid: 1..=100 (each pass is one inner
+    /// solve; the default run needs 1.3 on average).
     pub max_outer_iterations: usize,
-    /// ε of Algorithm 2 (rad/s²). Default 1e-6.
+    /// ε of Algorithm 2 (rad/s²). Default 1e-6. Valid: [1e-15, 1000] rad/s².
     pub step_tolerance: f64,
 }
 
@@ -70,6 +76,7 @@ pub struct RobotConfig {
     /// Tip link name. Default `panda_link8` (the flange).
     pub tip_link: String,
     /// Print-head length along the tip link's z axis, flange to nozzle (m). Default 0.1.
+    /// Valid: [0, 1] m (a tool longer than the Panda's reach makes no sense).
     pub tool_length: f64,
 }
 
@@ -90,7 +97,7 @@ impl Default for RobotConfig {
 pub struct SchemeConfig {
     /// Whether block (c) removes the PPFC's translation along n. Default `true`.
     pub project_normal_translation: bool,
-    /// Fraction of each joint limit the final limit stage allows. Default 0.98.
+    /// Fraction of each joint limit the final limit stage allows. Default 0.98. Valid: (0, 1].
     pub limit_margin: f64,
 }
 
@@ -111,10 +118,12 @@ pub struct RunConfig {
     /// A path CSV to follow instead of the generated raster (it is taken as the camera-estimated
     /// path, handed to the controller as is). Default `None`.
     pub path_csv: Option<PathBuf>,
-    /// Longest simulated time before the run is stopped (s). Default 400 s.
+    /// Longest simulated time before the run is stopped (s). Default 400 s. Valid: [0, 10⁶] s
+    /// with at most [`ScenarioConfig::MAX_CYCLES`] control cycles, max_duration / dt.
     pub max_duration: f64,
     /// Lateral offset of the start (m): the robot starts this far from the first path point,
     /// along e₀ × n_d,0 (in the surface's tangent plane, across the first segment). Default 0.
+    /// Valid: [−1, 1] m (the Panda reaches 0.855 m).
     pub start_offset: f64,
 }
 
@@ -131,6 +140,10 @@ impl Default for RunConfig {
 /// Every parameter of the experiment: controller (Table I), external controller, solver, robot,
 /// plant, surface, print path, calibration error, sensor, reading gate, stop rule, faults and
 /// run. `--print-config` writes the defaults as TOML.
+///
+/// Every numeric setting has a valid range, given in its documentation ("Valid: …") and checked
+/// by [`ScenarioConfig::validate`], chosen so that a valid scenario runs in bounded memory and
+/// time: a bad value is an error naming the section and the key, never a panic or an abort.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScenarioConfig {
@@ -196,36 +209,30 @@ impl ScenarioConfig {
     /// The solver kind named in the config.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] for an unknown name (the message lists the valid ones).
+    /// [`PpfcError::InvalidSetting`] naming `[solver] name` for an unknown name (the message
+    /// lists the valid ones).
     pub fn solver_kind(&self) -> Result<SolverKind, PpfcError> {
         self.solver
             .name
             .parse()
-            .map_err(
-                |e: mpc_solvers::UnknownSolverError| PpfcError::InvalidParameter {
-                    field: "solver.name",
-                    reason: e.to_string(),
-                },
-            )
+            .map_err(|e: mpc_solvers::UnknownSolverError| setting("solver", "name")(e.to_string()))
     }
 
     /// The controller settings the config describes.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] for a non-positive time limit.
+    /// [`PpfcError::InvalidSetting`] for a `[solver]` setting out of its range (see
+    /// [`SolverConfig`]).
     pub fn controller_settings(&self) -> Result<ControllerSettings, PpfcError> {
         let s = &self.solver;
-        if !(s.time_limit_ms.is_finite() && s.time_limit_ms > 0.0) {
-            return Err(PpfcError::InvalidParameter {
-                field: "solver.time_limit_ms",
-                reason: format!("must be finite and > 0, got {}", s.time_limit_ms),
-            });
-        }
+        s.validate()?;
+        let time_limit = Duration::try_from_secs_f64(s.time_limit_ms * 1e-3)
+            .map_err(|e| setting("solver", "time_limit_ms")(e.to_string()))?;
         Ok(ControllerSettings {
             solver: SolverSettings::default()
                 .with_tolerance(s.tolerance)
                 .with_max_iterations(s.max_iterations)
-                .with_time_limit(Some(Duration::from_secs_f64(s.time_limit_ms * 1e-3))),
+                .with_time_limit(Some(time_limit)),
             mode_loop: ModeLoopSettings::default()
                 .with_max_outer_iterations(s.max_outer_iterations)
                 .with_step_tolerance(s.step_tolerance),
@@ -236,48 +243,237 @@ impl ScenarioConfig {
         })
     }
 
-    /// Checks every section that can be checked without building the experiment, so that a bad
-    /// value is reported before any work; the section is named in the message.
+    /// Most control cycles a run may have: the log keeps one record (≈ 0.3 kB for the Panda)
+    /// per cycle, so 10⁶ cycles (2.8 h at ∆t = 10 ms; the default run has 21,577 of at most
+    /// 40,000) hold ≈ 0.3 GB, and `log.csv` several times that.
+    pub const MAX_CYCLES: usize = 1_000_000;
+
+    /// The run's cycle budget, ⌈max_duration / ∆t⌉ (at most [`ScenarioConfig::MAX_CYCLES`] once
+    /// [`ScenarioConfig::validate`] passed).
+    pub fn max_cycles(&self) -> usize {
+        (self.run.max_duration / self.controller.dt).ceil() as usize
+    }
+
+    /// Checks every setting against its documented range, and the products that size the run
+    /// (cycles = max_duration / ∆t, the plant's delay line, the raster's points), so that a bad
+    /// value is reported before any work.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] or [`PpfcError::Experiment`] naming the first bad field.
+    /// [`PpfcError::InvalidSetting`] naming the section, the key, what would be valid and the
+    /// value found (no file: see [`ScenarioConfig::validate_named`]).
     pub fn validate(&self) -> Result<(), PpfcError> {
-        let in_section = |section: &'static str| {
-            move |e: PpfcError| match e {
-                PpfcError::InvalidParameter { field, reason } => PpfcError::InvalidParameter {
-                    field,
-                    reason: format!("{reason} (in [{section}])"),
-                },
-                other => other,
-            }
-        };
-        self.controller
+        self.controller.validate()?;
+        self.layer_height.validate()?;
+        self.solver.validate()?;
+        within(
+            self.robot.tool_length,
+            (0.0, 1.0),
+            "m",
+            setting("robot", "tool_length"),
+        )?;
+        above(
+            self.scheme.limit_margin,
+            (0.0, 1.0),
+            "",
+            setting("scheme", "limit_margin"),
+        )?;
+        self.plant.validate()?;
+        self.plant.validate_for_period(self.controller.dt)?;
+        self.surface.validate().map_err(in_section("surface"))?;
+        self.raster.validate().map_err(in_section("raster"))?;
+        self.calibration
             .validate()
-            .map_err(in_section("controller"))?;
-        self.layer_height
-            .validate()
-            .map_err(in_section("layer_height"))?;
-        self.solver_kind()?;
-        self.controller_settings()?;
+            .map_err(in_section("calibration"))?;
+        self.sensor.validate().map_err(in_section("sensor"))?;
         self.reading_gate.validate()?;
         self.stop_rule.validate()?;
         if let Some(shift) = &self.surface_shift {
             shift.validate()?;
         }
-        self.sensor.validate()?;
-        if !(self.run.max_duration.is_finite() && self.run.max_duration >= 0.0) {
-            return Err(PpfcError::InvalidParameter {
-                field: "run.max_duration",
-                reason: format!("must be finite and ≥ 0 s, got {}", self.run.max_duration),
-            });
+        within(
+            self.run.max_duration,
+            (0.0, 1e6),
+            "s",
+            setting("run", "max_duration"),
+        )?;
+        let cycles = self.run.max_duration / self.controller.dt;
+        if cycles > Self::MAX_CYCLES as f64 {
+            return Err(setting("run", "max_duration")(format!(
+                "gives max_duration / dt = {} / {} = {:.0} control cycles, more than {}: \
+                 must be at most {} s at this dt",
+                shown(self.run.max_duration),
+                shown(self.controller.dt),
+                cycles.ceil(),
+                Self::MAX_CYCLES,
+                shown(Self::MAX_CYCLES as f64 * self.controller.dt)
+            )));
         }
-        if !self.run.start_offset.is_finite() {
-            return Err(PpfcError::InvalidParameter {
-                field: "run.start_offset",
-                reason: format!("must be finite (m), got {}", self.run.start_offset),
-            });
-        }
+        within(
+            self.run.start_offset,
+            (-1.0, 1.0),
+            "m",
+            setting("run", "start_offset"),
+        )
+    }
+
+    /// [`ScenarioConfig::validate`], naming `file` (the scenario file the config was read from)
+    /// in the error.
+    ///
+    /// # Errors
+    /// As [`ScenarioConfig::validate`], with the file named.
+    pub fn validate_named(&self, file: &str) -> Result<(), PpfcError> {
+        self.validate().map_err(|e| e.in_file(file))
+    }
+}
+
+impl SolverConfig {
+    /// Checks every field against its documented range, and the solver's name.
+    ///
+    /// # Errors
+    /// [`PpfcError::InvalidSetting`] naming `[solver]`, the first bad key and its valid range.
+    pub fn validate(&self) -> Result<(), PpfcError> {
+        const SECTION: &str = "solver";
+        self.name
+            .parse::<SolverKind>()
+            .map_err(|e| setting(SECTION, "name")(e.to_string()))?;
+        within(
+            self.tolerance,
+            (1e-15, 1.0),
+            "",
+            setting(SECTION, "tolerance"),
+        )?;
+        count_within(
+            self.max_iterations,
+            1..=10_000,
+            "iterations",
+            setting(SECTION, "max_iterations"),
+        )?;
+        above(
+            self.time_limit_ms,
+            (0.0, 10_000.0),
+            "ms",
+            setting(SECTION, "time_limit_ms"),
+        )?;
+        count_within(
+            self.max_outer_iterations,
+            1..=100,
+            "passes",
+            setting(SECTION, "max_outer_iterations"),
+        )?;
+        within(
+            self.step_tolerance,
+            (1e-15, 1e3),
+            "rad/s²",
+            setting(SECTION, "step_tolerance"),
+        )
+    }
+}
+
+/// Maps an experiment section's [`ExperimentError::InvalidParameter`] to
+/// [`PpfcError::InvalidSetting`] under the scenario's name of the section.
+fn in_section(section: &'static str) -> impl Fn(ExperimentError) -> PpfcError {
+    move |e| match e {
+        ExperimentError::InvalidParameter { field, reason, .. } => PpfcError::InvalidSetting {
+            file: None,
+            section,
+            key: field,
+            reason,
+        },
+        other => PpfcError::Experiment(other),
+    }
+}
+
+/// A value for a message: plain between 1e-4 and 1e6 in magnitude (and 0), otherwise in
+/// scientific notation (`1e9`, `1e-15`), `NaN` and `inf` as such.
+pub(crate) fn shown(value: f64) -> String {
+    if value == 0.0 || !value.is_finite() || (1e-4..1e6).contains(&value.abs()) {
+        format!("{value}")
+    } else {
+        format!("{value:e}")
+    }
+}
+
+/// A unit for a message: empty, or the unit after a space.
+fn spaced(unit: &str) -> String {
+    if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    }
+}
+
+/// `Ok` when `value` lies in the closed range [lo, hi] (NaN never does); otherwise the error
+/// `error` makes of "must be in [lo, hi] unit, got value".
+pub(crate) fn within<E>(
+    value: f64,
+    (lo, hi): (f64, f64),
+    unit: &str,
+    error: impl FnOnce(String) -> E,
+) -> Result<(), E> {
+    if (lo..=hi).contains(&value) {
         Ok(())
+    } else {
+        Err(error(format!(
+            "must be in [{}, {}]{}, got {}",
+            shown(lo),
+            shown(hi),
+            spaced(unit),
+            shown(value)
+        )))
+    }
+}
+
+/// `Ok` when `value` lies in the half-open range (lo, hi] (NaN never does); otherwise the error
+/// `error` makes of "must be in (lo, hi] unit, got value".
+pub(crate) fn above<E>(
+    value: f64,
+    (lo, hi): (f64, f64),
+    unit: &str,
+    error: impl FnOnce(String) -> E,
+) -> Result<(), E> {
+    if value > lo && value <= hi {
+        Ok(())
+    } else {
+        Err(error(format!(
+            "must be in ({}, {}]{}, got {}",
+            shown(lo),
+            shown(hi),
+            spaced(unit),
+            shown(value)
+        )))
+    }
+}
+
+/// `Ok` when the count `value` lies in `range`; otherwise the error `error` makes of
+/// "must be in lo..=hi unit, got value".
+pub(crate) fn count_within<E>(
+    value: usize,
+    range: RangeInclusive<usize>,
+    unit: &str,
+    error: impl FnOnce(String) -> E,
+) -> Result<(), E> {
+    if range.contains(&value) {
+        Ok(())
+    } else {
+        Err(error(format!(
+            "must be in {}..={}{}, got {value}",
+            range.start(),
+            range.end(),
+            spaced(unit)
+        )))
+    }
+}
+
+/// The [`PpfcError::InvalidSetting`] of `[section] key` with a given reason (no file).
+pub(crate) fn setting(
+    section: &'static str,
+    key: &'static str,
+) -> impl FnOnce(String) -> PpfcError {
+    move |reason| PpfcError::InvalidSetting {
+        file: None,
+        section,
+        key,
+        reason,
     }
 }
 
@@ -338,7 +534,7 @@ pub fn run_scenario_reusing(
     let dt = config.controller.dt;
     let mut robot = SimulatedRobot::new(config.plant, &start, dt)?;
     let mut sensor = DistanceSensor::new(&config.sensor)?;
-    let max_cycles = (config.run.max_duration / dt).ceil() as usize;
+    let max_cycles = config.max_cycles();
     run_closed_loop_into(
         &mut controller,
         Plant {

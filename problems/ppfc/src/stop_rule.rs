@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::PpfcError;
+use crate::scenario::{above, count_within, setting, within};
 
 /// When the run stops with a controlled stop (brake to rest within the joint limits) instead of
 /// following the path: no path progress of at least `min_progress` for `no_progress_time`, or
@@ -11,10 +12,12 @@ use crate::error::PpfcError;
 #[serde(deny_unknown_fields, default)]
 pub struct StopRule {
     /// Time without progress after which the run stops (s). Default 2 s (12 mm of path at ṗ_d).
+    /// Valid: (0, 3600] s.
     pub no_progress_time: f64,
-    /// Arc length that counts as progress (m). Default 0.1 mm.
+    /// Arc length that counts as progress (m). Default 0.1 mm. Valid: [0, 1] m.
     pub min_progress: f64,
     /// Consecutive solver fallbacks after which the run stops. Default 25 (0.25 s at 10 ms).
+    /// Valid: 1..=1,000,000.
     pub max_consecutive_fallbacks: usize,
 }
 
@@ -29,30 +32,30 @@ impl Default for StopRule {
 }
 
 impl StopRule {
-    /// Checks every field.
+    /// Checks every field against its documented range.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] naming the bad field.
+    /// [`PpfcError::InvalidSetting`] naming `[stop_rule]`, the bad key and its valid range.
     pub fn validate(&self) -> Result<(), PpfcError> {
-        if !(self.no_progress_time.is_finite() && self.no_progress_time > 0.0) {
-            return Err(PpfcError::InvalidParameter {
-                field: "stop_rule.no_progress_time",
-                reason: format!("must be finite and > 0 s, got {}", self.no_progress_time),
-            });
-        }
-        if !(self.min_progress.is_finite() && self.min_progress >= 0.0) {
-            return Err(PpfcError::InvalidParameter {
-                field: "stop_rule.min_progress",
-                reason: format!("must be finite and ≥ 0 m, got {}", self.min_progress),
-            });
-        }
-        if self.max_consecutive_fallbacks == 0 {
-            return Err(PpfcError::InvalidParameter {
-                field: "stop_rule.max_consecutive_fallbacks",
-                reason: "must be at least 1".into(),
-            });
-        }
-        Ok(())
+        const SECTION: &str = "stop_rule";
+        above(
+            self.no_progress_time,
+            (0.0, 3600.0),
+            "s",
+            setting(SECTION, "no_progress_time"),
+        )?;
+        within(
+            self.min_progress,
+            (0.0, 1.0),
+            "m",
+            setting(SECTION, "min_progress"),
+        )?;
+        count_within(
+            self.max_consecutive_fallbacks,
+            1..=1_000_000,
+            "cycles",
+            setting(SECTION, "max_consecutive_fallbacks"),
+        )
     }
 }
 
@@ -66,6 +69,11 @@ pub enum StopReason {
     RepeatedFallbacks,
     /// `[run] max_duration` ran out before the end of the path.
     MaxDuration,
+    /// The measured joint positions were implausible (not finite, beyond a joint's range, or a
+    /// jump no joint can make in one period): the sensing chain cannot be trusted.
+    ImplausibleMeasurement,
+    /// The nozzle came closer to the skin than the minimum layer height, or entered it.
+    SurfaceContact,
 }
 
 impl StopReason {
@@ -75,6 +83,8 @@ impl StopReason {
             StopReason::NoProgress => "no_progress",
             StopReason::RepeatedFallbacks => "repeated_fallbacks",
             StopReason::MaxDuration => "max_duration",
+            StopReason::ImplausibleMeasurement => "implausible_measurement",
+            StopReason::SurfaceContact => "surface_contact",
         }
     }
 }

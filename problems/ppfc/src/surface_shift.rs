@@ -4,6 +4,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::error::PpfcError;
+use crate::scenario::{setting, within};
 
 /// From `time` on, the true surface (the one the distance sensor sees) is translated by
 /// `translation`; the controller's path stays where it was (the camera estimate is stale), so only
@@ -11,29 +12,22 @@ use crate::error::PpfcError;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SurfaceShift {
-    /// Time of the shift (s).
+    /// Time of the shift (s). Valid: [0, 10⁶] s (the longest run).
     pub time: f64,
-    /// Translation of the surface (m, base frame).
+    /// Translation of the surface (m, base frame). Valid: each component in [−1, 1] m.
     pub translation: [f64; 3],
 }
 
 impl SurfaceShift {
-    /// Checks every field.
+    /// Checks every field against its documented range.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] naming the bad field.
+    /// [`PpfcError::InvalidSetting`] naming `[surface_shift]`, the bad key and its valid range.
     pub fn validate(&self) -> Result<(), PpfcError> {
-        if !(self.time.is_finite() && self.time >= 0.0) {
-            return Err(PpfcError::InvalidParameter {
-                field: "surface_shift.time",
-                reason: format!("must be finite and ≥ 0 s, got {}", self.time),
-            });
-        }
-        if self.translation.iter().any(|v| !v.is_finite()) {
-            return Err(PpfcError::InvalidParameter {
-                field: "surface_shift.translation",
-                reason: format!("must be finite (m), got {:?}", self.translation),
-            });
+        const SECTION: &str = "surface_shift";
+        within(self.time, (0.0, 1e6), "s", setting(SECTION, "time"))?;
+        for v in self.translation {
+            within(v, (-1.0, 1.0), "m", setting(SECTION, "translation"))?;
         }
         Ok(())
     }

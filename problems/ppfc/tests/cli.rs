@@ -130,39 +130,47 @@ fn bad_scenario_files_name_the_file_line_and_field() {
         (
             "horizon.toml",
             "[controller]\nhorizon = 0\n",
-            &["`horizon`", "[controller]"],
+            &["horizon.toml: [controller] horizon", "1..=200"],
         ),
         (
             "dt_zero.toml",
             "[controller]\ndt = 0.0\n",
-            &["`dt`", "[controller]"],
+            &["dt_zero.toml: [controller] dt", "[0.0001, 1] s"],
         ),
-        ("dt_negative.toml", "[controller]\ndt = -0.01\n", &["`dt`"]),
-        ("dt_nan.toml", "[controller]\ndt = nan\n", &["`dt`", "NaN"]),
+        (
+            "dt_negative.toml",
+            "[controller]\ndt = -0.01\n",
+            &["[controller] dt", "got -0.01"],
+        ),
+        (
+            "dt_nan.toml",
+            "[controller]\ndt = nan\n",
+            &["[controller] dt", "NaN"],
+        ),
         (
             "gain.toml",
             "[controller]\nk_d = -1.0\n",
-            &["`k_d`", "[controller]"],
+            &["gain.toml: [controller] k_d", "[0, 1e12]"],
         ),
         (
             "layer_gain.toml",
             "[layer_height]\ngain = -4.0\n",
-            &["`gain`", "[layer_height]"],
+            &["layer_gain.toml: [layer_height] gain", "[0, 1000] 1/s"],
         ),
         (
             "solver.toml",
             "[solver]\nname = \"newton\"\n",
-            &["solver.name", "newton"],
+            &["solver.toml: [solver] name", "newton"],
         ),
         (
             "outliers.toml",
             "[sensor]\noutlier_probability = 2.0\n",
-            &["outlier_probability"],
+            &["outliers.toml: [sensor] outlier_probability", "[0, 1]"],
         ),
         (
             "shift.toml",
             "[surface_shift]\ntime = 1.0\ntranslation = [0.0, inf, 0.0]\n",
-            &["surface_shift.translation"],
+            &["shift.toml: [surface_shift] translation", "[-1, 1] m"],
         ),
     ];
     for (name, text, expected) in cases {
@@ -179,13 +187,13 @@ fn bad_scenario_files_name_the_file_line_and_field() {
 #[test]
 fn bad_command_line_values_name_the_field() {
     let dir = scratch("flags");
-    fails_naming(&["--horizon", "0"], &dir, &["`horizon`"]);
-    fails_naming(&["--solver", "newton"], &dir, &["solver.name", "newton"]);
+    fails_naming(&["--horizon", "0"], &dir, &["--horizon", "1..=200"]);
+    fails_naming(&["--solver", "newton"], &dir, &["[solver] name", "newton"]);
     let output = ppfc(&["soak", "--cycles", "0"]);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(!output.status.success());
     assert!(
-        stderr.contains("`cycles`") && !stderr.contains("panicked"),
+        stderr.contains("--cycles") && !stderr.contains("panicked"),
         "{stderr}"
     );
 }

@@ -6,7 +6,42 @@ use std::time::Duration;
 use mpc_core::{ModeLoopSettings, SolverSettings};
 
 use crate::bench::{BenchError, BenchSolver, GradientKind, StateRecording};
-use crate::ScenarioConfig;
+use crate::{PpfcParameters, ScenarioConfig};
+
+/// Most recorded states a benchmark solves (per horizon, with every solver and gradient).
+const MAX_STATES: usize = 100_000;
+
+/// Longest wall-time budget of one benchmarked solve (ms), as `[solver] time_limit_ms`.
+const MAX_TIME_LIMIT_MS: f64 = 10_000.0;
+
+/// A parser of an integer option in lo..=hi (`what` names it in the message), so that a negative
+/// or out-of-range value is an error saying what would be valid.
+fn integer_in(
+    what: &'static str,
+    lo: usize,
+    hi: usize,
+) -> impl Fn(&str) -> Result<usize, String> + Clone + Send + Sync + 'static {
+    move |text| {
+        text.trim()
+            .parse::<i128>()
+            .ok()
+            .and_then(|v| usize::try_from(v).ok())
+            .filter(|v| (lo..=hi).contains(v))
+            .ok_or_else(|| {
+                format!("{text} is not a valid {what}: must be an integer in {lo}..={hi}")
+            })
+    }
+}
+
+/// The parser of `--seed`: any integer in 0..=2⁶⁴ − 1.
+fn seed(text: &str) -> Result<u64, String> {
+    text.trim().parse::<u64>().map_err(|_| {
+        format!(
+            "{text} is not a valid seed: must be an integer in 0..={}",
+            u64::MAX
+        )
+    })
+}
 
 /// What [`crate::bench::run_bench`] measures. Derives [`clap::Args`], so a command line can
 /// flatten it (`bench [--horizons 4,8,16,32] [--solvers …] [--states N] [--json FILE] …`);
@@ -14,7 +49,10 @@ use crate::ScenarioConfig;
 #[derive(Debug, Clone, PartialEq, clap::Args)]
 pub struct BenchOptions {
     /// Prediction horizons h_p to benchmark (each on the closed loop recorded at that h_p).
-    #[arg(long, value_delimiter = ',', default_values_t = [4, 8, 16, 32])]
+    /// Valid: each in 1..=200 ([`PpfcParameters::MAX_HORIZON`]).
+    #[arg(long, value_delimiter = ',', default_values_t = [4, 8, 16, 32],
+          allow_negative_numbers = true,
+          value_parser = integer_in("horizon", 1, PpfcParameters::MAX_HORIZON))]
     pub horizons: Vec<usize>,
     /// Solvers to benchmark (pg-sqp, clarabel-sqp and, with the `panoc` feature, panoc).
     #[arg(long, value_delimiter = ',', default_values_t = BenchSolver::ALL.to_vec())]
@@ -22,8 +60,10 @@ pub struct BenchOptions {
     /// Gradients to benchmark every solver on: analytic, finite-difference.
     #[arg(long, value_delimiter = ',', default_values_t = GradientKind::ALL.to_vec())]
     pub gradients: Vec<GradientKind>,
-    /// Number of recorded states to solve, spread evenly over the closed-loop run.
-    #[arg(long, default_value_t = 50)]
+    /// Number of recorded states to solve, spread evenly over the closed-loop run. Valid:
+    /// 1..=100,000.
+    #[arg(long, default_value_t = 50, allow_negative_numbers = true,
+          value_parser = integer_in("state count", 1, MAX_STATES))]
     pub states: usize,
     /// Write the report as JSON to this file.
     #[arg(long)]
@@ -33,13 +73,16 @@ pub struct BenchOptions {
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Seed of every random draw of the scenario (noise, dropouts, calibration error).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = seed)]
     pub seed: Option<u64>,
-    /// Record at most this many control cycles per horizon (default: the whole run).
-    #[arg(long)]
+    /// Record at most this many control cycles per horizon (default: the whole run). Valid:
+    /// 2..=[`ScenarioConfig::MAX_CYCLES`].
+    #[arg(long, allow_negative_numbers = true,
+          value_parser = integer_in("cycle count", 2, ScenarioConfig::MAX_CYCLES))]
     pub cycles: Option<usize>,
-    /// Wall-time budget of one benchmarked OCP solve, Algorithm 2 included (ms).
-    #[arg(long, default_value_t = 1000.0)]
+    /// Wall-time budget of one benchmarked OCP solve, Algorithm 2 included (ms). Valid:
+    /// (0, 10,000] ms.
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
     pub time_limit_ms: f64,
 }
 
@@ -71,8 +114,12 @@ impl BenchOptions {
                 reason: reason.to_owned(),
             })
         };
-        if self.horizons.is_empty() || self.horizons.contains(&0) {
-            return invalid("horizons", "give at least one horizon, each ≥ 1");
+        let horizons = 1..=PpfcParameters::MAX_HORIZON;
+        if self.horizons.is_empty() || self.horizons.iter().any(|h| !horizons.contains(h)) {
+            return invalid(
+                "horizons",
+                "give at least one horizon, each an integer in 1..=200",
+            );
         }
         if self.solvers.is_empty() {
             return invalid("solvers", "give at least one solver");
@@ -80,17 +127,20 @@ impl BenchOptions {
         if self.gradients.is_empty() {
             return invalid("gradients", "give at least one gradient");
         }
-        if self.states == 0 {
-            return invalid("states", "must be at least 1");
+        if !(1..=MAX_STATES).contains(&self.states) {
+            return invalid("states", "must be an integer in 1..=100000");
         }
-        if self.cycles.is_some_and(|c| c < 2) {
+        if self
+            .cycles
+            .is_some_and(|c| !(2..=ScenarioConfig::MAX_CYCLES).contains(&c))
+        {
             return invalid(
                 "cycles",
-                "must be at least 2 (cycle 0 has no previous cycle)",
+                "must be an integer in 2..=1000000 (cycle 0 has no previous cycle)",
             );
         }
-        if !(self.time_limit_ms.is_finite() && self.time_limit_ms > 0.0) {
-            return invalid("time-limit-ms", "must be finite and > 0");
+        if !(self.time_limit_ms > 0.0 && self.time_limit_ms <= MAX_TIME_LIMIT_MS) {
+            return invalid("time-limit-ms", "must be in (0, 10000] ms");
         }
         Ok(())
     }

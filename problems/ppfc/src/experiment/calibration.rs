@@ -7,8 +7,9 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::error::{check_finite, invalid, ExperimentError};
+use super::error::{invalid, ExperimentError};
 use crate::path::DesiredPath;
+use crate::scenario::within;
 
 /// The configuration name used in error messages.
 const SECTION: &str = "calibration";
@@ -25,15 +26,16 @@ const SECTION: &str = "calibration";
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CalibrationError {
-    /// Translation magnitude (m). Default 2e-3 (the ≈ 2 mm of Section V).
+    /// Translation magnitude (m). Default 2e-3 (the ≈ 2 mm of Section V). Valid: [0, 0.1] m (a
+    /// camera calibration off by more is no calibration).
     pub translation: f64,
-    /// Rotation angle (rad), in [0, π]. Default 1° = π/180.
+    /// Rotation angle (rad), in [0, π]. Default 1° = π/180. Valid: [0, π] rad.
     pub rotation: f64,
     /// Centre of the rotation (m, base frame). Default (0.45, 0, 0.24), the top of the default
     /// forearm, so that the error at the skin is ≈ `translation`, not amplified by the lever arm
-    /// from the base.
+    /// from the base. Valid: each component in [−10, 10] m.
     pub pivot: [f64; 3],
-    /// Seed of the random axis and direction.
+    /// Seed of the random axis and direction. Valid: any.
     pub seed: u64,
 }
 
@@ -49,26 +51,19 @@ impl Default for CalibrationError {
 }
 
 impl CalibrationError {
-    /// Checks every field.
+    /// Checks every field against its documented range.
     ///
     /// # Errors
-    /// [`ExperimentError::InvalidParameter`] naming the first bad field.
+    /// [`ExperimentError::InvalidParameter`] naming the first bad field, its valid range and the
+    /// value.
     pub fn validate(&self) -> Result<(), ExperimentError> {
-        if !(self.translation.is_finite() && self.translation >= 0.0) {
-            return Err(invalid(
-                SECTION,
-                "translation",
-                format!("must be finite and ≥ 0 m, got {}", self.translation),
-            ));
+        let error = |field| move |reason| invalid(SECTION, field, reason);
+        within(self.translation, (0.0, 0.1), "m", error("translation"))?;
+        within(self.rotation, (0.0, PI), "rad", error("rotation"))?;
+        for v in self.pivot {
+            within(v, (-10.0, 10.0), "m", error("pivot"))?;
         }
-        if !(0.0..=PI).contains(&self.rotation) {
-            return Err(invalid(
-                SECTION,
-                "rotation",
-                format!("must be in [0, π] rad, got {}", self.rotation),
-            ));
-        }
-        check_finite(SECTION, "pivot", &self.pivot)
+        Ok(())
     }
 
     /// The transform (base frame → base frame, m) from the true surface to the camera's estimate.

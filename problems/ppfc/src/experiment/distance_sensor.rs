@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{invalid, ExperimentError};
 use super::surface::{ForearmSurface, MAX_RAY_RANGE};
+use crate::scenario::{above, within};
 
 /// The configuration name used in error messages.
 const SECTION: &str = "distance_sensor";
@@ -16,18 +17,18 @@ const SECTION: &str = "distance_sensor";
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DistanceSensorConfig {
-    /// Standard deviation of the additive Gaussian noise (m). Default 20e-6.
+    /// Standard deviation of the additive Gaussian noise (m). Default 20e-6. Valid: [0, 0.01] m.
     pub noise_std: f64,
-    /// Probability that a measurement is lost, in [0, 1]. Default 0.01.
+    /// Probability that a measurement is lost, in [0, 1]. Default 0.01. Valid: [0, 1].
     pub dropout_probability: f64,
-    /// Largest distance measured (m), in (0, [`MAX_RAY_RANGE`]]. Default 0.05.
+    /// Largest distance measured (m), in (0, [`MAX_RAY_RANGE`]]. Default 0.05. Valid: (0, 1] m.
     pub max_range: f64,
-    /// Probability that a reading is an outlier, in [0, 1]. Default 0.
+    /// Probability that a reading is an outlier, in [0, 1]. Default 0. Valid: [0, 1].
     pub outlier_probability: f64,
     /// Error of an outlier (m, ≥ 0): the reading is off by ± this, the sign drawn at random.
-    /// Default 5 mm.
+    /// Default 5 mm. Valid: [0, 1] m.
     pub outlier_magnitude: f64,
-    /// Seed of the noise and dropouts.
+    /// Seed of the noise and dropouts. Valid: any.
     pub seed: u64,
 }
 
@@ -45,47 +46,38 @@ impl Default for DistanceSensorConfig {
 }
 
 impl DistanceSensorConfig {
-    /// Checks every field.
+    /// Checks every field against its documented range.
     ///
     /// # Errors
-    /// [`ExperimentError::InvalidParameter`] naming the first bad field.
+    /// [`ExperimentError::InvalidParameter`] naming the first bad field, its valid range and the
+    /// value.
     pub fn validate(&self) -> Result<(), ExperimentError> {
-        if !(self.noise_std.is_finite() && self.noise_std >= 0.0) {
-            return Err(invalid(
-                SECTION,
-                "noise_std",
-                format!("must be finite and ≥ 0 m, got {}", self.noise_std),
-            ));
-        }
-        if !(0.0..=1.0).contains(&self.dropout_probability) {
-            return Err(invalid(
-                SECTION,
-                "dropout_probability",
-                format!("must be in [0, 1], got {}", self.dropout_probability),
-            ));
-        }
-        if !(0.0..=1.0).contains(&self.outlier_probability) {
-            return Err(invalid(
-                SECTION,
-                "outlier_probability",
-                format!("must be in [0, 1], got {}", self.outlier_probability),
-            ));
-        }
-        if !(self.outlier_magnitude.is_finite() && self.outlier_magnitude >= 0.0) {
-            return Err(invalid(
-                SECTION,
-                "outlier_magnitude",
-                format!("must be finite and ≥ 0 m, got {}", self.outlier_magnitude),
-            ));
-        }
-        if !(self.max_range > 0.0 && self.max_range <= MAX_RAY_RANGE) {
-            return Err(invalid(
-                SECTION,
-                "max_range",
-                format!("must be in (0, {MAX_RAY_RANGE}] m, got {}", self.max_range),
-            ));
-        }
-        Ok(())
+        let error = |field| move |reason| invalid(SECTION, field, reason);
+        within(self.noise_std, (0.0, 0.01), "m", error("noise_std"))?;
+        within(
+            self.dropout_probability,
+            (0.0, 1.0),
+            "",
+            error("dropout_probability"),
+        )?;
+        within(
+            self.outlier_probability,
+            (0.0, 1.0),
+            "",
+            error("outlier_probability"),
+        )?;
+        within(
+            self.outlier_magnitude,
+            (0.0, 1.0),
+            "m",
+            error("outlier_magnitude"),
+        )?;
+        above(
+            self.max_range,
+            (0.0, MAX_RAY_RANGE),
+            "m",
+            error("max_range"),
+        )
     }
 }
 

@@ -70,23 +70,6 @@ pub(crate) fn invalid(
     }
 }
 
-/// Checks that `value` is finite and strictly positive.
-pub(crate) fn check_positive(
-    section: &'static str,
-    field: &'static str,
-    value: f64,
-) -> Result<(), ExperimentError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(
-            section,
-            field,
-            format!("must be finite and > 0, got {value}"),
-        ))
-    }
-}
-
 /// Checks that every entry of `values` is finite.
 pub(crate) fn check_finite(
     section: &'static str,

@@ -5,9 +5,10 @@ use std::f64::consts::PI;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use super::error::{check_finite, check_positive, invalid, ExperimentError};
+use super::error::{invalid, ExperimentError};
 use super::surface::ForearmSurface;
 use crate::path::DesiredPath;
+use crate::scenario::{above, within};
 
 /// The configuration name used in error messages.
 const SECTION: &str = "raster";
@@ -33,15 +34,19 @@ const AREA_CELLS_MAX: usize = 1000;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RasterConfig {
-    /// Length of each line along the axis (m). Default 0.034.
+    /// Length of each line along the axis (m). Default 0.034. Valid: (0, 1] m.
     pub axial_length: f64,
-    /// Extent of the raster across the lines, in arc length s (m). Default 0.024.
+    /// Extent of the raster across the lines, in arc length s (m). Default 0.024. Valid: (0, 1] m
+    /// (and within the cylinder, |s| < π R, checked on generation).
     pub arc_width: f64,
     /// Distance between neighbouring lines in s (m), twice the turnaround radius. Default 1.0e-3.
+    /// Valid: [1e-5, 0.1] m, with at most 10⁶ lines.
     pub line_spacing: f64,
     /// Largest distance between consecutive path points on the surface (m). Default 0.25e-3.
+    /// Valid: [1e-6, 0.1] m, with at most 10⁶ points in the raster.
     pub point_spacing: f64,
-    /// Centre (a, s) of the raster in surface coordinates (m). Default (0, 0).
+    /// Centre (a, s) of the raster in surface coordinates (m). Default (0, 0). Valid: each
+    /// coordinate in [−10, 10] m.
     pub centre: [f64; 2],
 }
 
@@ -74,16 +79,20 @@ pub struct PrintPath {
 }
 
 impl RasterConfig {
-    /// Checks every field.
+    /// Checks every field against its documented range, and the raster's line and point counts.
     ///
     /// # Errors
-    /// [`ExperimentError::InvalidParameter`] naming the first bad field.
+    /// [`ExperimentError::InvalidParameter`] naming the first bad field, its valid range and the
+    /// value.
     pub fn validate(&self) -> Result<(), ExperimentError> {
-        check_positive(SECTION, "axial_length", self.axial_length)?;
-        check_positive(SECTION, "arc_width", self.arc_width)?;
-        check_positive(SECTION, "line_spacing", self.line_spacing)?;
-        check_positive(SECTION, "point_spacing", self.point_spacing)?;
-        check_finite(SECTION, "centre", &self.centre)?;
+        let error = |field| move |reason| invalid(SECTION, field, reason);
+        above(self.axial_length, (0.0, 1.0), "m", error("axial_length"))?;
+        above(self.arc_width, (0.0, 1.0), "m", error("arc_width"))?;
+        within(self.line_spacing, (1e-5, 0.1), "m", error("line_spacing"))?;
+        within(self.point_spacing, (1e-6, 0.1), "m", error("point_spacing"))?;
+        for v in self.centre {
+            within(v, (-10.0, 10.0), "m", error("centre"))?;
+        }
         let lines = self.arc_width / self.line_spacing + 1.0;
         if lines > MAX_POINTS {
             return Err(invalid(

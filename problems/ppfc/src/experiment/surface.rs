@@ -5,7 +5,8 @@ use nalgebra::{
 };
 use serde::{Deserialize, Serialize};
 
-use super::error::{check_finite, check_positive, invalid, ExperimentError};
+use super::error::{check_finite, invalid, ExperimentError};
+use crate::scenario::within;
 
 /// Range (m) searched by [`ForearmSurface::ray_distance`].
 pub const DEFAULT_RAY_RANGE: f64 = 0.1;
@@ -35,17 +36,21 @@ const SECTION: &str = "surface";
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SurfaceConfig {
-    /// Cylinder radius R (m). Default 0.040.
+    /// Cylinder radius R (m). Default 0.040. Valid: [1e-3, 1] m (a finger to a torso).
     pub radius: f64,
     /// A point of the cylinder's axis (m, base frame), the origin of a. Default (0.45, 0, 0.20).
+    /// Valid: each component in [−10, 10] m.
     pub axis_origin: [f64; 3],
     /// Direction of the axis (base frame, normalised on use; must not be vertical). Default +y.
+    /// Valid: finite components, a non-zero finite length, not within 1e-6 of vertical.
     pub axis_direction: [f64; 3],
     /// Bump height b (m), added to the radius; negative for a dent (> −R). Default 0.004.
+    /// Valid: [−0.1, 0.1] m and > −R.
     pub bump_height: f64,
-    /// Bump width σ (m). Default 0.008.
+    /// Bump width σ (m). Default 0.008. Valid: [1e-4, 1] m.
     pub bump_width: f64,
     /// Bump centre (a_b, s_b) in surface coordinates (m). Default (0, 0), the top of the patch.
+    /// Valid: each coordinate in [−10, 10] m.
     pub bump_centre: [f64; 2],
 }
 
@@ -63,13 +68,17 @@ impl Default for SurfaceConfig {
 }
 
 impl SurfaceConfig {
-    /// Checks every field.
+    /// Checks every field against its documented range.
     ///
     /// # Errors
-    /// [`ExperimentError::InvalidParameter`] naming the first bad field.
+    /// [`ExperimentError::InvalidParameter`] naming the first bad field, its valid range and the
+    /// value.
     pub fn validate(&self) -> Result<(), ExperimentError> {
-        check_positive(SECTION, "radius", self.radius)?;
-        check_finite(SECTION, "axis_origin", &self.axis_origin)?;
+        let error = |field| move |reason| invalid(SECTION, field, reason);
+        within(self.radius, (1e-3, 1.0), "m", error("radius"))?;
+        for v in self.axis_origin {
+            within(v, (-10.0, 10.0), "m", error("axis_origin"))?;
+        }
         check_finite(SECTION, "axis_direction", &self.axis_direction)?;
         let axis = Vector3::from(self.axis_direction);
         let norm = axis.norm();
@@ -87,7 +96,7 @@ impl SurfaceConfig {
                 "must not be vertical: the arc coordinate is measured from the base +z".into(),
             ));
         }
-        check_finite(SECTION, "bump_height", &[self.bump_height])?;
+        within(self.bump_height, (-0.1, 0.1), "m", error("bump_height"))?;
         if self.bump_height <= -self.radius {
             return Err(invalid(
                 SECTION,
@@ -98,8 +107,11 @@ impl SurfaceConfig {
                 ),
             ));
         }
-        check_positive(SECTION, "bump_width", self.bump_width)?;
-        check_finite(SECTION, "bump_centre", &self.bump_centre)
+        within(self.bump_width, (1e-4, 1.0), "m", error("bump_width"))?;
+        for v in self.bump_centre {
+            within(v, (-10.0, 10.0), "m", error("bump_centre"))?;
+        }
+        Ok(())
     }
 }
 
