@@ -3,11 +3,20 @@
 
 use nalgebra::Isometry3;
 
-use crate::error::KinematicsError;
+use crate::error::{KinematicsError, LimitKind};
 use crate::joint::JointKind;
+use crate::limit_source::{LimitSource, LimitSources};
 use crate::limits::JointLimits;
 use crate::transform::RigidTransform;
 use crate::workspace::KinematicsWorkspace;
+
+/// Largest reach accepted for a chain (m): the sum of the lengths of its
+/// constant offsets from base to tip link (joint origins, fixed joints
+/// folded in) and of its prismatic joints' travel, max(|min|, |max|). No
+/// robot comes near 1000 km, and the bound keeps every position, Jacobian
+/// and rate derivative finite, far from floating-point overflow. The tool
+/// ([`Chain::with_tool`]) is not counted.
+pub const MAX_CHAIN_REACH: f64 = 1.0e6;
 
 /// A serial kinematic chain from a base link to a tool frame attached to a
 /// tip link, with n ≥ 1 revolute, continuous or prismatic joints.
@@ -61,6 +70,9 @@ pub struct Chain {
     /// `last_joint_to_tip · tool`, what the evaluation applies.
     pub(crate) last_joint_to_tool: RigidTransform,
     pub(crate) limits: JointLimits,
+    /// Where each acceleration and jerk limit came from; `Unknown` exactly
+    /// where the limit is infinite.
+    pub(crate) limit_sources: LimitSources,
 }
 
 impl Chain {
@@ -78,18 +90,47 @@ impl Chain {
 
     /// Replaces all joint limits.
     ///
+    /// The [`limit_sources`](Self::limit_sources) follow: an acceleration or
+    /// jerk entry equal to the current one keeps its source, an infinite
+    /// one becomes [`LimitSource::Unknown`] and any other
+    /// [`LimitSource::Explicit`].
+    ///
     /// # Errors
     /// [`KinematicsError::LimitsLength`] if a table does not have
     /// [`dof`](Self::dof) entries, [`KinematicsError::InvalidLimit`] (naming
-    /// the joint) if an entry is invalid; see [`JointLimits`] for the rules.
+    /// the joint) if an entry is invalid; see [`JointLimits`] for the rules;
+    /// [`KinematicsError::ChainReachTooLarge`] if prismatic travel makes the
+    /// chain reach farther than [`MAX_CHAIN_REACH`].
     pub fn with_limits(mut self, limits: JointLimits) -> Result<Chain, KinematicsError> {
         limits.validate(&self.joint_names, &self.joint_kinds)?;
+        self.check_reach(&limits)?;
+        let follow = |new: &[f64], old: &[f64], sources: &mut [LimitSource]| {
+            for ((new, old), source) in new.iter().zip(old).zip(sources) {
+                if new.is_infinite() {
+                    *source = LimitSource::Unknown;
+                } else if new != old {
+                    *source = LimitSource::Explicit;
+                }
+            }
+        };
+        follow(
+            &limits.acceleration_max,
+            &self.limits.acceleration_max,
+            &mut self.limit_sources.acceleration,
+        );
+        follow(
+            &limits.jerk_max,
+            &self.limits.jerk_max,
+            &mut self.limit_sources.jerk,
+        );
         self.limits = limits;
         Ok(self)
     }
 
-    /// Replaces the acceleration and jerk limits (which URDF 1.0 cannot hold)
-    /// from a per-robot side table, keeping position and velocity limits.
+    /// Replaces the acceleration and jerk limits from a per-robot side
+    /// table (rad/s² and rad/s³, or m/s² and m/s³ for prismatic joints),
+    /// keeping position and velocity limits. Sources as in
+    /// [`with_limits`](Self::with_limits).
     ///
     /// # Errors
     /// As [`with_limits`](Self::with_limits).
@@ -106,6 +147,86 @@ impl Chain {
         self.with_limits(limits)
     }
 
+    /// Fills every still unknown (infinite) acceleration limit with
+    /// `acceleration` and every unknown jerk limit with `jerk`, recording
+    /// [`LimitSource::Default`]; known limits are kept. The same value
+    /// serves every joint, in its coordinate's units: rad/s² and rad/s³ for
+    /// rotational joints, m/s² and m/s³ for prismatic ones. Afterwards
+    /// [`has_unknown_rate_limits`](Self::has_unknown_rate_limits) is false.
+    ///
+    /// # Errors
+    /// [`KinematicsError::InvalidDefaultLimit`] if `acceleration` or `jerk`
+    /// is not finite and > 0.
+    pub fn with_default_rate_limits(
+        mut self,
+        acceleration: f64,
+        jerk: f64,
+    ) -> Result<Chain, KinematicsError> {
+        for (kind, value) in [
+            (LimitKind::Acceleration, acceleration),
+            (LimitKind::Jerk, jerk),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(KinematicsError::InvalidDefaultLimit { kind, value });
+            }
+        }
+        let fill = |values: &mut [f64], sources: &mut [LimitSource], default: f64| {
+            for (value, source) in values.iter_mut().zip(sources) {
+                if value.is_infinite() {
+                    *value = default;
+                    *source = LimitSource::Default;
+                }
+            }
+        };
+        fill(
+            &mut self.limits.acceleration_max,
+            &mut self.limit_sources.acceleration,
+            acceleration,
+        );
+        fill(
+            &mut self.limits.jerk_max,
+            &mut self.limit_sources.jerk,
+            jerk,
+        );
+        Ok(self)
+    }
+
+    /// Where each acceleration and jerk limit came from (URDF, a known
+    /// robot's published table, a default, the caller), one entry per joint.
+    pub fn limit_sources(&self) -> &LimitSources {
+        &self.limit_sources
+    }
+
+    /// Whether some joint has no acceleration or no jerk limit (an infinite
+    /// entry, source [`LimitSource::Unknown`]).
+    pub fn has_unknown_rate_limits(&self) -> bool {
+        self.limits
+            .acceleration_max
+            .iter()
+            .chain(&self.limits.jerk_max)
+            .any(|value| value.is_infinite())
+    }
+
+    /// The joints without an acceleration or jerk limit: (joint index,
+    /// [`LimitKind::Acceleration`] or [`LimitKind::Jerk`]), acceleration
+    /// entries first, each in joint order. Empty when
+    /// [`has_unknown_rate_limits`](Self::has_unknown_rate_limits) is false.
+    pub fn unknown_rate_limits(&self) -> Vec<(usize, LimitKind)> {
+        [
+            (LimitKind::Acceleration, &self.limits.acceleration_max),
+            (LimitKind::Jerk, &self.limits.jerk_max),
+        ]
+        .into_iter()
+        .flat_map(|(kind, values)| {
+            values
+                .iter()
+                .enumerate()
+                .filter(|(_, value)| value.is_infinite())
+                .map(move |(index, _)| (index, kind))
+        })
+        .collect()
+    }
+
     /// Number of joints n (≥ 1), the length of q and q̇.
     pub fn dof(&self) -> usize {
         self.joint_names.len()
@@ -119,6 +240,39 @@ impl Chain {
     /// Kinds of the movable joints, base to tip.
     pub fn joint_kinds(&self) -> &[JointKind] {
         &self.joint_kinds
+    }
+
+    /// Refuses a chain that, with `limits`, reaches farther than
+    /// [`MAX_CHAIN_REACH`].
+    ///
+    /// # Errors
+    /// [`KinematicsError::ChainReachTooLarge`].
+    pub(crate) fn check_reach(&self, limits: &JointLimits) -> Result<(), KinematicsError> {
+        let offsets: f64 = self
+            .joint_placements
+            .iter()
+            .chain([&self.last_joint_to_tip])
+            .map(|placement| placement.translation.norm())
+            .sum();
+        let travel: f64 = self
+            .joint_kinds
+            .iter()
+            .zip(limits.position_min.iter().zip(&limits.position_max))
+            .filter(|(kind, _)| **kind == JointKind::Prismatic)
+            .map(|(_, (lower, upper))| lower.abs().max(upper.abs()))
+            .sum();
+        let reach = offsets + travel;
+        // Written so that a NaN reach is refused too.
+        if reach <= MAX_CHAIN_REACH {
+            Ok(())
+        } else {
+            Err(KinematicsError::ChainReachTooLarge {
+                base: self.base_link.clone(),
+                tip: self.tip_link.clone(),
+                reach,
+                limit: MAX_CHAIN_REACH,
+            })
+        }
     }
 
     /// The joint limits, one entry per joint.

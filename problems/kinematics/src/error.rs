@@ -89,6 +89,79 @@ pub enum KinematicsError {
         source: urdf_rs::UrdfError,
     },
 
+    /// The URDF text is longer than [`URDF_MAX_BYTES`](crate::URDF_MAX_BYTES);
+    /// refused before it is read (a file) or parsed.
+    #[error("{origin} has at least {bytes} bytes, more than the limit of {limit} bytes")]
+    UrdfTooLarge {
+        /// Where the text came from.
+        origin: UrdfSource,
+        /// Its size as far as it was measured (bytes): the file's size, the
+        /// string's length, or the limit + 1 for a stream that kept growing.
+        bytes: u64,
+        /// The limit, [`URDF_MAX_BYTES`](crate::URDF_MAX_BYTES) (bytes).
+        limit: u64,
+    },
+
+    /// An element of the URDF is nested deeper than
+    /// [`URDF_MAX_DEPTH`](crate::URDF_MAX_DEPTH); refused before parsing.
+    #[error(
+        "element `<{element}>` at line {line} of {origin} is nested deeper than {limit} elements"
+    )]
+    UrdfTooDeep {
+        /// Where the text came from.
+        origin: UrdfSource,
+        /// The first element that is too deep.
+        element: String,
+        /// Its line (1-based).
+        line: usize,
+        /// The limit, [`URDF_MAX_DEPTH`](crate::URDF_MAX_DEPTH).
+        limit: usize,
+    },
+
+    /// The URDF's XML structure is broken in a way the pre-scan cannot follow
+    /// (an end tag that does not match, an unterminated comment, tag or
+    /// attribute, …); refused before parsing.
+    #[error("malformed {origin} at line {line}: {detail}")]
+    UrdfSyntax {
+        /// Where the text came from.
+        origin: UrdfSource,
+        /// The line (1-based) where the problem was found.
+        line: usize,
+        /// What is wrong.
+        detail: &'static str,
+    },
+
+    /// A rate-limit attribute (`acceleration`, `deceleration` or `jerk`) of a
+    /// joint's `<limit>` is not a number.
+    #[error("joint `{joint}` at line {line} of {origin}: <limit {attribute}=\"{value}\"> is not a number")]
+    InvalidLimitAttribute {
+        /// Where the text came from.
+        origin: UrdfSource,
+        /// The joint's name.
+        joint: String,
+        /// The attribute's name.
+        attribute: &'static str,
+        /// The attribute's value as written.
+        value: String,
+        /// The line (1-based) of the attribute.
+        line: usize,
+    },
+
+    /// The joints the pre-scan found in the text are not the ones urdf-rs
+    /// parsed (count or names differ), so the rate limits read from the text
+    /// cannot be assigned to joints.
+    #[error("{origin}: the <joint> elements read for their rate limits ({scanned}) do not match the {parsed} parsed joints (first difference at joint index {index})")]
+    UrdfJointMismatch {
+        /// Where the text came from.
+        origin: UrdfSource,
+        /// Number of `<joint>` children of the root element in the text.
+        scanned: usize,
+        /// Number of joints urdf-rs parsed.
+        parsed: usize,
+        /// Index (document order) of the first joint that differs.
+        index: usize,
+    },
+
     /// The URDF describes no tree: a link is the child of several joints, or
     /// the joints form a cycle.
     #[error("URDF is not a tree at link `{link}`: {detail}")]
@@ -178,6 +251,34 @@ pub enum KinematicsError {
         kind: LimitKind,
         /// What is wrong, with the offending value(s).
         detail: String,
+    },
+
+    /// A default rate limit given to
+    /// [`Chain::with_default_rate_limits`](crate::Chain::with_default_rate_limits)
+    /// is not finite and positive.
+    #[error("default {kind} limit {value} must be finite and > 0")]
+    InvalidDefaultLimit {
+        /// Which limit ([`LimitKind::Acceleration`] or [`LimitKind::Jerk`]).
+        kind: LimitKind,
+        /// The value that was given.
+        value: f64,
+    },
+
+    /// The chain could reach farther than
+    /// [`MAX_CHAIN_REACH`](crate::MAX_CHAIN_REACH) from its base (or the sum
+    /// overflows): its joint origins or prismatic travel are not those of a
+    /// robot, and its kinematics could overflow to infinity.
+    #[error("the chain from `{base}` to `{tip}` reaches up to {reach} m (joint offsets plus prismatic travel), more than the limit of {limit} m")]
+    ChainReachTooLarge {
+        /// The base link.
+        base: String,
+        /// The tip link.
+        tip: String,
+        /// The sum of the joint offsets and prismatic travel (m), possibly
+        /// infinite.
+        reach: f64,
+        /// The limit, [`MAX_CHAIN_REACH`](crate::MAX_CHAIN_REACH) (m).
+        limit: f64,
     },
 
     /// A limits table does not have one entry per joint.

@@ -21,6 +21,21 @@
 //!   j_{p,j} = z_j, j_{r,j} = 0 for a prismatic joint, with z_j, o_j the
 //!   joint's axis and origin in the base frame.
 //!
+//! # Loading URDF safely
+//! [`Chain::from_urdf_str`] and [`Chain::from_urdf_file`] pre-scan the text
+//! in one linear pass before urdf-rs sees it: text over [`URDF_MAX_BYTES`],
+//! elements nested deeper than [`URDF_MAX_DEPTH`] and XML structure the scan
+//! cannot follow are errors ([`KinematicsError::UrdfTooLarge`],
+//! [`KinematicsError::UrdfTooDeep`], [`KinematicsError::UrdfSyntax`]), never
+//! a stack overflow or a quadratic parse. The same scan reads `<limit
+//! acceleration deceleration jerk>` whatever the URDF's `version` (urdf-rs
+//! keeps them only from version 1.2). A chain whose joints are the Panda's
+//! gets the Panda's published acceleration and jerk tables where its URDF
+//! gives none; [`Chain::limit_sources`] says for every limit whether it came
+//! from the URDF, a known robot, a stated default
+//! ([`Chain::with_default_rate_limits`]) or the caller, or is unknown
+//! ([`Chain::has_unknown_rate_limits`]).
+//!
 //! # Derivative of J(q) q̇
 //! [`Chain::jacobian_rate_derivative`] returns the 3 × n matrices
 //! ∂(Jp q̇)/∂q = Σ_j (∂j_{p,j}/∂q) q̇_j and ∂(Jr q̇)/∂q, whose column l is the
@@ -67,18 +82,22 @@ mod chain;
 mod error;
 mod evaluation;
 mod joint;
+mod limit_source;
 mod limits;
 mod panda;
 mod transform;
 mod urdf_chain;
+mod urdf_scan;
 mod workspace;
 
-pub use chain::Chain;
+pub use chain::{Chain, MAX_CHAIN_REACH};
 pub use error::{KinematicsError, LimitKind, LinkRole, UrdfSource};
 pub use joint::JointKind;
+pub use limit_source::{LimitSource, LimitSources};
 pub use limits::JointLimits;
 pub use panda::{
     PANDA_ACCELERATION_MAX, PANDA_BASE_LINK, PANDA_DOF, PANDA_JERK_MAX, PANDA_READY,
-    PANDA_TIP_LINK, PANDA_URDF,
+    PANDA_ROBOT_NAME, PANDA_TIP_LINK, PANDA_URDF,
 };
+pub use urdf_scan::{URDF_MAX_BYTES, URDF_MAX_DEPTH};
 pub use workspace::KinematicsWorkspace;

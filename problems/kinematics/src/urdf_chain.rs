@@ -1,7 +1,10 @@
-//! Building a [`Chain`] from a URDF: finding the joint path from base to tip,
-//! folding fixed joints, aligning joint axes and reading limits.
+//! Building a [`Chain`] from a URDF: bounding and pre-scanning the text,
+//! finding the joint path from base to tip, folding fixed joints, aligning
+//! joint axes and reading limits (with their sources).
 
 use std::collections::HashMap;
+use std::fs::File;
+use std::io::Read;
 use std::path::Path;
 
 use nalgebra::{Isometry3, Vector3};
@@ -10,59 +13,89 @@ use urdf_rs::{Joint, JointType, Robot};
 use crate::chain::Chain;
 use crate::error::{KinematicsError, LinkRole, UrdfSource};
 use crate::joint::JointKind;
+use crate::limit_source::{known_robot, LimitSource, LimitSources};
 use crate::limits::JointLimits;
 use crate::transform::{rotation_with_z_along, RigidTransform};
+use crate::urdf_scan::{check_size, scan, URDF_MAX_BYTES};
 
 impl Chain {
     /// Parses URDF text and builds the chain from link `base` to link `tip`
-    /// (identity tool). Position and velocity limits come from the URDF's
-    /// `<limit>` elements; acceleration and jerk limits from URDF 1.2
-    /// `<limit acceleration jerk>` attributes where present, otherwise
-    /// `f64::INFINITY` (unknown) until set with
-    /// [`with_acceleration_and_jerk_limits`](Self::with_acceleration_and_jerk_limits)
-    /// or [`with_limits`](Self::with_limits).
+    /// (identity tool).
+    ///
+    /// Before the text reaches the parser, a linear pre-scan refuses text
+    /// longer than [`URDF_MAX_BYTES`](crate::URDF_MAX_BYTES), elements
+    /// nested deeper than [`URDF_MAX_DEPTH`](crate::URDF_MAX_DEPTH) and XML
+    /// structure it cannot follow, so no input overflows the parser's stack
+    /// or takes it quadratic time.
+    ///
+    /// Limits: position and velocity limits come from the URDF's `<limit>`
+    /// elements. Acceleration and jerk limits come from their
+    /// `acceleration`, `deceleration` (the acceleration limit is the smaller
+    /// of the two) and `jerk` attributes whatever the URDF's `version`
+    /// (urdf-rs alone keeps them only for `version="1.2"` or later); where a
+    /// joint has none, from the published table of a known robot whose joint
+    /// names are exactly the chain's (the Franka Emika Panda's
+    /// `panda_joint1` … `panda_joint7`: [`PANDA_ACCELERATION_MAX`](crate::PANDA_ACCELERATION_MAX),
+    /// [`PANDA_JERK_MAX`](crate::PANDA_JERK_MAX)); otherwise they stay
+    /// `f64::INFINITY` (unknown), see
+    /// [`has_unknown_rate_limits`](Self::has_unknown_rate_limits) and
+    /// [`with_default_rate_limits`](Self::with_default_rate_limits).
+    /// [`limit_sources`](Self::limit_sources) says which applied where.
     ///
     /// # Errors
-    /// [`KinematicsError::MalformedUrdf`] with the parser's message, and every
-    /// error of [`from_urdf_robot`](Self::from_urdf_robot).
+    /// [`KinematicsError::UrdfTooLarge`], [`KinematicsError::UrdfTooDeep`],
+    /// [`KinematicsError::UrdfSyntax`] and
+    /// [`KinematicsError::InvalidLimitAttribute`] from the pre-scan,
+    /// [`KinematicsError::MalformedUrdf`] with the parser's message,
+    /// [`KinematicsError::UrdfJointMismatch`] if scan and parser disagree on
+    /// the joints, and every error of
+    /// [`from_urdf_robot`](Self::from_urdf_robot). All name the text as
+    /// [`UrdfSource::Text`].
     pub fn from_urdf_str(urdf: &str, base: &str, tip: &str) -> Result<Chain, KinematicsError> {
-        let robot =
-            urdf_rs::read_from_string(urdf).map_err(|source| KinematicsError::MalformedUrdf {
-                origin: UrdfSource::Text,
-                source,
-            })?;
-        Self::from_urdf_robot(&robot, base, tip)
+        from_text(urdf, UrdfSource::Text, base, tip)
     }
 
     /// Reads a URDF file and builds the chain from link `base` to link `tip`,
-    /// as [`from_urdf_str`](Self::from_urdf_str).
+    /// as [`from_urdf_str`](Self::from_urdf_str). A file larger than
+    /// [`URDF_MAX_BYTES`](crate::URDF_MAX_BYTES) is refused from its metadata,
+    /// before it is read, and at most that many bytes (+ 1) are ever read.
     ///
     /// # Errors
-    /// [`KinematicsError::UrdfRead`] if the file cannot be read,
-    /// [`KinematicsError::MalformedUrdf`] naming the file and carrying the
-    /// parser's message, and every error of
-    /// [`from_urdf_robot`](Self::from_urdf_robot).
+    /// [`KinematicsError::UrdfRead`] if the file cannot be opened or read
+    /// (or is not UTF-8), and every error of
+    /// [`from_urdf_str`](Self::from_urdf_str), naming the file
+    /// ([`UrdfSource::File`]).
     pub fn from_urdf_file(
         path: impl AsRef<Path>,
         base: &str,
         tip: &str,
     ) -> Result<Chain, KinematicsError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| KinematicsError::UrdfRead {
+        let origin = UrdfSource::File(path.to_path_buf());
+        let read_error = |source| KinematicsError::UrdfRead {
             path: path.to_path_buf(),
             source,
-        })?;
-        let robot =
-            urdf_rs::read_from_string(&text).map_err(|source| KinematicsError::MalformedUrdf {
-                origin: UrdfSource::File(path.to_path_buf()),
-                source,
-            })?;
-        Self::from_urdf_robot(&robot, base, tip)
+        };
+        let file = File::open(path).map_err(read_error)?;
+        check_size(file.metadata().map_err(read_error)?.len(), &origin)?;
+        // The metadata may not tell (a pipe, a file still growing): never
+        // read more than one byte over the limit.
+        let mut text = String::new();
+        file.take(URDF_MAX_BYTES as u64 + 1)
+            .read_to_string(&mut text)
+            .map_err(read_error)?;
+        from_text(&text, origin, base, tip)
     }
 
     /// Builds the chain from link `base` to link `tip` of an already parsed
     /// URDF, as [`from_urdf_str`](Self::from_urdf_str). Only the joints on
     /// the path matter; other branches of the tree are ignored.
+    ///
+    /// The parsed [`Robot`] holds acceleration and jerk limits only if the
+    /// text said `version="1.2"` or later (urdf-rs drops them otherwise, and
+    /// the text is gone): prefer [`from_urdf_str`](Self::from_urdf_str) or
+    /// [`from_urdf_file`](Self::from_urdf_file), which read them from the
+    /// text. Known robots get their published tables here too.
     ///
     /// # Errors
     /// - [`KinematicsError::LinkNotFound`]: `base` or `tip` is not a link.
@@ -76,106 +109,220 @@ impl Chain {
     ///   degenerate joint geometry on the path.
     /// - [`KinematicsError::NoMovableJoint`]: the path has no movable joint.
     /// - [`KinematicsError::InvalidLimit`]: missing or invalid URDF limits.
+    /// - [`KinematicsError::ChainReachTooLarge`]: joint offsets and prismatic
+    ///   travel sum to more than [`MAX_CHAIN_REACH`](crate::MAX_CHAIN_REACH).
     pub fn from_urdf_robot(robot: &Robot, base: &str, tip: &str) -> Result<Chain, KinematicsError> {
-        for (link, role) in [(base, LinkRole::Base), (tip, LinkRole::Tip)] {
-            if !robot.links.iter().any(|candidate| candidate.name == link) {
-                return Err(KinematicsError::LinkNotFound {
-                    link: link.to_owned(),
-                    role,
-                });
-            }
-        }
-        let path = joint_path(robot, base, tip)?;
-
-        let mut joint_names = Vec::new();
-        let mut joint_kinds = Vec::new();
-        let mut joint_placements = Vec::new();
-        let mut position_min = Vec::new();
-        let mut position_max = Vec::new();
-        let mut velocity_max = Vec::new();
-        let mut acceleration_max = Vec::new();
-        let mut jerk_max = Vec::new();
-        // Constant transform accumulated since the last movable joint's frame.
-        let mut pending = RigidTransform::identity();
-        for joint in path {
-            let origin = joint_origin(joint)?;
-            let kind = match joint.joint_type {
-                JointType::Fixed => {
-                    pending = pending.then(&origin);
-                    continue;
-                }
-                JointType::Revolute => JointKind::Revolute,
-                JointType::Continuous => JointKind::Continuous,
-                JointType::Prismatic => JointKind::Prismatic,
-                JointType::Floating => return Err(unsupported(joint, "floating")),
-                JointType::Planar => return Err(unsupported(joint, "planar")),
-                JointType::Spherical => return Err(unsupported(joint, "spherical")),
-            };
-            if let Some(mimic) = &joint.mimic {
-                return Err(KinematicsError::MimicJoint {
-                    joint: joint.name.clone(),
-                    leader: mimic.joint.clone(),
-                });
-            }
-            let alignment = rotation_with_z_along(&unit_axis(joint)?);
-            joint_placements.push(
-                pending
-                    .then(&origin)
-                    .then(&RigidTransform::from_rotation(alignment)),
-            );
-            pending = RigidTransform::from_rotation(alignment.transpose());
-
-            let limit = &joint.limit;
-            let (lower, upper) = if kind.has_position_limits() {
-                (limit.lower, limit.upper)
-            } else {
-                (f64::NEG_INFINITY, f64::INFINITY)
-            };
-            joint_names.push(joint.name.clone());
-            joint_kinds.push(kind);
-            position_min.push(lower);
-            position_max.push(upper);
-            velocity_max.push(limit.velocity);
-            acceleration_max.push(limit.acceleration);
-            jerk_max.push(limit.jerk);
-        }
-        if joint_names.is_empty() {
-            return Err(KinematicsError::NoMovableJoint {
-                base: base.to_owned(),
-                tip: tip.to_owned(),
-            });
-        }
-        let limits = JointLimits {
-            position_min,
-            position_max,
-            velocity_max,
-            acceleration_max,
-            jerk_max,
-        };
-        limits.validate(&joint_names, &joint_kinds)?;
-        Ok(Chain {
-            base_link: base.to_owned(),
-            tip_link: tip.to_owned(),
-            joint_names,
-            joint_kinds,
-            joint_placements,
-            last_joint_to_tip: pending,
-            tool: Isometry3::identity(),
-            last_joint_to_tool: pending,
-            limits,
-        })
+        let rates: Vec<RateLimits> = robot
+            .joints
+            .iter()
+            .map(|joint| RateLimits {
+                acceleration: smaller(joint.limit.acceleration, joint.limit.deceleration),
+                jerk: joint.limit.jerk,
+            })
+            .collect();
+        build(robot, &rates, base, tip)
     }
 }
 
-/// The joints from `base` down to `tip`, in that order.
-fn joint_path<'robot>(
-    robot: &'robot Robot,
+/// Acceleration and jerk limit of one URDF joint (infinite: not given).
+struct RateLimits {
+    /// rad/s² or m/s².
+    acceleration: f64,
+    /// rad/s³ or m/s³.
+    jerk: f64,
+}
+
+/// The smaller of two limits, NaN if either is (so that validation refuses
+/// it rather than `f64::min` silently dropping it).
+fn smaller(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.min(b)
+    }
+}
+
+/// Pre-scans `text`, parses it and builds the chain with the rate limits
+/// read by the scan.
+fn from_text(
+    text: &str,
+    origin: UrdfSource,
     base: &str,
     tip: &str,
-) -> Result<Vec<&'robot Joint>, KinematicsError> {
-    let mut parent_joint: HashMap<&str, &Joint> = HashMap::with_capacity(robot.joints.len());
-    for joint in &robot.joints {
-        if parent_joint.insert(&joint.child.link, joint).is_some() {
+) -> Result<Chain, KinematicsError> {
+    let scanned = scan(text, &origin)?;
+    let robot =
+        urdf_rs::read_from_string(text).map_err(|source| KinematicsError::MalformedUrdf {
+            origin: origin.clone(),
+            source,
+        })?;
+    if let Some(index) = (0..scanned.len().max(robot.joints.len())).find(|&index| {
+        match (scanned.get(index), robot.joints.get(index)) {
+            (Some(scanned), Some(parsed)) => scanned.name != parsed.name,
+            _ => true,
+        }
+    }) {
+        return Err(KinematicsError::UrdfJointMismatch {
+            origin,
+            scanned: scanned.len(),
+            parsed: robot.joints.len(),
+            index,
+        });
+    }
+    let unknown = f64::INFINITY;
+    let rates: Vec<RateLimits> = scanned
+        .iter()
+        .map(|joint| RateLimits {
+            acceleration: smaller(
+                joint.acceleration.unwrap_or(unknown),
+                joint.deceleration.unwrap_or(unknown),
+            ),
+            jerk: joint.jerk.unwrap_or(unknown),
+        })
+        .collect();
+    build(&robot, &rates, base, tip)
+}
+
+/// Builds the chain from `base` to `tip`; `rates[i]` holds the rate limits of
+/// `robot.joints[i]`.
+fn build(
+    robot: &Robot,
+    rates: &[RateLimits],
+    base: &str,
+    tip: &str,
+) -> Result<Chain, KinematicsError> {
+    for (link, role) in [(base, LinkRole::Base), (tip, LinkRole::Tip)] {
+        if !robot.links.iter().any(|candidate| candidate.name == link) {
+            return Err(KinematicsError::LinkNotFound {
+                link: link.to_owned(),
+                role,
+            });
+        }
+    }
+    let path = joint_path(robot, base, tip)?;
+
+    let mut joint_names = Vec::new();
+    let mut joint_kinds = Vec::new();
+    let mut joint_placements = Vec::new();
+    let mut position_min = Vec::new();
+    let mut position_max = Vec::new();
+    let mut velocity_max = Vec::new();
+    let mut acceleration_max = Vec::new();
+    let mut jerk_max = Vec::new();
+    // Constant transform accumulated since the last movable joint's frame.
+    let mut pending = RigidTransform::identity();
+    for index in path {
+        let joint = &robot.joints[index];
+        let origin = joint_origin(joint)?;
+        let kind = match joint.joint_type {
+            JointType::Fixed => {
+                pending = pending.then(&origin);
+                continue;
+            }
+            JointType::Revolute => JointKind::Revolute,
+            JointType::Continuous => JointKind::Continuous,
+            JointType::Prismatic => JointKind::Prismatic,
+            JointType::Floating => return Err(unsupported(joint, "floating")),
+            JointType::Planar => return Err(unsupported(joint, "planar")),
+            JointType::Spherical => return Err(unsupported(joint, "spherical")),
+        };
+        if let Some(mimic) = &joint.mimic {
+            return Err(KinematicsError::MimicJoint {
+                joint: joint.name.clone(),
+                leader: mimic.joint.clone(),
+            });
+        }
+        let alignment = rotation_with_z_along(&unit_axis(joint)?);
+        joint_placements.push(
+            pending
+                .then(&origin)
+                .then(&RigidTransform::from_rotation(alignment)),
+        );
+        pending = RigidTransform::from_rotation(alignment.transpose());
+
+        let limit = &joint.limit;
+        let (lower, upper) = if kind.has_position_limits() {
+            (limit.lower, limit.upper)
+        } else {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        };
+        let unknown = RateLimits {
+            acceleration: f64::INFINITY,
+            jerk: f64::INFINITY,
+        };
+        let rate = rates.get(index).unwrap_or(&unknown);
+        joint_names.push(joint.name.clone());
+        joint_kinds.push(kind);
+        position_min.push(lower);
+        position_max.push(upper);
+        velocity_max.push(limit.velocity);
+        acceleration_max.push(rate.acceleration);
+        jerk_max.push(rate.jerk);
+    }
+    if joint_names.is_empty() {
+        return Err(KinematicsError::NoMovableJoint {
+            base: base.to_owned(),
+            tip: tip.to_owned(),
+        });
+    }
+    let source_of = |value: &f64| {
+        if value.is_infinite() {
+            LimitSource::Unknown
+        } else {
+            LimitSource::Urdf
+        }
+    };
+    let mut limit_sources = LimitSources {
+        acceleration: acceleration_max.iter().map(source_of).collect(),
+        jerk: jerk_max.iter().map(source_of).collect(),
+    };
+    if let Some(robot) = known_robot(&joint_names) {
+        for (values, sources, table) in [
+            (
+                &mut acceleration_max,
+                &mut limit_sources.acceleration,
+                robot.acceleration_max,
+            ),
+            (&mut jerk_max, &mut limit_sources.jerk, robot.jerk_max),
+        ] {
+            for ((value, source), known) in values.iter_mut().zip(sources.iter_mut()).zip(table) {
+                if value.is_infinite() {
+                    *value = *known;
+                    *source = LimitSource::KnownRobot(robot.name);
+                }
+            }
+        }
+    }
+    let limits = JointLimits {
+        position_min,
+        position_max,
+        velocity_max,
+        acceleration_max,
+        jerk_max,
+    };
+    limits.validate(&joint_names, &joint_kinds)?;
+    let chain = Chain {
+        base_link: base.to_owned(),
+        tip_link: tip.to_owned(),
+        joint_names,
+        joint_kinds,
+        joint_placements,
+        last_joint_to_tip: pending,
+        tool: Isometry3::identity(),
+        last_joint_to_tool: pending,
+        limits,
+        limit_sources,
+    };
+    chain.check_reach(&chain.limits)?;
+    Ok(chain)
+}
+
+/// The indices in `robot.joints` of the joints from `base` down to `tip`, in
+/// that order.
+fn joint_path(robot: &Robot, base: &str, tip: &str) -> Result<Vec<usize>, KinematicsError> {
+    let mut parent_joint: HashMap<&str, usize> = HashMap::with_capacity(robot.joints.len());
+    for (index, joint) in robot.joints.iter().enumerate() {
+        if parent_joint.insert(&joint.child.link, index).is_some() {
             return Err(KinematicsError::NotATree {
                 link: joint.child.link.clone(),
                 detail: "it is the child of more than one joint",
@@ -185,7 +332,7 @@ fn joint_path<'robot>(
     let mut path = Vec::new();
     let mut link = tip;
     while link != base {
-        let Some(joint) = parent_joint.get(link) else {
+        let Some(&index) = parent_joint.get(link) else {
             return Err(KinematicsError::NoPath {
                 base: base.to_owned(),
                 tip: tip.to_owned(),
@@ -197,8 +344,8 @@ fn joint_path<'robot>(
                 detail: "the joints above it form a cycle",
             });
         }
-        path.push(*joint);
-        link = &joint.parent.link;
+        path.push(index);
+        link = &robot.joints[index].parent.link;
     }
     path.reverse();
     Ok(path)

@@ -7,3 +7,4 @@ mod finite_differences;
 mod panda_dh;
 mod support;
 mod urdf_loading;
+mod urdf_safety;

@@ -4,7 +4,8 @@
 use std::f64::consts::FRAC_PI_2;
 
 use mpc_kinematics::{
-    Chain, JointKind, PANDA_ACCELERATION_MAX, PANDA_DOF, PANDA_JERK_MAX, PANDA_READY,
+    Chain, JointKind, LimitSource, PANDA_ACCELERATION_MAX, PANDA_DOF, PANDA_JERK_MAX, PANDA_READY,
+    PANDA_ROBOT_NAME,
 };
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
@@ -153,11 +154,12 @@ fn panda_loads_from_file_like_the_embedded_copy() {
             pose(&embedded, &mut ws_embedded, &q)
         );
     }
-    // URDF 1.0 has no acceleration or jerk limits: unknown until given.
-    assert!(from_file
-        .limits()
-        .acceleration_max
-        .iter()
-        .chain(&from_file.limits().jerk_max)
-        .all(|limit| *limit == f64::INFINITY));
+    // The URDF (1.0) has no acceleration or jerk limits, but its joints are
+    // the Panda's: the published tables apply, and say so.
+    assert_eq!(from_file.limits(), embedded.limits());
+    let known = Some(LimitSource::KnownRobot(PANDA_ROBOT_NAME));
+    assert_eq!(from_file.limit_sources().uniform_acceleration(), known);
+    assert_eq!(from_file.limit_sources().uniform_jerk(), known);
+    assert_eq!(from_file.limit_sources(), embedded.limit_sources());
+    assert!(!from_file.has_unknown_rate_limits());
 }
