@@ -23,11 +23,14 @@ pub struct IcpResult {
 /// Point-to-point ICP (Besl & McKay 1992): the rigid transform that maps `source` onto `target`
 /// (points in m, same frame).
 ///
-/// Each iteration pairs every transformed source point with its closest target point (kd-tree
-/// built once over the target) and fits the rigid transform of the original source onto those
-/// pairs in closed form (Kabsch/Horn: SVD of the cross-covariance, with the reflection fix). The
-/// RMS never increases; a run stops when it decreases by at most `tolerance` (m) in one
-/// iteration, or after `max_iterations` fits.
+/// Each iteration pairs every transformed source point with its closest target point (a kd-tree
+/// built once over the distinct target points, in coordinates turned by a fixed rotation so that
+/// no axis is degenerate: O(N log N) to build and O(log N) per pairing for N target points, also
+/// when the target is a straight line, a flat path or a few points repeated many times) and
+/// fits the rigid transform of the original source onto those pairs in closed form
+/// (Kabsch/Horn: SVD of the cross-covariance, with the reflection fix). The RMS never
+/// increases; a run stops when it decreases by at most `tolerance` (m) in one iteration, or
+/// after `max_iterations` fits.
 ///
 /// Two initial registration states are run, as Besl & McKay recommend a set of them: the
 /// identity (right when the clouds are already close, e.g. a partial print) and the translation
@@ -55,10 +58,9 @@ pub fn icp(
             format!("must be ≥ 0 m, got {tolerance}"),
         ));
     }
-    let entries: Vec<[f64; 3]> = target.iter().map(|p| [p.x, p.y, p.z]).collect();
     let closest = ClosestPoints {
         target,
-        tree: ImmutableKdTree::new_from_slice(&entries),
+        tree: SearchTree::new(target, true),
     };
     let shift = Translation3::from(centroid(target) - centroid(source));
     let centroids = Isometry3::from_parts(shift, UnitQuaternion::identity());
@@ -74,7 +76,7 @@ pub fn icp(
 /// The target cloud with its kd-tree.
 struct ClosestPoints<'a> {
     target: &'a [Vector3<f64>],
-    tree: ImmutableKdTree<f64, 3>,
+    tree: SearchTree,
 }
 
 impl ClosestPoints<'_> {
@@ -127,12 +129,83 @@ impl ClosestPoints<'_> {
         let mut squares = 0.0;
         for (p, m) in source.iter().zip(matched.iter_mut()) {
             let q = transform.transform_point(&Point3::from(*p)).coords;
-            let nearest = self.tree.nearest_one::<SquaredEuclidean>(&[q.x, q.y, q.z]);
-            *m = self.target[tree_index(nearest.item)];
+            *m = self.target[self.tree.nearest(&q)];
             squares += (q - *m).norm_squared();
         }
         (squares / source.len() as f64).sqrt()
     }
+}
+
+/// A kd-tree over a point cloud, in coordinates turned by a fixed rotation.
+///
+/// kiddo's balanced tree splits each level on the next axis in turn at the median, moving the
+/// split off a run of equal values. On a cloud whose points share a coordinate (a straight line
+/// along an axis, a flat path at z = 0) every split on that axis puts one point on one side and
+/// the rest on the other, so a leaf ends up with most of the cloud and each query scans it: ICP
+/// became quadratic (10⁶ points on a line: about 90 µs per pairing, over 10 minutes for a run's
+/// registration). Distances do not change under a rotation, and after a rotation with no
+/// axis-aligned structure no axis is degenerate for such clouds. Repeated points are a second
+/// way to degenerate (an alternating path A, B, A, B, … is valid): with `distinct`, the tree holds
+/// one copy of each point, the one with the lowest index.
+#[derive(Debug, Clone)]
+struct SearchTree {
+    tree: ImmutableKdTree<f64, 3>,
+    /// Cloud index of each tree item.
+    indices: Vec<usize>,
+    /// The fixed rotation into the tree's coordinates.
+    rotation: Matrix3<f64>,
+}
+
+impl SearchTree {
+    /// Builds the tree over `cloud` (finite points, m); `distinct` keeps one copy of each
+    /// repeated point.
+    fn new(cloud: &[Vector3<f64>], distinct: bool) -> Self {
+        // 1.1 rad about the axis (0.57, 0.69, −0.45): no relation to the coordinate axes or to
+        // common angles.
+        let axis = Vector3::new(0.57, 0.69, -0.45).normalize();
+        let rotation = *Rotation3::from_scaled_axis(axis * 1.1).matrix();
+        let mut indices: Vec<usize> = (0..cloud.len()).collect();
+        if distinct {
+            let order = |&i: &usize, &j: &usize| {
+                let (p, q) = (&cloud[i], &cloud[j]);
+                p.x.total_cmp(&q.x)
+                    .then(p.y.total_cmp(&q.y))
+                    .then(p.z.total_cmp(&q.z))
+                    .then(i.cmp(&j))
+            };
+            indices.sort_unstable_by(order);
+            indices.dedup_by(|later, kept| cloud[*later] == cloud[*kept]);
+            indices.sort_unstable();
+        }
+        let keys: Vec<[f64; 3]> = indices.iter().map(|&i| key(&rotation, &cloud[i])).collect();
+        Self {
+            tree: ImmutableKdTree::new_from_slice(&keys),
+            indices,
+            rotation,
+        }
+    }
+
+    /// The cloud index of the point closest to `p` (m).
+    fn nearest(&self, p: &Vector3<f64>) -> usize {
+        let nearest = self
+            .tree
+            .nearest_one::<SquaredEuclidean>(&key(&self.rotation, p));
+        self.indices[tree_index(nearest.item)]
+    }
+
+    /// The cloud indices of the points within `radius` (m) of `p`, in no particular order.
+    fn within(&self, p: &Vector3<f64>, radius: f64) -> impl Iterator<Item = usize> + '_ {
+        self.tree
+            .within_unsorted::<SquaredEuclidean>(&key(&self.rotation, p), radius * radius)
+            .into_iter()
+            .map(|found| self.indices[tree_index(found.item)])
+    }
+}
+
+/// `p` (m) turned by `rotation`, as a kd-tree key.
+fn key(rotation: &Matrix3<f64>, p: &Vector3<f64>) -> [f64; 3] {
+    let turned = rotation * p;
+    [turned.x, turned.y, turned.z]
 }
 
 /// The centroid of a non-empty cloud (m).
@@ -209,7 +282,8 @@ pub struct PolylineQuery {
 #[derive(Debug, Clone)]
 pub struct PolylineDistance {
     points: Vec<Vector3<f64>>,
-    tree: ImmutableKdTree<f64, 3>,
+    /// Over the segments' midpoints (all of them: repeated midpoints are distinct segments).
+    tree: SearchTree,
     max_half_length: f64,
 }
 
@@ -252,15 +326,12 @@ impl PolylineDistance {
                 index: 0,
             });
         }
-        let key = [p.x, p.y, p.z];
-        let nearest = tree_index(self.tree.nearest_one::<SquaredEuclidean>(&key).item);
-        let mut best = self.to_segment(p, nearest);
-        let radius = (best.distance + self.max_half_length) * (1.0 + 1e-9) + 1e-15;
-        for candidate in self
-            .tree
-            .within_unsorted::<SquaredEuclidean>(&key, radius * radius)
-        {
-            let k = tree_index(candidate.item);
+        let mut best = self.to_segment(p, self.tree.nearest(p));
+        // The margin covers the rounding of distances, also in the tree's rotated coordinates
+        // (a few ulps of the coordinates' magnitude).
+        let radius =
+            (best.distance + self.max_half_length) * (1.0 + 1e-9) + 1e-15 * (1.0 + p.amax());
+        for k in self.tree.within(p, radius) {
             let found = self.to_segment(p, k);
             if found.distance < best.distance
                 || (found.distance == best.distance && found.segment < best.segment)
@@ -296,20 +367,14 @@ impl PolylineDistance {
 
     /// Builds from at least two finite points.
     fn build(points: &[Vector3<f64>]) -> Self {
-        let midpoints: Vec<[f64; 3]> = points
-            .windows(2)
-            .map(|w| {
-                let m = 0.5 * (w[0] + w[1]);
-                [m.x, m.y, m.z]
-            })
-            .collect();
+        let midpoints: Vec<Vector3<f64>> = points.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
         let max_half_length = points
             .windows(2)
             .map(|w| 0.5 * (w[1] - w[0]).norm())
             .fold(0.0, f64::max);
         Self {
             points: points.to_vec(),
-            tree: ImmutableKdTree::new_from_slice(&midpoints),
+            tree: SearchTree::new(&midpoints, false),
             max_half_length,
         }
     }
@@ -381,6 +446,41 @@ mod tests {
             })
             .fold(0.0, f64::max);
         assert!(error < 1e-6, "partial: worst {error}, {result:?}");
+    }
+
+    #[test]
+    fn the_search_tree_pairs_as_a_brute_force_scan() {
+        // The default raster: every pairing (hence every ICP result) equals the exhaustive one.
+        let path = raster();
+        let target = path.points();
+        let tree = SearchTree::new(target, true);
+        let brute = |q: &Vector3<f64>| {
+            (0..target.len())
+                .min_by(|&i, &j| {
+                    (target[i] - q)
+                        .norm_squared()
+                        .total_cmp(&(target[j] - q).norm_squared())
+                })
+                .unwrap()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(14);
+        for i in 0..2000 {
+            let scale = if i % 4 == 0 { 0.02 } else { 5e-4 };
+            let q = target[rng.random_range(0..target.len())]
+                + Vector3::new(
+                    rng.random_range(-scale..scale),
+                    rng.random_range(-scale..scale),
+                    rng.random_range(-scale..scale),
+                );
+            assert_eq!(tree.nearest(&q), brute(&q), "query {q:?}");
+        }
+        // Repeated points: one copy, the first, answers.
+        let a = Vector3::new(0.1, 0.0, 0.0);
+        let b = Vector3::new(0.2, 0.0, 0.0);
+        let repeated: Vec<_> = (0..100).map(|i| if i % 2 == 0 { a } else { b }).collect();
+        let tree = SearchTree::new(&repeated, true);
+        assert_eq!(tree.indices, vec![0, 1]);
+        assert_eq!(tree.nearest(&Vector3::new(0.19, 0.01, 0.0)), 1);
     }
 
     #[test]
@@ -508,10 +608,7 @@ mod tests {
             );
             let found = search.distance(&q).unwrap();
             assert_eq!(found, brute_force(&points, &q, &search));
-            let nearest = search
-                .tree
-                .nearest_one::<SquaredEuclidean>(&[q.x, q.y, q.z]);
-            if tree_index(nearest.item) != found.segment {
+            if search.tree.nearest(&q) != found.segment {
                 nearest_midpoint_misled += 1;
             }
         }
