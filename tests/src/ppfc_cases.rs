@@ -7,7 +7,7 @@ use std::sync::Arc;
 use mpc_core::{DiscreteModes, Problem};
 use mpc_kinematics::{Chain, PANDA_READY};
 use nalgebra::{Rotation3, Unit, Vector3};
-use ppfc::{DesiredPath, PpfcParameters, PpfcProblem};
+use ppfc::{DesiredPath, PathValidation, PpfcParameters, PpfcProblem};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -203,7 +203,13 @@ fn build_path(rng: &mut ChaCha8Rng, predicted: &[Vector3<f64>], kind: CaseKind) 
             Rotation3::from_axis_angle(&twist_axis, angle) * base_normal
         })
         .collect();
-    DesiredPath::new(points, normals).expect("generated path is valid")
+    // Derivative checks hold for any path the OCP accepts, not only for the surface-like ones the
+    // default validation admits: normals may come as close as 1° to the path here.
+    let validation = PathValidation {
+        min_normal_to_segment_angle_deg: 1.0,
+        ..PathValidation::default()
+    };
+    DesiredPath::with_options(points, normals, &validation).expect("generated path is valid")
 }
 
 fn random_unit(rng: &mut ChaCha8Rng) -> Vector3<f64> {

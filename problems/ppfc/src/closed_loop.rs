@@ -13,12 +13,17 @@ use crate::experiment::{DistanceSensor, ForearmSurface};
 use crate::limit_stage::LimitAction;
 use crate::reading_gate::GateDecision;
 use crate::stop_rule::{ProgressMonitor, StopReason, StopRule};
+use crate::surface_contact::{Contact, SurfaceContactRule};
 use crate::surface_shift::SurfaceShift;
 use crate::{PpfcController, SimulatedRobot};
 
 /// Longest controlled stop (s) before the run ends anyway (`stopped_safely` stays false); braking
 /// from the Panda's top speed within its acceleration limits takes well under a second.
 const MAX_BRAKING_TIME: f64 = 5.0;
+
+/// Speed (m/s) at which the nozzle backs away from the skin after a contact: the layer-height
+/// controller's default largest speed.
+const RETRACT_SPEED: f64 = 0.02;
 
 /// One control cycle of the closed loop, as logged (SI units, base frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,6 +41,13 @@ pub struct CycleRecord {
     pub true_layer_height: Option<f64>,
     /// The sensor's reading (m), `None` on a dropout.
     pub measured_layer_height: Option<f64>,
+    /// How deep the true nozzle is inside the skin (m, 0 outside), by the surface's implicit
+    /// function (≈ the radial distance).
+    pub penetration: f64,
+    /// Lateral distance (m) of the measured tool position to the tracked segment's plane Π_k.
+    pub lateral_distance: f64,
+    /// Whether the measured joint positions were refused as implausible (the cycle braked).
+    pub implausible: bool,
     /// Segment k0 tracked by Algorithm 1.
     pub tracked_segment: usize,
     /// Arc length of the measured tool position along the path (m).
@@ -112,6 +124,8 @@ pub struct Plant<'a> {
     pub surface: &'a ForearmSurface,
     /// A sudden move of the true surface during the run, if any.
     pub surface_shift: Option<SurfaceShift>,
+    /// When the nozzle is too close to, or inside, the true surface.
+    pub contact: SurfaceContactRule,
 }
 
 /// Runs the closed loop until the path is completed or the run is stopped, and the robot then
@@ -122,8 +136,12 @@ pub struct Plant<'a> {
 /// ([`PpfcController::brake`]) and the log reports `stopped_safely` once the command is zero.
 /// After the last segment is reached the controller brakes the same way (no stop reason), so
 /// every run ends with a zero command ([`ClosedLoopLog::at_rest`]).
+/// An implausible joint reading ([`crate::MeasurementGuard`]) and a violation of the
+/// [`SurfaceContactRule`] (the nozzle inside the skin, or closer to it than the minimum layer
+/// height) stop the run the same way ([`StopReason::ImplausibleMeasurement`],
+/// [`StopReason::SurfaceContact`]).
 /// Every fallback, time limit, limit-stage action, sensor dropout, rejected outlier, surface
-/// shift and stop is counted in [`ClosedLoopLog::events`].
+/// shift, implausible reading, contact and stop is counted in [`ClosedLoopLog::events`].
 ///
 /// # Errors
 /// What [`PpfcController::step`] returns.
@@ -217,6 +235,32 @@ pub fn run_closed_loop_into<S: Solver>(
             (Some(_), None) => log.events.record(cycle, time, EventKind::SensorDropout, ""),
             (Some(_), Some(_)) => {}
         }
+        let inside = plant.surface.implicit(&sensed);
+        let contact = plant.contact.violation(
+            time,
+            true_layer_height,
+            SurfaceContactRule::depth(inside) > 0.0,
+        );
+        match contact {
+            Some(Contact::Penetration) => {
+                log.events
+                    .record(cycle, time, EventKind::SurfacePenetration, "")
+            }
+            Some(Contact::TooClose) => {
+                log.events
+                    .record(cycle, time, EventKind::SurfaceContact, "")
+            }
+            None => {}
+        }
+        if contact.is_some() && log.stop_reason.is_none() && !log.completed {
+            log.stop_reason = Some(StopReason::SurfaceContact);
+            log.events.record(
+                cycle,
+                time,
+                EventKind::ControlledStop,
+                StopReason::SurfaceContact.name(),
+            );
+        }
         let mut record = CycleRecord {
             time,
             tool_position: *measured_kinematics.position(),
@@ -224,6 +268,9 @@ pub fn run_closed_loop_into<S: Solver>(
             true_position: nozzle,
             true_layer_height,
             measured_layer_height,
+            penetration: SurfaceContactRule::depth(inside),
+            lateral_distance: 0.0,
+            implausible: false,
             tracked_segment: segment,
             arc_length: 0.0,
             solve_time_us: 0.0,
@@ -237,7 +284,16 @@ pub fn run_closed_loop_into<S: Solver>(
             cycle_time_us: 0.0,
         };
         let limit_action = if log.stop_reason.is_some() || log.completed {
-            let action = controller.brake(&measured)?;
+            // After a contact, the nozzle first backs away from the skin until it is clear by
+            // twice the minimum layer height, then brakes.
+            let clear = 2.0 * plant.contact.min_layer_height;
+            let too_close = SurfaceContactRule::depth(inside) > 0.0
+                || true_layer_height.is_some_and(|h| h < clear);
+            let action = if log.stop_reason == Some(StopReason::SurfaceContact) && too_close {
+                controller.retract(&measured, RETRACT_SPEED)?
+            } else {
+                controller.brake(&measured)?
+            };
             braking_cycles += 1;
             let (k, lambda) = path.closest_segment(&record.tool_position, segment);
             segment = k;
@@ -254,6 +310,23 @@ pub fn run_closed_loop_into<S: Solver>(
             }
             segment = report.tracked_segment;
             record.tracked_segment = segment;
+            record.lateral_distance = report.lateral_distance;
+            if let Some(reason) = report.implausible {
+                record.implausible = true;
+                log.events.record(
+                    cycle,
+                    time,
+                    EventKind::ImplausibleMeasurement,
+                    reason.name(),
+                );
+                log.stop_reason = Some(StopReason::ImplausibleMeasurement);
+                log.events.record(
+                    cycle,
+                    time,
+                    EventKind::ControlledStop,
+                    StopReason::ImplausibleMeasurement.name(),
+                );
+            }
             record.arc_length = path.arc_length(segment, report.abscissa);
             record.solve_time_us = report.solve_time.as_secs_f64() * 1e6;
             record.fallback = report.fallback;
@@ -278,7 +351,7 @@ pub fn run_closed_loop_into<S: Solver>(
                 GateDecision::Accepted | GateDecision::Missing => {}
             }
             log.completed = report.completed;
-            if !log.completed {
+            if !log.completed && log.stop_reason.is_none() {
                 if let Some(reason) = monitor.update(time, record.arc_length, report.fallback) {
                     log.stop_reason = Some(reason);
                     log.events

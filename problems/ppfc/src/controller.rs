@@ -12,6 +12,8 @@ use crate::decoupling::{normal_translation, remove_normal_translation};
 use crate::error::PpfcError;
 use crate::external_controller::ExternalController;
 use crate::limit_stage::{LimitAction, LimitStage};
+use crate::measurement_guard::{Implausible, MeasurementGuard, MeasurementGuardSettings};
+use crate::path_progress::{PathProgress, PathProgressSettings};
 use crate::reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
 use crate::{PpfcProblem, PpfcWorkspace};
 
@@ -24,9 +26,18 @@ pub struct ControllerSettings {
     pub mode_loop: ModeLoopSettings,
     /// Fraction of each joint limit the final limit stage allows. Default 0.98.
     pub limit_margin: f64,
-    /// Distance (m) before the last path point at which the path counts as completed.
-    /// Default 20 µm.
-    pub completion_tolerance: f64,
+    /// Delay (s) between a command and the joints' response that the limit stage's stopping
+    /// curve allows for (a lag's time constant plus the latency). Default 0.
+    pub response_delay: f64,
+    /// Distance (rad) the limit stage keeps every joint inside its position range, for the noise
+    /// of the measured positions. Default 1e-4 rad (50 times the default scenario's 2 µrad
+    /// encoder noise).
+    pub position_margin: f64,
+    /// When the path counts as completed, which segments count as visited, and how far the
+    /// tracked segment may move in one cycle.
+    pub progress: PathProgressSettings,
+    /// Plausibility checks on the measured joint positions.
+    pub measurement: MeasurementGuardSettings,
     /// Whether block (c) removes the PPFC's tool translation along n. Default `true`; switch it
     /// off only to study its effect (without it the k_q̇ term lets the tool dive into the
     /// surface, see the errata's notes).
@@ -44,7 +55,10 @@ impl Default for ControllerSettings {
                 .with_time_limit(Some(Duration::from_millis(8))),
             mode_loop: ModeLoopSettings::default().with_step_tolerance(1e-6),
             limit_margin: 0.98,
-            completion_tolerance: 20e-6,
+            response_delay: 0.0,
+            position_margin: 1e-4,
+            progress: PathProgressSettings::default(),
+            measurement: MeasurementGuardSettings::default(),
             project_normal_translation: true,
             reading_gate: ReadingGateSettings::default(),
         }
@@ -68,8 +82,16 @@ pub struct StepReport {
     pub tracked_segment: usize,
     /// λ of the measured tool position on the tracked segment (m).
     pub abscissa: f64,
-    /// Whether the end of the path has been reached.
+    /// Lateral distance (m) of the measured tool position to the tracked segment's plane Π_k.
+    pub lateral_distance: f64,
+    /// Whether Algorithm 1 was held back from moving the tracked point further than the tool
+    /// could have travelled.
+    pub jump_limited: bool,
+    /// Whether the end of the path has been reached with every segment visited.
     pub completed: bool,
+    /// Why the measured joint positions were refused (`None`: accepted). A refused reading is not
+    /// solved on: the cycle brakes instead, as [`PpfcController::brake`] does.
+    pub implausible: Option<Implausible>,
     /// The tool speed along n commanded by the external controller (m/s).
     pub normal_speed: f64,
     /// What the limit stage did.
@@ -100,6 +122,9 @@ pub struct PpfcController<S: Solver> {
     external: Box<dyn ExternalController>,
     limit_stage: LimitStage,
     gate: ReadingGate,
+    guard: MeasurementGuard,
+    progress: PathProgress,
+    brake_positions: Vec<f64>,
     kinematics: KinematicsWorkspace,
     mu: Vec<f64>,
     fallback_mu: Vec<f64>,
@@ -108,36 +133,49 @@ pub struct PpfcController<S: Solver> {
     external_velocity: Vec<f64>,
     scratch: Vec<f64>,
     command: Vec<f64>,
-    k0: usize,
 }
 
 impl<S: Solver> PpfcController<S> {
     /// Builds the scheme. The robot starts at rest on segment 0.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] for a limit margin outside (0, 1], bad solver settings or
-    /// bad reading-gate settings.
+    /// [`PpfcError::InvalidParameter`] for a limit margin outside (0, 1], a response delay that
+    /// is negative or not finite, bad solver, reading-gate, measurement or progress settings.
     pub fn new(
         problem: PpfcProblem,
         solver: S,
         external: Box<dyn ExternalController>,
         settings: ControllerSettings,
     ) -> Result<Self, PpfcError> {
-        if !(settings.limit_margin > 0.0 && settings.limit_margin <= 1.0) {
-            return Err(PpfcError::InvalidParameter {
-                field: "limit_margin",
-                reason: format!("must be in (0, 1], got {}", settings.limit_margin),
-            });
-        }
         settings.solver.validate()?;
         settings.mode_loop.validate()?;
         settings.reading_gate.validate()?;
+        settings.measurement.validate()?;
+        let p = &settings.progress;
+        for (field, value) in [
+            ("progress.completion_tolerance", p.completion_tolerance),
+            ("progress.visit_tolerance", p.visit_tolerance),
+            ("progress.jump_allowance", p.jump_allowance),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(PpfcError::InvalidParameter {
+                    field,
+                    reason: format!("must be finite and ≥ 0 m, got {value}"),
+                });
+            }
+        }
         let n = problem.dof();
         let m = problem.dimension();
+        let limits = problem.chain().limits().clone();
         Ok(Self {
             workspace: problem.workspace(),
             kinematics: problem.chain().workspace(),
-            limit_stage: LimitStage::new(problem.chain().limits().clone(), settings.limit_margin),
+            limit_stage: LimitStage::new(limits.clone(), settings.limit_margin)?
+                .with_response_delay(settings.response_delay)?
+                .with_position_margin(settings.position_margin)?,
+            guard: MeasurementGuard::new(limits, settings.measurement),
+            progress: PathProgress::new(settings.progress),
+            brake_positions: vec![0.0; n],
             gate: ReadingGate::new(settings.reading_gate),
             problem,
             solver,
@@ -151,7 +189,6 @@ impl<S: Solver> PpfcController<S> {
             external_velocity: vec![0.0; n],
             scratch: vec![0.0; n],
             command: vec![0.0; n],
-            k0: 0,
         })
     }
 
@@ -182,14 +219,38 @@ impl<S: Solver> PpfcController<S> {
 
     /// One control cycle from the measured joint positions `q` (rad) and the external
     /// controller's feedback (here the measured layer height h_m in m, `None` on a dropout).
-    /// The command to send is [`PpfcController::command`].
+    /// The command to send is [`PpfcController::command`]: always finite and within the
+    /// robot's velocity, acceleration and jerk limits (see [`LimitStage`]).
+    ///
+    /// A reading that is not finite, lies beyond a joint's range by more than the tolerance, or
+    /// moved more than the joint can in one period ([`MeasurementGuard`]) is not solved on: the
+    /// cycle brakes as [`PpfcController::brake`] does, from the last accepted reading, and the
+    /// report names the reason ([`StepReport::implausible`]).
     ///
     /// # Errors
-    /// [`PpfcError::InvalidState`] when `q` has the wrong length or a non-finite entry; the
-    /// previous command is then kept.
+    /// [`PpfcError::InvalidState`] when `q` does not have one entry per joint; the previous
+    /// command is then kept.
     pub fn step(&mut self, q: &[f64], feedback: Option<f64>) -> Result<StepReport, PpfcError> {
         let dt = self.problem.parameters().dt;
-        self.check_state(q)?;
+        self.check_length(q)?;
+        if let Err(reason) = self.guard.check(q, dt) {
+            let limit_action = self.brake_from_last_reading()?;
+            return Ok(StepReport {
+                mode_loop: None,
+                solve_time: Duration::ZERO,
+                fallback: false,
+                time_limited: false,
+                feedback: GateDecision::Missing,
+                tracked_segment: self.progress.segment(),
+                abscissa: 0.0,
+                lateral_distance: 0.0,
+                jump_limited: false,
+                completed: false,
+                normal_speed: 0.0,
+                limit_action,
+                implausible: Some(reason),
+            });
+        }
         let chain = self.problem.chain();
         chain
             .update(q, &mut self.kinematics)
@@ -199,12 +260,8 @@ impl<S: Solver> PpfcController<S> {
             })?;
         let position = *self.kinematics.position();
         let axis = self.kinematics.tool_axis();
-        let path = self.problem.path();
-        let (k0, abscissa) = path.closest_segment(&position, self.k0);
-        self.k0 = k0;
-        let last = path.segment_count() - 1;
-        let completed = k0 == last
-            && abscissa >= path.segment(last).length - self.settings.completion_tolerance;
+        let progress = self.progress.update(self.problem.path(), &position);
+        let k0 = progress.segment;
 
         // (a) the OCP from x0 = [q; q̇_f,prev], warm-started from the shifted solution.
         self.problem
@@ -245,20 +302,30 @@ impl<S: Solver> PpfcController<S> {
         // (d) the external controller, along n only.
         let (gated, feedback) = self.gate.filter(feedback);
         let normal_speed = self.external.normal_speed(gated, dt);
+        let normal_speed = if normal_speed.is_finite() {
+            normal_speed
+        } else {
+            0.0
+        };
         let resolved = normal_translation(
             &self.kinematics,
             &axis,
             normal_speed,
             &mut self.external_velocity,
         );
-        if !(decoupled && resolved) {
+        let finite = self
+            .ppfc_velocity
+            .iter()
+            .chain(&self.external_velocity)
+            .all(|v| v.is_finite());
+        if !(decoupled && resolved && finite) {
             self.ppfc_velocity.fill(0.0);
             self.external_velocity.fill(0.0);
         }
         for l in 0..n {
             self.command[l] = self.ppfc_velocity[l] + self.external_velocity[l];
         }
-        let limit_action = self.limit_stage.apply(q, dt, &mut self.command);
+        let limit_action = self.limit_stage.apply(q, dt, &mut self.command)?;
         if limit_action != LimitAction::default() {
             // Anti-windup: the integrator follows what was really sent.
             for l in 0..n {
@@ -272,10 +339,13 @@ impl<S: Solver> PpfcController<S> {
             time_limited,
             feedback,
             tracked_segment: k0,
-            abscissa,
-            completed,
+            abscissa: progress.abscissa,
+            lateral_distance: progress.lateral_distance,
+            jump_limited: progress.jump_limited,
+            completed: progress.completed,
             normal_speed,
             limit_action,
+            implausible: None,
         })
     }
 
@@ -283,16 +353,63 @@ impl<S: Solver> PpfcController<S> {
     /// driven towards zero through the limit stage, which scales the change uniformly, so every
     /// joint decelerates within its velocity, acceleration and jerk limits while the tool keeps
     /// its direction of motion along the path. The OCP is not solved and the external controller
-    /// is not used. Repeat until [`PpfcController::at_rest`].
+    /// is not used. A reading the [`MeasurementGuard`] refuses is replaced by the last accepted
+    /// one (or, before any, by unknown positions, which brake every joint). Repeat until
+    /// [`PpfcController::at_rest`].
     ///
     /// # Errors
-    /// [`PpfcError::InvalidState`] when `q` has the wrong length or a non-finite entry; the
-    /// previous command is then kept.
+    /// [`PpfcError::InvalidState`] when `q` does not have one entry per joint; the previous
+    /// command is then kept.
     pub fn brake(&mut self, q: &[f64]) -> Result<LimitAction, PpfcError> {
-        self.check_state(q)?;
+        self.check_length(q)?;
         let dt = self.problem.parameters().dt;
+        // A refused reading leaves the last accepted one in the guard.
+        let _ = self.guard.check(q, dt);
+        self.brake_from_last_reading()
+    }
+
+    /// One cycle moving the tool away from the surface, along −n at `speed` (m/s), through the
+    /// limit stage (so within every joint limit): the controlled stop after the nozzle came too
+    /// close to the skin, until it is clear (then [`PpfcController::brake`]). The OCP is not
+    /// solved. A reading the [`MeasurementGuard`] refuses brakes instead.
+    ///
+    /// # Errors
+    /// [`PpfcError::InvalidState`] when `q` does not have one entry per joint; the previous
+    /// command is then kept.
+    pub fn retract(&mut self, q: &[f64], speed: f64) -> Result<LimitAction, PpfcError> {
+        self.check_length(q)?;
+        let dt = self.problem.parameters().dt;
+        if self.guard.check(q, dt).is_err() {
+            return self.brake_from_last_reading();
+        }
+        let resolved = self.problem.chain().update(q, &mut self.kinematics).is_ok() && {
+            let axis = self.kinematics.tool_axis();
+            let speed = if speed.is_finite() { -speed.abs() } else { 0.0 };
+            normal_translation(&self.kinematics, &axis, speed, &mut self.external_velocity)
+        };
+        if !(resolved && self.external_velocity.iter().all(|v| v.is_finite())) {
+            self.external_velocity.fill(0.0);
+        }
+        self.command.copy_from_slice(&self.external_velocity);
+        let action = self.limit_stage.apply(q, dt, &mut self.command)?;
+        self.ppfc_velocity.copy_from_slice(&self.command);
+        self.external_velocity.fill(0.0);
+        self.previous_input.fill(0.0);
+        self.mu.fill(0.0);
+        Ok(action)
+    }
+
+    /// One braking cycle from the guard's last accepted reading.
+    fn brake_from_last_reading(&mut self) -> Result<LimitAction, PpfcError> {
+        let dt = self.problem.parameters().dt;
+        match self.guard.last_accepted() {
+            Some(last) => self.brake_positions.copy_from_slice(last),
+            None => self.brake_positions.fill(f64::NAN),
+        }
         self.command.fill(0.0);
-        let action = self.limit_stage.apply(q, dt, &mut self.command);
+        let action = self
+            .limit_stage
+            .apply(&self.brake_positions, dt, &mut self.command)?;
         self.ppfc_velocity.copy_from_slice(&self.command);
         self.external_velocity.fill(0.0);
         self.previous_input.fill(0.0);
@@ -305,12 +422,12 @@ impl<S: Solver> PpfcController<S> {
         self.command.iter().all(|c| *c == 0.0)
     }
 
-    fn check_state(&self, q: &[f64]) -> Result<(), PpfcError> {
+    fn check_length(&self, q: &[f64]) -> Result<(), PpfcError> {
         let dof = self.problem.chain().dof();
-        if q.len() != dof || q.iter().any(|v| !v.is_finite()) {
+        if q.len() != dof {
             return Err(PpfcError::InvalidState {
                 what: "measured q",
-                reason: format!("expected {dof} finite entries"),
+                reason: format!("expected {dof} entries, got {}", q.len()),
             });
         }
         Ok(())

@@ -186,10 +186,18 @@ pub enum PpfcError {
         reason: String,
     },
     /// The robot chain cannot drive the PPFC.
-    #[error("the robot chain has {dof} joints; the decoupled PPFC needs at least 6")]
+    #[error("the robot chain has {dof} joints; the decoupled PPFC needs at least 6: five task DoFs under MPC (position across and along the path, the tool axis' two angles) plus the translation along the tool axis owned by the external controller (choose a base and tip link with six or more movable joints between them)")]
     TooFewJoints {
         /// Number of joints of the chain.
         dof: usize,
+    },
+    /// The robot chain has more joints than the PPFC can solve for in real time.
+    #[error("the robot chain has {dof} joints; the PPFC takes at most {max} (its OCP grows with h_p·n and would not be solved within a control cycle)")]
+    TooManyJoints {
+        /// Number of joints of the chain.
+        dof: usize,
+        /// The largest number allowed.
+        max: usize,
     },
     /// A state vector has the wrong length or a non-finite entry.
     #[error("invalid {what}: {reason}")]

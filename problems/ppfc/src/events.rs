@@ -26,6 +26,13 @@ pub enum EventKind {
     ReadingReacquired,
     /// The true surface moved (`[surface_shift]`).
     SurfaceShift,
+    /// The measured joint positions were refused as implausible (the detail names the joint);
+    /// the cycle braked instead of solving.
+    ImplausibleMeasurement,
+    /// The nozzle was inside the true surface (the skin).
+    SurfacePenetration,
+    /// The nozzle came closer to the true surface than the minimum layer height.
+    SurfaceContact,
     /// The stop rule fired; the controller brakes to rest (the detail names the reason).
     ControlledStop,
     /// The robot came to rest, after a controlled stop or after the last segment.
@@ -34,7 +41,7 @@ pub enum EventKind {
 
 impl EventKind {
     /// Every kind, in the order of `summary.json`.
-    pub const ALL: [EventKind; 12] = [
+    pub const ALL: [EventKind; 15] = [
         EventKind::SolverFallback,
         EventKind::SolverTimeLimit,
         EventKind::LimitScaled,
@@ -45,6 +52,9 @@ impl EventKind {
         EventKind::OutlierRejected,
         EventKind::ReadingReacquired,
         EventKind::SurfaceShift,
+        EventKind::ImplausibleMeasurement,
+        EventKind::SurfacePenetration,
+        EventKind::SurfaceContact,
         EventKind::ControlledStop,
         EventKind::StoppedAtRest,
     ];
@@ -62,6 +72,9 @@ impl EventKind {
             EventKind::OutlierRejected => "outlier_rejected",
             EventKind::ReadingReacquired => "reading_reacquired",
             EventKind::SurfaceShift => "surface_shift",
+            EventKind::ImplausibleMeasurement => "implausible_measurement",
+            EventKind::SurfacePenetration => "surface_penetration",
+            EventKind::SurfaceContact => "surface_contact",
             EventKind::ControlledStop => "controlled_stop",
             EventKind::StoppedAtRest => "stopped_at_rest",
         }

@@ -7,6 +7,7 @@ use nalgebra::{Isometry3, Vector3};
 
 use crate::error::PpfcError;
 use crate::experiment::{apply_to_path, ForearmSurface};
+use crate::problem::check_joint_count;
 use crate::{place_tool, DesiredPath, PathError, ScenarioConfig};
 
 /// What a scenario describes before anything runs (SI units, base frame).
@@ -47,11 +48,25 @@ impl ExperimentSetup {
                 reason: format!("must be finite and ≥ 0 m, got {}", robot.tool_length),
             });
         }
+        check_joint_count(chain.dof())?;
+        let chain = if chain.has_unknown_rate_limits() {
+            chain
+                .with_default_rate_limits(robot.default_acceleration_max, robot.default_jerk_max)
+                .map_err(|e| PpfcError::InvalidParameter {
+                    field: "robot.default_acceleration_max",
+                    reason: e.to_string(),
+                })?
+        } else {
+            chain
+        };
         let chain = chain.with_tool(Isometry3::translation(0.0, 0.0, robot.tool_length));
         let surface = ForearmSurface::new(&config.surface)?;
         let path = match &config.run.path_csv {
             Some(file) => DesiredPath::from_csv_file(file).map_err(|e| match e {
-                PathError::Io { .. } | PathError::Csv { .. } => PpfcError::Path(e),
+                PathError::Io { .. }
+                | PathError::Csv { .. }
+                | PathError::CsvValue { .. }
+                | PathError::CsvTooFewPoints { .. } => PpfcError::Path(e),
                 other => PpfcError::InvalidParameter {
                     field: "run.path_csv",
                     reason: format!("{}: {other}", file.display()),

@@ -22,7 +22,9 @@ pub trait ExternalController {
 /// surface, so a nozzle too far from the surface (h_m > h_d) moves towards it.
 ///
 /// On a sensor dropout the last measurement is held for at most `hold_cycles` cycles, then the
-/// speed is zero.
+/// speed is zero. The correction it accumulates along n (the integral of its speed) is bounded
+/// by `max_correction`, so that no reading, however wrong, drives the nozzle further than that
+/// from the path it was given.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LayerHeightController {
@@ -35,8 +37,14 @@ pub struct LayerHeightController {
     pub max_speed: f64,
     /// Cycles a reading is held through dropouts. Default 5. Valid: 0..=100,000 cycles.
     pub hold_cycles: usize,
+    /// Largest correction along n (m), either way, from the start. Default 5 mm: 2.5 times the
+    /// default scenario's 2 mm camera calibration error, twice the largest correction of its
+    /// default run (2.3 mm). Valid: [0, 0.1] m.
+    pub max_correction: f64,
     #[serde(skip)]
     last: Option<(f64, usize)>,
+    #[serde(skip)]
+    correction: f64,
 }
 
 impl Default for LayerHeightController {
@@ -46,7 +54,9 @@ impl Default for LayerHeightController {
             desired_height: 0.8e-3,
             max_speed: 0.02,
             hold_cycles: 5,
+            max_correction: 5e-3,
             last: None,
+            correction: 0.0,
         }
     }
 }
@@ -71,6 +81,12 @@ impl LayerHeightController {
             "m/s",
             setting(SECTION, "max_speed"),
         )?;
+        within(
+            self.max_correction,
+            (0.0, 0.1),
+            "m",
+            setting(SECTION, "max_correction"),
+        )?;
         count_within(
             self.hold_cycles,
             0..=100_000,
@@ -85,7 +101,7 @@ impl ExternalController for LayerHeightController {
         "layer height (22)"
     }
 
-    fn normal_speed(&mut self, feedback: Option<f64>, _dt: f64) -> f64 {
+    fn normal_speed(&mut self, feedback: Option<f64>, dt: f64) -> f64 {
         let height = match (feedback.filter(|h| h.is_finite()), self.last) {
             (Some(h), _) => {
                 self.last = Some((h, 0));
@@ -97,7 +113,21 @@ impl ExternalController for LayerHeightController {
             }
             (None, _) => return 0.0,
         };
-        (self.gain * (height - self.desired_height)).clamp(-self.max_speed, self.max_speed)
+        let speed =
+            (self.gain * (height - self.desired_height)).clamp(-self.max_speed, self.max_speed);
+        if !(dt.is_finite() && dt > 0.0 && speed.is_finite()) {
+            return 0.0;
+        }
+        let bound = self.max_correction;
+        let next = self.correction + speed * dt;
+        if next.abs() <= bound {
+            self.correction = next;
+            return speed;
+        }
+        let next = next.clamp(-bound, bound);
+        let speed = (next - self.correction) / dt;
+        self.correction = next;
+        speed
     }
 }
 
@@ -118,5 +148,19 @@ mod tests {
         assert!(c.normal_speed(Some(0.3e-3), 0.01) < 0.0);
         assert_eq!(c.normal_speed(Some(1.0), 0.01), 0.02);
         assert_eq!(c.normal_speed(Some(f64::NAN), 0.01), 0.02);
+    }
+
+    #[test]
+    fn the_correction_along_n_is_bounded() {
+        let mut c = LayerHeightController::default();
+        // A sensor that always reads 50 mm: the law keeps pushing towards the surface.
+        let mut travelled = 0.0;
+        for _ in 0..10_000 {
+            travelled += c.normal_speed(Some(0.05), 0.01) * 0.01;
+        }
+        assert!((travelled - 5e-3_f64).abs() < 1e-12, "{travelled}");
+        // It can still move back at once.
+        assert!(c.normal_speed(Some(0.0), 0.01) < 0.0);
+        assert_eq!(c.normal_speed(Some(0.05), f64::NAN), 0.0);
     }
 }

@@ -50,10 +50,12 @@ mod experiment_setup;
 mod external_controller;
 mod initial_configuration;
 mod limit_stage;
+mod measurement_guard;
 mod metrics;
 mod parameters;
 mod path;
 mod path_csv;
+mod path_progress;
 mod plant;
 mod plots;
 mod prediction;
@@ -64,6 +66,7 @@ mod rotation;
 mod scenario;
 mod soak;
 mod stop_rule;
+mod surface_contact;
 mod surface_shift;
 mod workspace;
 
@@ -80,15 +83,22 @@ pub use experiment_setup::ExperimentSetup;
 pub use external_controller::{ExternalController, LayerHeightController};
 pub use initial_configuration::place_tool;
 pub use limit_stage::{LimitAction, LimitStage};
-pub use metrics::{evaluate_run, LimitViolations, RunMetrics, SolveTimeStatistics};
+pub use measurement_guard::{Implausible, MeasurementGuard, MeasurementGuardSettings};
+pub use metrics::{
+    evaluate_run, LimitViolations, RegistrationQuality, RunMetrics, SolveTimeStatistics,
+};
 pub use parameters::PpfcParameters;
-pub use path::{DesiredPath, Segment, DUPLICATE_DISTANCE};
+pub use path::{DesiredPath, PathValidation, Segment, DUPLICATE_DISTANCE};
+pub use path_progress::{PathProgress, PathProgressSettings, ProgressUpdate};
 pub use plant::{PlantConfig, SimulatedRobot};
 pub use plots::{write_plots, PlotSeries};
 pub use prediction::Prediction;
 pub use problem::PpfcProblem;
 pub use reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
-pub use report::{events_csv, log_csv, paper, table_one, table_two, RmsMax, RmsStdMax, Summary};
+pub use report::{
+    events_csv, log_csv, paper, table_one, table_two, RegistrationSummary, RmsMax, RmsStdMax,
+    Summary,
+};
 pub use rotation::rotate;
 pub use scenario::{
     run_scenario, run_scenario_reusing, RobotConfig, RunConfig, ScenarioConfig, ScenarioOutcome,
@@ -96,5 +106,6 @@ pub use scenario::{
 };
 pub use soak::{resident_memory_kib, run_soak, MemorySample, RunTiming, SoakReport};
 pub use stop_rule::{ProgressMonitor, StopReason, StopRule};
+pub use surface_contact::{Contact, SurfaceContactRule};
 pub use surface_shift::SurfaceShift;
 pub use workspace::PpfcWorkspace;

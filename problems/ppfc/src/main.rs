@@ -208,6 +208,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
         &outcome.metrics,
         &outcome.solver,
         config.controller.horizon,
+        &outcome.rate_limit_sources,
         outcome.wall_time,
     );
     println!("{}", table_two(&summary));

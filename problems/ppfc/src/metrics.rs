@@ -37,6 +37,34 @@ pub struct LimitViolations {
     pub joint_velocity: f64,
     /// Commanded joint acceleration beyond q̈_max (rad/s²).
     pub joint_acceleration: f64,
+    /// Commanded joint jerk beyond the jerk limit (rad/s³).
+    pub joint_jerk: f64,
+    /// Deepest the true nozzle went into the skin (m).
+    pub surface_penetration: f64,
+}
+
+/// Whether the ICP registration behind the positioning error means anything for this run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RegistrationQuality {
+    /// Whether the registered error can be read as a tracking error.
+    pub meaningful: bool,
+    /// Why it cannot (`None` when it can).
+    pub reason: Option<&'static str>,
+    /// Fraction of the path's arc length the run reached (0–1).
+    pub coverage: f64,
+    /// Largest displacement of a path point by the registration (m).
+    pub displacement: f64,
+    /// Rotation angle of the registration (rad).
+    pub rotation: f64,
+}
+
+impl RegistrationQuality {
+    /// Least fraction of the path a run must reach for its registration to count: ICP on a short
+    /// piece of a raster slides it along the path.
+    pub const MIN_COVERAGE: f64 = 0.5;
+    /// Largest displacement of a path point (m) taken as a calibration correction: 5 times the
+    /// default scenario's 2 mm camera error.
+    pub const MAX_DISPLACEMENT: f64 = 10e-3;
 }
 
 /// The metrics of Table II and the run's health, in SI units.
@@ -48,6 +76,11 @@ pub struct RunMetrics {
     pub cycles: usize,
     /// Distance from each executed point to the registered desired polyline (m).
     pub position_error: ErrorStatistics,
+    /// Distance from each executed point to the desired polyline as given to the controller,
+    /// with no registration (m): what the tool's distance to its path was.
+    pub unregistered_position_error: ErrorStatistics,
+    /// Whether the registration behind [`RunMetrics::position_error`] is meaningful.
+    pub registration_quality: RegistrationQuality,
     /// Angle between n and the desired interpolated normal n_{d,t}(p) of (7) at the measured tool
     /// position p, with k̂ and λ from Algorithm 1 (λ within the segment): Table II's {N, N_d},
     /// N_d as given to the controller, not moved by the registration (rad).
@@ -109,10 +142,13 @@ pub fn evaluate_run(
         .inverse();
     let registered = apply_to_path(path, &registration)?;
     let mut position_errors = Vec::with_capacity(executed.len());
+    let mut unregistered_errors = Vec::with_capacity(executed.len());
     let mut angle_errors = Vec::with_capacity(executed.len());
     for record in &log.cycles {
         let nearest = nearest_on_window(&registered, &record.tool_position, record.tracked_segment);
         position_errors.push(nearest.distance);
+        unregistered_errors
+            .push(nearest_on_window(path, &record.tool_position, record.tracked_segment).distance);
         let (k, lambda) = path.closest_segment(&record.tool_position, record.tracked_segment);
         let segment = path.segment(k);
         let normal = segment.interpolated_normal(lambda.clamp(0.0, segment.length));
@@ -145,10 +181,22 @@ pub fn evaluate_run(
             max: time_stats.max,
         }
     };
+    let position_error = ErrorStatistics::from_values(&position_errors)?;
+    let unregistered_position_error = ErrorStatistics::from_values(&unregistered_errors)?;
+    let reached = log.cycles.iter().map(|c| c.arc_length).fold(0.0, f64::max);
+    let registration_quality = registration_quality(
+        &registration,
+        path,
+        reached / path.length(),
+        position_error.rms,
+        unregistered_position_error.rms,
+    );
     Ok(RunMetrics {
         path_completed: log.completed,
         cycles: log.cycles.len(),
-        position_error: ErrorStatistics::from_values(&position_errors)?,
+        position_error,
+        unregistered_position_error,
+        registration_quality,
         angle_error: ErrorStatistics::from_values(&angle_errors)?,
         layer_height_error: if height_errors.is_empty() {
             ErrorStatistics {
@@ -212,12 +260,57 @@ fn nearest_on_window(path: &DesiredPath, p: &Vector3<f64>, tracked: usize) -> Po
     best
 }
 
+/// Judges a registration: the run must cover [`RegistrationQuality::MIN_COVERAGE`] of the path,
+/// the transform must move no path point further than a calibration correction would
+/// ([`RegistrationQuality::MAX_DISPLACEMENT`]; its rotation alone is reported, not judged: on a
+/// small, nearly flat patch it is poorly determined and mostly cancelled by the translation),
+/// and it must not increase the error it corrects.
+fn registration_quality(
+    registration: &Isometry3<f64>,
+    path: &DesiredPath,
+    coverage: f64,
+    registered_rms: f64,
+    unregistered_rms: f64,
+) -> RegistrationQuality {
+    let displacement = path
+        .points()
+        .iter()
+        .map(|p| (registration.transform_point(&(*p).into()).coords - p).norm())
+        .fold(0.0, f64::max);
+    let rotation = registration.rotation.angle();
+    let reason = if coverage < RegistrationQuality::MIN_COVERAGE {
+        Some("the run covered less than half of the path")
+    } else if displacement > RegistrationQuality::MAX_DISPLACEMENT {
+        Some("the registration moved the path more than 10 mm")
+    } else if registered_rms > unregistered_rms {
+        Some("the registration increased the error")
+    } else {
+        None
+    };
+    RegistrationQuality {
+        meaningful: reason.is_none(),
+        reason,
+        coverage,
+        displacement,
+        rotation,
+    }
+}
+
 fn limit_violations(log: &ClosedLoopLog, limits: &JointLimits) -> LimitViolations {
     let n = log.dof;
     let mut worst = LimitViolations {
         joint_position: 0.0,
         joint_velocity: 0.0,
         joint_acceleration: 0.0,
+        joint_jerk: 0.0,
+        surface_penetration: log.cycles.iter().map(|c| c.penetration).fold(0.0, f64::max),
+    };
+    let command = |c: usize, j: usize| {
+        if c == 0 {
+            0.0
+        } else {
+            log.joint_commands[(c - 1) * n + j]
+        }
     };
     for (c, (q, v)) in log
         .joint_positions
@@ -231,15 +324,17 @@ fn limit_violations(log: &ClosedLoopLog, limits: &JointLimits) -> LimitViolation
             worst.joint_velocity = worst
                 .joint_velocity
                 .max(v[j].abs() - limits.velocity_max[j]);
-            let previous = if c == 0 {
-                0.0
-            } else {
-                log.joint_commands[(c - 1) * n + j]
-            };
-            let acceleration = (v[j] - previous) / log.dt;
+            let acceleration = (v[j] - command(c, j)) / log.dt;
             worst.joint_acceleration = worst
                 .joint_acceleration
                 .max(acceleration.abs() - limits.acceleration_max[j]);
+            let previous_acceleration = if c == 0 {
+                0.0
+            } else {
+                (command(c, j) - command(c - 1, j)) / log.dt
+            };
+            let jerk = (acceleration - previous_acceleration) / log.dt;
+            worst.joint_jerk = worst.joint_jerk.max(jerk.abs() - limits.jerk_max[j]);
         }
     }
     worst
@@ -302,6 +397,9 @@ mod tests {
                 true_position: p,
                 true_layer_height: Some(0.8e-3),
                 measured_layer_height: Some(0.8e-3),
+                penetration: 0.0,
+                lateral_distance: 0.0,
+                implausible: false,
                 tracked_segment: k,
                 arc_length: s,
                 solve_time_us: 10.0,

@@ -67,9 +67,7 @@ impl PpfcProblem {
     ) -> Result<Self, PpfcError> {
         parameters.validate()?;
         let n = chain.dof();
-        if n < 6 {
-            return Err(PpfcError::TooFewJoints { dof: n });
-        }
+        check_joint_count(n)?;
         let hp = parameters.horizon;
         let prediction = Prediction {
             horizon: hp,
@@ -866,4 +864,27 @@ impl DiscreteModes for PpfcProblem {
             *mode = previous;
         }
     }
+}
+/// Most joints a PPFC chain may have: the OCP has h_p·n variables and its condensed curvature
+/// (h_p·n)² entries, so at h_p = 200 and 32 joints a solve already takes far longer than a
+/// 10 ms cycle; a serial arm has at most a handful of redundant joints beyond six.
+pub const MAX_JOINTS: usize = 32;
+
+/// Checks that a chain of `dof` joints can drive the PPFC: at least six (the five task DoFs of
+/// the MPC plus the translation along the tool axis owned by the external controller) and at
+/// most [`MAX_JOINTS`].
+///
+/// # Errors
+/// [`PpfcError::TooFewJoints`] or [`PpfcError::TooManyJoints`].
+pub fn check_joint_count(dof: usize) -> Result<(), PpfcError> {
+    if dof < 6 {
+        return Err(PpfcError::TooFewJoints { dof });
+    }
+    if dof > MAX_JOINTS {
+        return Err(PpfcError::TooManyJoints {
+            dof,
+            max: MAX_JOINTS,
+        });
+    }
+    Ok(())
 }

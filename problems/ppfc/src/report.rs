@@ -47,6 +47,21 @@ pub struct RmsMax {
     pub max: f64,
 }
 
+/// The registration's quality in `summary.json` (see [`crate::RegistrationQuality`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RegistrationSummary {
+    /// Whether the registered error can be read as a tracking error.
+    pub meaningful: bool,
+    /// Why it cannot (`null` when it can).
+    pub reason: Option<&'static str>,
+    /// Fraction of the path's arc length the run reached (0–1).
+    pub coverage: f64,
+    /// Largest displacement of a path point by the registration (mm).
+    pub displacement_mm: f64,
+    /// Rotation of the registration (deg).
+    pub rotation_deg: f64,
+}
+
 /// The content of `summary.json` (units in the field names).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
@@ -60,13 +75,18 @@ pub struct Summary {
     pub horizon: usize,
     /// Positioning error against the registered desired path (mm).
     pub position_error_mm: RmsStdMax,
+    /// Distance to the desired path as given to the controller, without registration (mm).
+    pub unregistered_position_error_mm: RmsStdMax,
+    /// Whether the registration behind `position_error_mm` can be read as a tracking error.
+    pub registration: RegistrationSummary,
     /// Angular error (deg).
     pub angle_error_deg: RmsStdMax,
     /// Layer-height error after the first second (mm).
     pub layer_height_error_mm: RmsMax,
     /// Solve times (µs).
     pub solve_time_us: SolveTimeStatistics,
-    /// Limit violations (rad, rad/s, rad/s²; 0 within limits).
+    /// Limit violations (rad, rad/s, rad/s², rad/s³, m of penetration into the skin; 0 within
+    /// limits).
     pub max_violation: LimitViolations,
     /// Fraction of cycles whose solve converged.
     pub converged_fraction: f64,
@@ -81,13 +101,23 @@ pub struct Summary {
     /// Event name → count: solver fallbacks and time limits, limit-stage scaling and clamping,
     /// sensor dropouts, rejected outliers, surface shifts, controlled stops.
     pub events: BTreeMap<&'static str, usize>,
+    /// Where the robot's acceleration and jerk limits came from (URDF, a known robot's
+    /// published table, the `[robot]` defaults), one line per table.
+    pub rate_limit_sources: String,
     /// Wall time of the whole run (s).
     pub wall_time_s: f64,
 }
 
 impl Summary {
     /// Builds the summary from the metrics.
-    pub fn new(metrics: &RunMetrics, solver: &str, horizon: usize, wall_time_s: f64) -> Self {
+    /// `rate_limit_sources` names where the robot's acceleration and jerk limits came from.
+    pub fn new(
+        metrics: &RunMetrics,
+        solver: &str,
+        horizon: usize,
+        rate_limit_sources: &str,
+        wall_time_s: f64,
+    ) -> Self {
         let to = |s: &crate::experiment::ErrorStatistics, k: f64| RmsStdMax {
             rms: s.rms * k,
             std: s.std * k,
@@ -99,6 +129,14 @@ impl Summary {
             solver: solver.to_owned(),
             horizon,
             position_error_mm: to(&metrics.position_error, 1e3),
+            unregistered_position_error_mm: to(&metrics.unregistered_position_error, 1e3),
+            registration: RegistrationSummary {
+                meaningful: metrics.registration_quality.meaningful,
+                reason: metrics.registration_quality.reason,
+                coverage: metrics.registration_quality.coverage,
+                displacement_mm: metrics.registration_quality.displacement * 1e3,
+                rotation_deg: metrics.registration_quality.rotation.to_degrees(),
+            },
             angle_error_deg: to(&metrics.angle_error, 180.0 / std::f64::consts::PI),
             layer_height_error_mm: RmsMax {
                 rms: metrics.layer_height_error.rms * 1e3,
@@ -109,6 +147,8 @@ impl Summary {
                 joint_position: metrics.max_violation.joint_position.max(0.0),
                 joint_velocity: metrics.max_violation.joint_velocity.max(0.0),
                 joint_acceleration: metrics.max_violation.joint_acceleration.max(0.0),
+                joint_jerk: metrics.max_violation.joint_jerk.max(0.0),
+                surface_penetration: metrics.max_violation.surface_penetration.max(0.0),
             },
             converged_fraction: metrics.converged_fraction,
             fallbacks: metrics.fallbacks,
@@ -116,6 +156,7 @@ impl Summary {
             stopped_safely: metrics.stopped_safely,
             at_rest: metrics.at_rest,
             events: metrics.events.clone(),
+            rate_limit_sources: rate_limit_sources.to_owned(),
             wall_time_s,
         }
     }
@@ -184,6 +225,16 @@ pub fn table_two(summary: &Summary) -> String {
             None,
         ),
         (
+            "distance to the given path RMS (mm)",
+            summary.unregistered_position_error_mm.rms,
+            None,
+        ),
+        (
+            "distance to the given path max (mm)",
+            summary.unregistered_position_error_mm.max,
+            None,
+        ),
+        (
             "angular error RMS (deg)",
             summary.angle_error_deg.rms,
             Some(paper::ANGLE_RMS_DEG),
@@ -239,11 +290,17 @@ pub fn table_two(summary: &Summary) -> String {
             summary.stopped_safely
         );
     }
+    if let Some(reason) = summary.registration.reason {
+        let _ = writeln!(
+            out,
+            "  the registered positioning error is not a tracking error: {reason} (the distance to the given path is)"
+        );
+    }
     let v = &summary.max_violation;
     let _ = writeln!(
         out,
-        "  max limit violation: position {:.2e} rad, velocity {:.2e} rad/s, acceleration {:.2e} rad/s²",
-        v.joint_position, v.joint_velocity, v.joint_acceleration
+        "  max limit violation: position {:.2e} rad, velocity {:.2e} rad/s, acceleration {:.2e} rad/s², jerk {:.2e} rad/s³, penetration {:.2e} m",
+        v.joint_position, v.joint_velocity, v.joint_acceleration, v.joint_jerk, v.surface_penetration
     );
     out
 }

@@ -20,7 +20,9 @@ use crate::experiment_setup::ExperimentSetup;
 use crate::metrics::{evaluate_run, RunMetrics};
 use crate::reading_gate::ReadingGateSettings;
 use crate::stop_rule::StopRule;
+use crate::surface_contact::SurfaceContactRule;
 use crate::surface_shift::SurfaceShift;
+use crate::MeasurementGuardSettings;
 use crate::{
     ControllerSettings, DesiredPath, LayerHeightController, PlantConfig, PpfcController,
     PpfcParameters, PpfcProblem, SimulatedRobot,
@@ -78,6 +80,16 @@ pub struct RobotConfig {
     /// Print-head length along the tip link's z axis, flange to nozzle (m). Default 0.1.
     /// Valid: [0, 1] m (a tool longer than the Panda's reach makes no sense).
     pub tool_length: f64,
+    /// Acceleration limit (rad/s², or m/s² for a prismatic joint) given to every joint whose
+    /// URDF states none and which is not a known robot's (the Panda's joints get Franka's
+    /// published tables). Default 5 rad/s², below the Panda's smallest (7.5). The source of
+    /// every limit is named in `summary.json` (`rate_limit_sources`). Valid: (0, 1000].
+    pub default_acceleration_max: f64,
+    /// Jerk limit (rad/s³, or m/s³) for every joint whose URDF states none, as
+    /// `default_acceleration_max`. Default 2500 rad/s³, below the Panda's smallest (5000), and
+    /// with ∆t = 10 ms at least twice the default acceleration per period, so the jerk limit
+    /// never conflicts with the acceleration limit. Valid: (0, 10⁶].
+    pub default_jerk_max: f64,
 }
 
 impl Default for RobotConfig {
@@ -87,6 +99,8 @@ impl Default for RobotConfig {
             base_link: PANDA_BASE_LINK.to_owned(),
             tip_link: PANDA_TIP_LINK.to_owned(),
             tool_length: 0.1,
+            default_acceleration_max: 5.0,
+            default_jerk_max: 2500.0,
         }
     }
 }
@@ -173,6 +187,10 @@ pub struct ScenarioConfig {
     pub stop_rule: StopRule,
     /// A sudden move of the true surface during the run (a fault), if any.
     pub surface_shift: Option<SurfaceShift>,
+    /// When the nozzle is too close to, or inside, the skin (stops the run).
+    pub contact: SurfaceContactRule,
+    /// Plausibility checks on the measured joint positions (an implausible reading stops the run).
+    pub measurement: MeasurementGuardSettings,
     /// Run-level settings.
     pub run: RunConfig,
 }
@@ -239,6 +257,9 @@ impl ScenarioConfig {
             limit_margin: self.scheme.limit_margin,
             project_normal_translation: self.scheme.project_normal_translation,
             reading_gate: self.reading_gate,
+            // The simulated joints answer a command after the latency, through the lag.
+            response_delay: self.plant.time_constant + self.plant.latency,
+            measurement: self.measurement,
             ..ControllerSettings::default()
         })
     }
@@ -272,6 +293,18 @@ impl ScenarioConfig {
             setting("robot", "tool_length"),
         )?;
         above(
+            self.robot.default_acceleration_max,
+            (0.0, 1000.0),
+            "rad/s²",
+            setting("robot", "default_acceleration_max"),
+        )?;
+        above(
+            self.robot.default_jerk_max,
+            (0.0, 1e6),
+            "rad/s³",
+            setting("robot", "default_jerk_max"),
+        )?;
+        above(
             self.scheme.limit_margin,
             (0.0, 1.0),
             "",
@@ -287,6 +320,8 @@ impl ScenarioConfig {
         self.sensor.validate().map_err(in_section("sensor"))?;
         self.reading_gate.validate()?;
         self.stop_rule.validate()?;
+        self.contact.validate()?;
+        self.measurement.validate()?;
         if let Some(shift) = &self.surface_shift {
             shift.validate()?;
         }
@@ -488,6 +523,9 @@ pub struct ScenarioOutcome {
     pub path: Arc<DesiredPath>,
     /// The solver's name.
     pub solver: String,
+    /// Where the robot's acceleration and jerk limits came from (URDF, a known robot's
+    /// published table, the `[robot]` defaults), one line per table.
+    pub rate_limit_sources: String,
     /// Wall time of the run (s).
     pub wall_time: f64,
 }
@@ -542,6 +580,7 @@ pub fn run_scenario_reusing(
             sensor: &mut sensor,
             surface: &surface,
             surface_shift: config.surface_shift,
+            contact: config.contact,
         },
         config.stop_rule,
         max_cycles,
@@ -559,6 +598,7 @@ pub fn run_scenario_reusing(
         metrics,
         path,
         solver: kind.name().to_owned(),
+        rate_limit_sources: chain.limit_sources().to_string(),
         wall_time: started.elapsed().as_secs_f64(),
     })
 }

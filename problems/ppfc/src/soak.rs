@@ -114,6 +114,8 @@ pub fn run_soak(config: &ScenarioConfig, cycles: usize) -> Result<SoakReport, Pp
             joint_position: 0.0,
             joint_velocity: 0.0,
             joint_acceleration: 0.0,
+            joint_jerk: 0.0,
+            surface_penetration: 0.0,
         },
         fallbacks: 0,
         all_commands_finite: true,
@@ -160,6 +162,10 @@ pub fn run_soak(config: &ScenarioConfig, cycles: usize) -> Result<SoakReport, Pp
             v.joint_position = v.joint_position.max(m.max_violation.joint_position);
             v.joint_velocity = v.joint_velocity.max(m.max_violation.joint_velocity);
             v.joint_acceleration = v.joint_acceleration.max(m.max_violation.joint_acceleration);
+            v.joint_jerk = v.joint_jerk.max(m.max_violation.joint_jerk);
+            v.surface_penetration = v
+                .surface_penetration
+                .max(m.max_violation.surface_penetration);
             report.all_commands_finite &= outcome.log.joint_commands.iter().all(|c| c.is_finite());
             log = outcome.log;
         }

@@ -165,10 +165,10 @@ mod tests {
     #[test]
     fn paths_move_rigidly() {
         let points: Vec<_> = (0..10)
-            .map(|i| Vector3::new(0.45, 1e-3 * i as f64, 0.24 + 1e-4 * (i * i) as f64))
+            .map(|i| Vector3::new(0.45, 1e-3 * i as f64, 0.24 + 1e-5 * (i * i) as f64))
             .collect();
         let normals: Vec<_> = (0..10)
-            .map(|i| Vector3::new(0.0, 0.05 * i as f64, -1.0).normalize())
+            .map(|i| Vector3::new(0.05 * i as f64, 0.0, -1.0).normalize())
             .collect();
         let path = DesiredPath::new(points, normals).unwrap();
         let t = CalibrationError::default().transform().unwrap();

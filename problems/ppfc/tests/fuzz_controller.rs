@@ -1,0 +1,189 @@
+//! Fuzz campaign over the last stages before the robot: `LimitStage::apply` on adversarial
+//! joint positions and requests, and `PpfcController::step` on adversarial measurement
+//! sequences, for the embedded and the URDF-loaded Panda. Every command must be finite and within
+//! the velocity, acceleration and jerk limits.
+//!
+//! Seeded; the case count comes from `PPFC_FUZZ_CASES` (default 64 here). The campaign:
+//! `PPFC_FUZZ_CASES=1000000 cargo test --release --workspace fuzz_`.
+
+use std::sync::Arc;
+
+use mpc_kinematics::{
+    Chain, JointLimits, PANDA_BASE_LINK, PANDA_READY, PANDA_TIP_LINK, PANDA_URDF,
+};
+use mpc_solvers::PgSqp;
+use nalgebra::{Isometry3, Vector3};
+use ppfc::{
+    ControllerSettings, DesiredPath, LayerHeightController, LimitStage, PpfcController,
+    PpfcParameters, PpfcProblem,
+};
+use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
+
+fn config(default_cases: u32) -> ProptestConfig {
+    let cases = std::env::var("PPFC_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default_cases);
+    ProptestConfig {
+        cases,
+        rng_seed: RngSeed::Fixed(0x5AFE_0016),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
+fn chains() -> [Chain; 2] {
+    [
+        Chain::panda(),
+        Chain::from_urdf_str(PANDA_URDF, PANDA_BASE_LINK, PANDA_TIP_LINK).unwrap(),
+    ]
+}
+
+/// A value for one joint reading or request: ordinary, huge, beyond the range, non-finite.
+fn adversarial(scale: f64) -> impl Strategy<Value = f64> {
+    prop_oneof![
+        6 => -scale..scale,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(1e300),
+        1 => Just(-1e300),
+        1 => -1e10f64..1e10,
+    ]
+}
+
+/// Checks one command against the full limits given the previous two commands, returning its
+/// acceleration.
+fn within_limits(
+    limits: &JointLimits,
+    command: &[f64],
+    previous: &[f64],
+    previous_acceleration: &[f64],
+    dt: f64,
+) -> Result<Vec<f64>, TestCaseError> {
+    let mut accelerations = Vec::with_capacity(command.len());
+    for j in 0..command.len() {
+        let c = command[j];
+        prop_assert!(c.is_finite(), "joint {}: {}", j, c);
+        prop_assert!(
+            c.abs() <= limits.velocity_max[j] * (1.0 + 1e-12),
+            "joint {} speed {}",
+            j,
+            c
+        );
+        let a = (c - previous[j]) / dt;
+        prop_assert!(
+            a.abs() <= limits.acceleration_max[j] * (1.0 + 1e-9) + 1e-9,
+            "joint {} acceleration {}",
+            j,
+            a
+        );
+        let jerk = (a - previous_acceleration[j]) / dt;
+        prop_assert!(
+            jerk.abs() <= limits.jerk_max[j] * (1.0 + 1e-9) + 1e-6,
+            "joint {} jerk {}",
+            j,
+            jerk
+        );
+        accelerations.push(a);
+    }
+    Ok(accelerations)
+}
+
+proptest! {
+    #![proptest_config(config(256))]
+
+    #[test]
+    fn fuzz_limit_stage_apply(
+        steps in prop::collection::vec(
+            (prop::collection::vec(adversarial(4.0), 7), prop::collection::vec(adversarial(5.0), 7)),
+            1..40,
+        ),
+        margin in 0.5f64..=1.0,
+        delay in 0.0f64..0.02,
+    ) {
+        // The stage of either Panda enforces the Panda's published limits (the URDF-loaded one
+        // gets them as a known robot, or would be checked against its own).
+        let limits = Chain::panda().limits().clone();
+        let mut stage = LimitStage::new(limits.clone(), margin)
+            .unwrap()
+            .with_response_delay(delay)
+            .unwrap();
+        let dt = 0.01;
+        let (mut previous, mut previous_acceleration) = (vec![0.0; 7], vec![0.0; 7]);
+        for (q, request) in steps {
+            let mut command = request.clone();
+            stage.apply(&q, dt, &mut command).unwrap();
+            previous_acceleration =
+                within_limits(&limits, &command, &previous, &previous_acceleration, dt)?;
+            previous = command;
+        }
+    }
+}
+
+/// A controller on a short straight path under the ready pose's tool.
+fn controller(chain: Chain) -> PpfcController<PgSqp> {
+    let chain = chain.with_tool(Isometry3::translation(0.0, 0.0, 0.1));
+    let mut ws = chain.workspace();
+    chain.update(&PANDA_READY, &mut ws).unwrap();
+    let start = *ws.position();
+    let axis = ws.tool_axis();
+    let points = (0..12)
+        .map(|i| start + Vector3::new(i as f64 * 0.25e-3, 0.0, 0.0))
+        .collect();
+    let path = DesiredPath::new(points, vec![axis; 12]).unwrap();
+    let parameters = PpfcParameters {
+        horizon: 3,
+        ..PpfcParameters::default()
+    };
+    let problem = PpfcProblem::new(chain, Arc::new(path), parameters).unwrap();
+    PpfcController::new(
+        problem,
+        PgSqp::default(),
+        Box::new(LayerHeightController::default()),
+        ControllerSettings::default(),
+    )
+    .unwrap()
+}
+
+/// One adversarial measurement: a small move from the ready pose, or a glitch in one joint.
+fn measurement() -> impl Strategy<Value = (Vec<f64>, Option<(usize, f64)>, Option<f64>)> {
+    (
+        prop::collection::vec(-0.02f64..0.02, 7),
+        prop::option::weighted(0.3, (0usize..7, adversarial(10.0))),
+        prop_oneof![
+            Just(None),
+            (-0.01f64..0.01).prop_map(Some),
+            Just(Some(f64::NAN)),
+            Just(Some(1e300))
+        ],
+    )
+}
+
+proptest! {
+    #![proptest_config(config(24))]
+
+    #[test]
+    fn fuzz_controller_step(
+        sequence in prop::collection::vec(measurement(), 1..12),
+        urdf in any::<bool>(),
+    ) {
+        let chain = chains()[usize::from(urdf)].clone();
+        let limits = Chain::panda().limits().clone();
+        let mut c = controller(chain);
+        let dt = c.problem().parameters().dt;
+        let (mut previous, mut previous_acceleration) = (vec![0.0; 7], vec![0.0; 7]);
+        for (offsets, glitch, reading) in sequence {
+            let mut q: Vec<f64> = PANDA_READY.iter().zip(&offsets).map(|(a, b)| a + b).collect();
+            if let Some((joint, value)) = glitch {
+                q[joint] = value;
+            }
+            c.step(&q, reading).unwrap();
+            let command = c.command().to_vec();
+            previous_acceleration =
+                within_limits(&limits, &command, &previous, &previous_acceleration, dt)?;
+            previous = command;
+        }
+    }
+}

@@ -1,0 +1,142 @@
+//! Regression tests of issue #16's controller and closed-loop items: implausible measurements
+//! brake instead of solving (1), position limits hold in hard runs (4), contact with the skin
+//! stops the run (5), noisy encoders never report a completed path (6), and a stalled run's
+//! registration is flagged (11).
+
+use std::sync::Arc;
+
+use mpc_kinematics::{Chain, PANDA_BASE_LINK, PANDA_READY, PANDA_TIP_LINK, PANDA_URDF};
+use mpc_solvers::PgSqp;
+use nalgebra::{Isometry3, Vector3};
+use ppfc::{
+    run_scenario, ControllerSettings, DesiredPath, LayerHeightController, PpfcController,
+    PpfcParameters, PpfcProblem, ScenarioConfig, StopReason,
+};
+
+fn controller(chain: Chain) -> PpfcController<PgSqp> {
+    let chain = chain.with_tool(Isometry3::translation(0.0, 0.0, 0.1));
+    let mut ws = chain.workspace();
+    chain.update(&PANDA_READY, &mut ws).unwrap();
+    let start = *ws.position();
+    let axis = ws.tool_axis();
+    let points = (0..20)
+        .map(|i| start + Vector3::new(i as f64 * 0.25e-3, 0.0, 0.0))
+        .collect();
+    let path = DesiredPath::new(points, vec![axis; 20]).unwrap();
+    let parameters = PpfcParameters {
+        horizon: 4,
+        ..PpfcParameters::default()
+    };
+    let problem = PpfcProblem::new(chain, Arc::new(path), parameters).unwrap();
+    PpfcController::new(
+        problem,
+        PgSqp::default(),
+        Box::new(LayerHeightController::default()),
+        ControllerSettings::default(),
+    )
+    .unwrap()
+}
+
+fn urdf_panda() -> Chain {
+    Chain::from_urdf_str(PANDA_URDF, PANDA_BASE_LINK, PANDA_TIP_LINK).unwrap()
+}
+
+#[test]
+fn an_implausible_reading_brakes_with_a_finite_command_for_either_panda() {
+    for chain in [Chain::panda(), urdf_panda()] {
+        let limits = Chain::panda().limits().clone();
+        let mut c = controller(chain);
+        let mut q = PANDA_READY.to_vec();
+        for _ in 0..5 {
+            let report = c.step(&q, Some(0.8e-3)).unwrap();
+            assert!(report.implausible.is_none());
+        }
+        for bad in [1e10, f64::NAN, f64::INFINITY, PANDA_READY[4] + 0.5] {
+            q[4] = bad;
+            let report = c.step(&q, Some(0.8e-3)).unwrap();
+            assert!(report.implausible.is_some(), "{bad} accepted");
+            assert!(report.mode_loop.is_none(), "{bad} was solved on");
+            for (j, v) in c.command().iter().enumerate() {
+                assert!(
+                    v.is_finite() && v.abs() <= limits.velocity_max[j],
+                    "{bad}: {v}"
+                );
+            }
+        }
+        // Braking from the last accepted reading brings the robot to rest.
+        for _ in 0..100 {
+            c.brake(&q).unwrap();
+        }
+        assert!(c.at_rest());
+        assert!(c.step(&q[..3], None).is_err());
+    }
+}
+
+fn run(config: &ScenarioConfig) -> ppfc::ScenarioOutcome {
+    run_scenario(config, &mut |_| {}).unwrap()
+}
+
+#[test]
+fn position_limits_hold_from_a_start_far_off_the_path() {
+    let mut config = ScenarioConfig::default();
+    config.run.start_offset = 1.0;
+    config.run.max_duration = 5.0;
+    let outcome = run(&config);
+    let v = outcome.metrics.max_violation;
+    assert!(v.joint_position <= 0.0, "{v:?}");
+    assert!(
+        v.joint_velocity <= 0.0 && v.joint_acceleration <= 0.0,
+        "{v:?}"
+    );
+    assert!(outcome.metrics.at_rest);
+}
+
+#[test]
+fn a_nozzle_driven_into_the_skin_stops_the_run() {
+    // A layer height of zero drives the nozzle onto the skin: the contact rule stops the run
+    // before the nozzle goes in by more than a fraction of a millimetre.
+    let mut config = ScenarioConfig::default();
+    config.layer_height.desired_height = 0.0;
+    config.run.max_duration = 10.0;
+    let outcome = run(&config);
+    let m = &outcome.metrics;
+    assert_eq!(
+        m.stop_reason,
+        Some(StopReason::SurfaceContact),
+        "{:?}",
+        m.events
+    );
+    assert!(m.stopped_safely && !m.path_completed);
+    assert!(m.events.get("surface_contact").copied().unwrap_or(0) > 0);
+    assert!(
+        m.max_violation.surface_penetration < 0.2e-3,
+        "{:?}",
+        m.max_violation
+    );
+}
+
+#[test]
+fn noisy_encoders_never_report_a_completed_path() {
+    let mut config = ScenarioConfig::default();
+    config.plant.position_noise = 0.1;
+    let outcome = run(&config);
+    let m = &outcome.metrics;
+    assert!(!m.path_completed);
+    assert_eq!(m.stop_reason, Some(StopReason::ImplausibleMeasurement));
+    assert!(m.stopped_safely);
+}
+
+#[test]
+fn a_stalled_run_flags_its_registration() {
+    // A 10 µs budget: the robot hardly moves; ICP of a point cloud onto the path is no
+    // tracking error.
+    let mut config = ScenarioConfig::default();
+    config.solver.time_limit_ms = 0.01;
+    config.run.max_duration = 3.0;
+    let outcome = run(&config);
+    let m = &outcome.metrics;
+    assert!(!m.registration_quality.meaningful);
+    assert!(m.registration_quality.reason.is_some());
+    assert!(m.registration_quality.coverage < 0.5);
+    assert!(m.unregistered_position_error.rms.is_finite());
+}
