@@ -12,6 +12,8 @@
 //! formed when some constraint is violated, so a feasible unconstrained minimiser costs one
 //! triangular solve pair and one feasibility check.
 
+use std::time::Instant;
+
 use mpc_core::{Constraints, LinearConstraints};
 use thiserror::Error;
 
@@ -29,6 +31,9 @@ pub(crate) enum QpError {
     /// The gradient or the constraint data hold a non-finite value.
     #[error("the QP data hold a non-finite value")]
     NonFinite,
+    /// The deadline set by [`DualActiveSetQp::set_deadline`] passed during the solve.
+    #[error("the QP ran past its deadline")]
+    TimeLimit,
 }
 
 /// The Hessian of the QP.
@@ -81,6 +86,7 @@ pub(crate) struct DualActiveSetQp {
     feasibility_tolerance: f64,
     max_iterations: usize,
     iterations: usize,
+    deadline: Option<Instant>,
 }
 
 impl DualActiveSetQp {
@@ -109,6 +115,7 @@ impl DualActiveSetQp {
             feasibility_tolerance: 1e-12,
             max_iterations: 1000,
             iterations: 0,
+            deadline: None,
         }
     }
 
@@ -145,6 +152,12 @@ impl DualActiveSetQp {
     pub(crate) fn configure(&mut self, feasibility_tolerance: f64, max_iterations: usize) {
         self.feasibility_tolerance = feasibility_tolerance;
         self.max_iterations = max_iterations;
+    }
+
+    /// Sets a wall-clock deadline checked at every active-set change (`None`: none), so that one
+    /// long QP cannot outlast the solver's time budget.
+    pub(crate) fn set_deadline(&mut self, deadline: Option<Instant>) {
+        self.deadline = deadline;
     }
 
     /// Copies the nonzeros of `A` of the linear constraints (row by row) and computes the row
@@ -386,6 +399,9 @@ impl DualActiveSetQp {
             if self.iterations > self.max_iterations {
                 return Err(QpError::IterationLimit);
             }
+            if self.deadline.is_some_and(|d| Instant::now() >= d) {
+                return Err(QpError::TimeLimit);
+            }
             let q = self.active.len();
             self.transform_normal(index, sign);
             // Primal direction z = J₂ d₂ and its curvature along the normal, ‖d₂‖².
@@ -589,6 +605,28 @@ mod tests {
         qp.solve(QpHessian::Factored(&h), &[-2.0, 4.0]).unwrap();
         assert_close(qp.solution(), &[1.0, -1.0], 1e-14);
         assert_eq!(qp.iterations(), 0);
+    }
+
+    #[test]
+    fn a_passed_deadline_stops_the_active_set_loop() {
+        // The quadprog problem needs active-set changes: with a deadline in the past the first
+        // change returns TimeLimit; without one the same QP solves.
+        let a = DenseMatrix::from_rows(
+            &[&[-4.0, -3.0, 0.0], &[2.0, 1.0, 0.0], &[0.0, -2.0, 1.0]],
+            3,
+        )
+        .unwrap();
+        let linear =
+            LinearConstraints::new(a, vec![0.0; 3], vec![-8.0, 2.0, 0.0], vec![INF; 3]).unwrap();
+        let set = Constraints::unconstrained(3).with_linear(linear).unwrap();
+        let mut qp = qp_for(&set);
+        qp.set_deadline(Some(Instant::now()));
+        assert!(matches!(
+            qp.solve(QpHessian::Identity, &[0.0, -5.0, 0.0]),
+            Err(QpError::TimeLimit)
+        ));
+        qp.set_deadline(None);
+        qp.solve(QpHessian::Identity, &[0.0, -5.0, 0.0]).unwrap();
     }
 
     #[test]

@@ -376,6 +376,7 @@ impl Solver for PgSqp {
         let mut report = SolveReport::new(SolveStatus::Converged);
 
         self.trial.copy_from_slice(mu);
+        self.qp.set_deadline(None);
         if self.qp.project(set, &mut self.trial).is_err() {
             report.status = SolveStatus::InfeasibleStart;
             report.max_violation = set.max_violation(mu);
@@ -383,6 +384,11 @@ impl Solver for PgSqp {
             return Ok(report);
         }
         mu.copy_from_slice(&self.trial);
+        // From here on, a long QP stops at the time budget too (not only between iterations).
+        let deadline = settings
+            .time_limit
+            .and_then(|limit| start.checked_add(limit));
+        self.qp.set_deadline(deadline);
 
         self.curvature
             .prepare(problem, self.settings.curvature.choice);
@@ -420,7 +426,11 @@ impl Solver for PgSqp {
                 break SolveStatus::Converged;
             }
             let Some(optimality) = self.direction(problem, workspace, mu) else {
-                break SolveStatus::NumericalFailure;
+                break if deadline.is_some_and(|d| Instant::now() >= d) {
+                    SolveStatus::TimeLimit
+                } else {
+                    SolveStatus::NumericalFailure
+                };
             };
             report.optimality = optimality;
             if optimality <= tolerance && set.max_violation(mu) <= settings.constraint_tolerance {

@@ -21,6 +21,9 @@ use crate::{PpfcController, SimulatedRobot};
 /// from the Panda's top speed within its acceleration limits takes well under a second.
 const MAX_BRAKING_TIME: f64 = 5.0;
 
+/// Largest joint speed (rad/s) of the simulated robot that counts as at rest.
+const REST_SPEED: f64 = 1e-6;
+
 /// Speed (m/s) at which the nozzle backs away from the skin after a contact: the layer-height
 /// controller's default largest speed.
 const RETRACT_SPEED: f64 = 0.02;
@@ -95,8 +98,9 @@ pub struct ClosedLoopLog {
     pub stop_reason: Option<StopReason>,
     /// Whether a controlled stop after the stop rule brought the robot to rest.
     pub stopped_safely: bool,
-    /// Whether the robot was at rest when the run ended (after a completed path the controller
-    /// brakes to rest too, so that the command stream ends at zero velocity).
+    /// Whether the robot was at rest when the run ended: a zero command and every simulated
+    /// joint slower than 1e-6 rad/s (after a completed path the controller brakes to rest too,
+    /// so that the command stream ends at zero velocity).
     pub at_rest: bool,
     /// The run's events.
     pub events: EventLog,
@@ -374,7 +378,15 @@ pub fn run_closed_loop_into<S: Solver>(
             .extend_from_slice(plant.robot.positions());
         log.joint_commands.extend_from_slice(controller.command());
         progress(record.arc_length / path.length());
-        let at_rest = record.braking && controller.at_rest();
+        // At rest: a zero command, and the simulated joints, which follow it through a lag, no
+        // longer moving either.
+        let at_rest = record.braking
+            && controller.at_rest()
+            && plant
+                .robot
+                .velocities()
+                .iter()
+                .all(|v| v.abs() <= REST_SPEED);
         if at_rest {
             log.at_rest = true;
             log.stopped_safely = log.stop_reason.is_some();

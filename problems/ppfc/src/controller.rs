@@ -167,11 +167,12 @@ impl<S: Solver> PpfcController<S> {
         let n = problem.dof();
         let m = problem.dimension();
         let limits = problem.chain().limits().clone();
+        let dt = problem.parameters().dt;
         Ok(Self {
             workspace: problem.workspace(),
             kinematics: problem.chain().workspace(),
             limit_stage: LimitStage::new(limits.clone(), settings.limit_margin)?
-                .with_response_delay(settings.response_delay)?
+                .with_response_delay(settings.response_delay, dt)?
                 .with_position_margin(settings.position_margin)?,
             guard: MeasurementGuard::new(limits, settings.measurement),
             progress: PathProgress::new(settings.progress),
@@ -223,9 +224,9 @@ impl<S: Solver> PpfcController<S> {
     /// robot's velocity, acceleration and jerk limits (see [`LimitStage`]).
     ///
     /// A reading that is not finite, lies beyond a joint's range by more than the tolerance, or
-    /// moved more than the joint can in one period ([`MeasurementGuard`]) is not solved on: the
-    /// cycle brakes as [`PpfcController::brake`] does, from the last accepted reading, and the
-    /// report names the reason ([`StepReport::implausible`]).
+    /// moved more than the joint can since the last accepted one ([`MeasurementGuard`]) is not
+    /// solved on: the cycle brakes as [`PpfcController::brake`] does with a refused reading, and
+    /// the report names the reason ([`StepReport::implausible`]).
     ///
     /// # Errors
     /// [`PpfcError::InvalidState`] when `q` does not have one entry per joint; the previous
@@ -353,8 +354,8 @@ impl<S: Solver> PpfcController<S> {
     /// driven towards zero through the limit stage, which scales the change uniformly, so every
     /// joint decelerates within its velocity, acceleration and jerk limits while the tool keeps
     /// its direction of motion along the path. The OCP is not solved and the external controller
-    /// is not used. A reading the [`MeasurementGuard`] refuses is replaced by the last accepted
-    /// one (or, before any, by unknown positions, which brake every joint). Repeat until
+    /// is not used. A reading the [`MeasurementGuard`] refuses counts as unknown positions: every
+    /// joint brakes to rest as hard as its limits allow. Repeat until
     /// [`PpfcController::at_rest`].
     ///
     /// # Errors
@@ -363,9 +364,16 @@ impl<S: Solver> PpfcController<S> {
     pub fn brake(&mut self, q: &[f64]) -> Result<LimitAction, PpfcError> {
         self.check_length(q)?;
         let dt = self.problem.parameters().dt;
-        // A refused reading leaves the last accepted one in the guard.
-        let _ = self.guard.check(q, dt);
-        self.brake_from_last_reading()
+        if self.guard.check(q, dt).is_err() {
+            return self.brake_from_last_reading();
+        }
+        self.command.fill(0.0);
+        let action = self.limit_stage.apply(q, dt, &mut self.command)?;
+        self.ppfc_velocity.copy_from_slice(&self.command);
+        self.external_velocity.fill(0.0);
+        self.previous_input.fill(0.0);
+        self.mu.fill(0.0);
+        Ok(action)
     }
 
     /// One cycle moving the tool away from the surface, along −n at `speed` (m/s), through the
@@ -399,13 +407,12 @@ impl<S: Solver> PpfcController<S> {
         Ok(action)
     }
 
-    /// One braking cycle from the guard's last accepted reading.
+    /// One braking cycle with the joint positions unknown (the reading was refused): the limit
+    /// stage drives every joint to rest at the hardest braking its limits allow, ignoring the
+    /// position limits it can no longer judge.
     fn brake_from_last_reading(&mut self) -> Result<LimitAction, PpfcError> {
         let dt = self.problem.parameters().dt;
-        match self.guard.last_accepted() {
-            Some(last) => self.brake_positions.copy_from_slice(last),
-            None => self.brake_positions.fill(f64::NAN),
-        }
+        self.brake_positions.fill(f64::NAN);
         self.command.fill(0.0);
         let action = self
             .limit_stage

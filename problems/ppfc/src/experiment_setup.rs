@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, Vector3};
 
 use crate::error::PpfcError;
 use crate::experiment::{apply_to_path, ForearmSurface};
-use crate::problem::check_joint_count;
+use crate::problem::{check_joint_count, mid_range};
 use crate::{place_tool, DesiredPath, PathError, ScenarioConfig};
 
 /// What a scenario describes before anything runs (SI units, base frame).
@@ -85,7 +85,7 @@ impl ExperimentSetup {
                 .position_min
                 .iter()
                 .zip(&limits.position_max)
-                .map(|(a, b)| 0.5 * (a + b))
+                .map(|(a, b)| mid_range(*a, *b))
                 .collect()
         };
         let first = path.segment(0);

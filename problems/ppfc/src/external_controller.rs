@@ -113,12 +113,21 @@ impl ExternalController for LayerHeightController {
             }
             (None, _) => return 0.0,
         };
-        let speed =
-            (self.gain * (height - self.desired_height)).clamp(-self.max_speed, self.max_speed);
+        // A negative or NaN limit (possible through the public fields) allows no speed.
+        let max_speed = if self.max_speed >= 0.0 {
+            self.max_speed
+        } else {
+            0.0
+        };
+        let speed = (self.gain * (height - self.desired_height)).clamp(-max_speed, max_speed);
         if !(dt.is_finite() && dt > 0.0 && speed.is_finite()) {
             return 0.0;
         }
-        let bound = self.max_correction;
+        let bound = if self.max_correction >= 0.0 {
+            self.max_correction
+        } else {
+            0.0
+        };
         let next = self.correction + speed * dt;
         if next.abs() <= bound {
             self.correction = next;

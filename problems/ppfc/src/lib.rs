@@ -89,11 +89,12 @@ pub use metrics::{
 };
 pub use parameters::PpfcParameters;
 pub use path::{DesiredPath, PathValidation, Segment, DUPLICATE_DISTANCE};
+pub use path_csv::MAX_CSV_BYTES;
 pub use path_progress::{PathProgress, PathProgressSettings, ProgressUpdate};
 pub use plant::{PlantConfig, SimulatedRobot};
 pub use plots::{write_plots, PlotSeries};
 pub use prediction::Prediction;
-pub use problem::PpfcProblem;
+pub use problem::{check_joint_count, PpfcProblem, MAX_JOINTS, MAX_VARIABLES};
 pub use reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
 pub use report::{
     events_csv, log_csv, paper, table_one, table_two, RegistrationSummary, RmsMax, RmsStdMax,

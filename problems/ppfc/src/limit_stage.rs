@@ -42,10 +42,10 @@ pub struct LimitAction {
 /// The stopping curve allows for a `response_delay` (s) between a command and the joint's
 /// response (a first-order lag's time constant plus the latency), so that a joint that follows
 /// the command late still stops before its limit: it brakes one delay earlier, and the distance
-/// to each limit is shortened by the travel the joint still owes the commands already sent
-/// (bounded by the delay times the largest of the last three commands towards that limit; a
-/// first-order lag owes τ·c after a constant command c, and three 10 ms periods are six 5 ms
-/// time constants).
+/// to each limit is shortened by the travel the joint still owes the commands already sent,
+/// bounded by the delay times the largest command towards that limit over the last six delays
+/// (a first-order lag with time constant τ owes at most τ times its input's recent peak, the
+/// latency L at most L times it; after six time constants the older input weighs e⁻⁶).
 ///
 /// # Allocation
 /// Buffers of n entries at construction; [`LimitStage::apply`] does not allocate.
@@ -56,8 +56,13 @@ pub struct LimitStage {
     response_delay: f64,
     position_margin: f64,
     previous: Vec<f64>,
-    /// The commands before `previous`, newest first (rad/s).
-    earlier: [Vec<f64>; 2],
+    /// The last `window` commands, joint-major ring buffer (rad/s): what the joints may still
+    /// owe travel to.
+    history: Vec<f64>,
+    /// Commands kept per joint in `history` (1 without a response delay).
+    window: usize,
+    /// Next slot of `history` to write.
+    head: usize,
     previous_acceleration: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
@@ -126,7 +131,9 @@ impl LimitStage {
             response_delay: 0.0,
             position_margin: 0.0,
             previous: vec![0.0; n],
-            earlier: [vec![0.0; n], vec![0.0; n]],
+            history: vec![0.0; n],
+            window: 1,
+            head: 0,
             previous_acceleration: vec![0.0; n],
             lower: vec![0.0; n],
             upper: vec![0.0; n],
@@ -134,18 +141,30 @@ impl LimitStage {
     }
 
     /// The same stage allowing for a response delay (s) of the joints to a command in its
-    /// stopping curve (see the type's docs).
+    /// stopping curve (see the type's docs), for a control period `dt` (s): the stage keeps the
+    /// commands of the last six delays (at least one) to bound the travel they still owe.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] for a delay that is not finite or is negative.
-    pub fn with_response_delay(mut self, response_delay: f64) -> Result<Self, PpfcError> {
-        if !(response_delay.is_finite() && response_delay >= 0.0) {
+    /// [`PpfcError::InvalidParameter`] for a delay outside [0, 10] s or a period outside
+    /// (0, 10] s.
+    pub fn with_response_delay(mut self, response_delay: f64, dt: f64) -> Result<Self, PpfcError> {
+        if !(response_delay.is_finite() && (0.0..=10.0).contains(&response_delay)) {
             return Err(invalid(
                 "response_delay",
-                format!("must be finite and ≥ 0 s, got {response_delay}"),
+                format!("must be in [0, 10] s, got {response_delay}"),
             ));
         }
+        if !(dt.is_finite() && dt > 0.0 && dt <= 10.0) {
+            return Err(invalid("dt", format!("must be in (0, 10] s, got {dt}")));
+        }
         self.response_delay = response_delay;
+        self.window = (6.0 * response_delay / dt).ceil() as usize + 1;
+        self.history = vec![0.0; self.window * self.previous.len()];
+        self.head = 0;
+        for j in 0..self.previous.len() {
+            let w = self.window;
+            self.history[j * w..(j + 1) * w].fill(self.previous[j]);
+        }
         Ok(self)
     }
 
@@ -156,10 +175,22 @@ impl LimitStage {
     /// # Errors
     /// [`PpfcError::InvalidParameter`] for a margin that is not finite or is negative.
     pub fn with_position_margin(mut self, position_margin: f64) -> Result<Self, PpfcError> {
-        if !(position_margin.is_finite() && position_margin >= 0.0) {
+        let narrowest = self
+            .limits
+            .position_min
+            .iter()
+            .zip(&self.limits.position_max)
+            .map(|(lo, hi)| hi - lo)
+            .fold(f64::INFINITY, f64::min);
+        if !(position_margin.is_finite() && position_margin >= 0.0)
+            || 2.0 * position_margin >= narrowest
+        {
             return Err(invalid(
                 "position_margin",
-                format!("must be finite and ≥ 0, got {position_margin}"),
+                format!(
+                    "must be finite, ≥ 0 and less than half the narrowest joint range \
+                     ({narrowest}), got {position_margin}"
+                ),
             ));
         }
         self.position_margin = position_margin;
@@ -187,8 +218,9 @@ impl LimitStage {
             let v = self.margin * self.limits.velocity_max[j];
             *p = if c.is_finite() { c.clamp(-v, v) } else { 0.0 };
         }
-        for earlier in &mut self.earlier {
-            earlier.copy_from_slice(&self.previous);
+        for j in 0..self.previous.len() {
+            let w = self.window;
+            self.history[j * w..(j + 1) * w].fill(self.previous[j]);
         }
         self.previous_acceleration.fill(0.0);
     }
@@ -202,7 +234,7 @@ impl LimitStage {
     ///
     /// # Errors
     /// [`PpfcError::InvalidState`] when `q` or `command` does not have one entry per joint, or
-    /// `dt` is not finite and positive; nothing is changed then.
+    /// `dt` is not in (0, 10] s; nothing is changed then.
     // Joint-indexed loops over five parallel tables read clearer than nested zips.
     #[allow(clippy::needless_range_loop)]
     pub fn apply(
@@ -222,10 +254,10 @@ impl LimitStage {
                 ),
             });
         }
-        if !(dt.is_finite() && dt > 0.0) {
+        if !(dt.is_finite() && dt > 0.0 && dt <= 10.0) {
             return Err(PpfcError::InvalidState {
                 what: "limit stage period",
-                reason: format!("dt must be finite and > 0 s, got {dt}"),
+                reason: format!("dt must be in (0, 10] s, got {dt}"),
             });
         }
         let mut action = LimitAction::default();
@@ -243,7 +275,7 @@ impl LimitStage {
             let a_lo = (a_prev - jerk).max(-a_max);
             let a_hi = (a_prev + jerk).min(a_max);
             let v = m * l.velocity_max[j];
-            let recent = [self.previous[j], self.earlier[0][j], self.earlier[1][j]];
+            let recent = &self.history[j * self.window..(j + 1) * self.window];
             let owed_up = self.position_margin
                 + self.response_delay * recent.iter().fold(0.0_f64, |m, c| m.max(*c));
             let owed_down = self.position_margin
@@ -257,7 +289,10 @@ impl LimitStage {
                 action.unknown_position = true;
                 (0.0, 0.0)
             };
-            let (reach_lo, reach_hi) = (self.previous[j] + a_lo * dt, self.previous[j] + a_hi * dt);
+            let (reach_lo, reach_hi) = (
+                (self.previous[j] + a_lo * dt).clamp(-v, v),
+                (self.previous[j] + a_hi * dt).clamp(-v, v),
+            );
             let (safe_lo, safe_hi) = (p_lo.clamp(-v, v), p_hi.clamp(-v, v));
             let (lower, upper) = (reach_lo.max(safe_lo), reach_hi.min(safe_hi));
             (self.lower[j], self.upper[j]) = if lower <= upper {
@@ -317,9 +352,10 @@ impl LimitStage {
                 command[j] = clamped;
             }
         }
-        let [newer, older] = &mut self.earlier;
-        older.copy_from_slice(newer);
-        newer.copy_from_slice(&self.previous);
+        for j in 0..n {
+            self.history[j * self.window + self.head] = command[j];
+        }
+        self.head = (self.head + 1) % self.window;
         for j in 0..n {
             self.previous_acceleration[j] = (command[j] - self.previous[j]) / dt;
             self.previous[j] = command[j];
@@ -351,7 +387,13 @@ fn stopping_speed(distance: f64, braking: f64, horizon: f64) -> f64 {
         return distance / horizon;
     }
     let step = braking * horizon;
-    (step * step + 2.0 * braking * distance).sqrt() - step
+    let speed = (step * step + 2.0 * braking * distance).sqrt() - step;
+    // An overflow (inf − inf) allows no speed towards the limit rather than any.
+    if speed.is_nan() {
+        0.0
+    } else {
+        speed
+    }
 }
 
 #[cfg(test)]
@@ -544,14 +586,15 @@ mod tests {
         assert!(LimitStage::new(limits(), 0.0).is_err());
         assert!(LimitStage::new(limits(), 1.0)
             .unwrap()
-            .with_response_delay(-1.0)
+            .with_response_delay(-1.0, 0.01)
             .is_err());
     }
 
     #[test]
     fn a_late_joint_still_stops_before_its_limit() {
-        // A joint that follows the command through a 5 ms lag and 1 ms latency, pushed into its
-        // limit at full speed: with the response delay allowed for, it stays within the range.
+        // A joint that follows the command through a first-order lag τ after a latency L (the
+        // simulated plant's model, 10 substeps), pushed into its limit at full speed: with the
+        // response delay τ + L allowed for, it stays within the range, for short and long delays.
         let limits = JointLimits {
             position_min: vec![-1.0],
             position_max: vec![1.0],
@@ -559,31 +602,48 @@ mod tests {
             acceleration_max: vec![12.5],
             jerk_max: vec![6250.0],
         };
-        let (dt, tau, latency, substeps) = (0.01, 0.005, 0.001, 10);
-        let mut stage = LimitStage::new(limits, 0.98)
-            .unwrap()
-            .with_response_delay(tau + latency)
-            .unwrap();
-        let (mut q, mut speed) = (0.0_f64, 0.0_f64);
-        let mut commands = std::collections::VecDeque::from(vec![0.0; 1]);
-        let mut max_q: f64 = 0.0;
-        for _ in 0..300 {
-            let mut command = [2.2];
-            stage.apply(&[q], dt, &mut command).unwrap();
-            commands.push_back(command[0]);
-            let h = dt / substeps as f64;
-            for s in 0..substeps {
-                let applied = if (s as f64) * h < latency {
-                    commands[0]
-                } else {
-                    commands[1]
-                };
-                speed += (applied - speed) * (h / tau).min(1.0);
-                q += speed * h;
+        let (dt, substeps) = (0.01, 10);
+        let h = dt / substeps as f64;
+        for (tau, latency) in [
+            (0.005, 0.001),
+            (0.05, 0.0),
+            (0.5, 0.0),
+            (1.0, 0.0),
+            (0.0, 0.5),
+        ] {
+            let mut stage = LimitStage::new(limits.clone(), 0.98)
+                .unwrap()
+                .with_response_delay(tau + latency, dt)
+                .unwrap();
+            let delay_steps = (latency / h).round() as usize;
+            let mut line = std::collections::VecDeque::from(vec![0.0; delay_steps]);
+            let (mut q, mut speed) = (0.0_f64, 0.0_f64);
+            let mut max_q: f64 = 0.0;
+            for _ in 0..2000 {
+                let mut command = [2.2];
+                stage.apply(&[q], dt, &mut command).unwrap();
+                for _ in 0..substeps {
+                    line.push_back(command[0]);
+                    let applied = line.pop_front().unwrap();
+                    let blend = if tau > 0.0 {
+                        1.0 - (-h / tau).exp()
+                    } else {
+                        1.0
+                    };
+                    let before = speed;
+                    speed += blend * (applied - speed);
+                    q += 0.5 * (before + speed) * h;
+                }
+                max_q = max_q.max(q);
             }
-            commands.pop_front();
-            max_q = max_q.max(q);
+            assert!(
+                max_q <= 1.0 + 1e-12,
+                "τ {tau}, L {latency}: crossed the limit: {max_q}"
+            );
+            assert!(
+                max_q > 0.9,
+                "τ {tau}, L {latency}: stopped short at {max_q}"
+            );
         }
-        assert!(max_q <= 1.0 + 1e-12, "crossed the limit: {max_q}");
     }
 }

@@ -108,6 +108,8 @@ pub struct MeasurementGuard {
     limits: JointLimits,
     last: Vec<f64>,
     has_last: bool,
+    /// Periods since the last accepted reading (1 right after one).
+    periods: usize,
 }
 
 impl MeasurementGuard {
@@ -119,6 +121,7 @@ impl MeasurementGuard {
             limits,
             last: vec![0.0; n],
             has_last: false,
+            periods: 1,
         }
     }
 
@@ -128,7 +131,8 @@ impl MeasurementGuard {
     }
 
     /// Checks the reading `q` (rad) taken `dt` (s) after the previous one; an accepted reading
-    /// becomes the reference for the next.
+    /// becomes the reference for the next. The largest change allowed grows with the periods
+    /// since the last accepted reading, so a run of refused readings does not lock the guard.
     ///
     /// # Errors
     /// What makes the reading implausible (the first joint found).
@@ -136,6 +140,8 @@ impl MeasurementGuard {
         if q.len() != self.last.len() {
             return Err(Implausible::WrongLength);
         }
+        let periods = self.periods as f64;
+        self.periods = self.periods.saturating_add(1);
         let l = &self.limits;
         let s = &self.settings;
         for (joint, value) in q.iter().enumerate() {
@@ -147,7 +153,8 @@ impl MeasurementGuard {
                 return Err(Implausible::BeyondRange { joint });
             }
             if self.has_last {
-                let largest = s.jump_factor * l.velocity_max[joint] * dt + s.jump_allowance;
+                let largest =
+                    s.jump_factor * l.velocity_max[joint] * dt * periods + s.jump_allowance;
                 if (value - self.last[joint]).abs() > largest {
                     return Err(Implausible::Jump { joint });
                 }
@@ -155,6 +162,7 @@ impl MeasurementGuard {
         }
         self.last.copy_from_slice(q);
         self.has_last = true;
+        self.periods = 1;
         Ok(())
     }
 }
@@ -169,6 +177,9 @@ mod tests {
         let mut guard = MeasurementGuard::new(limits.clone(), MeasurementGuardSettings::default());
         let mut q = mpc_kinematics::PANDA_READY.to_vec();
         assert_eq!(guard.check(&q, 0.01), Ok(()));
+        // 0.05 rad in 10 ms is 5 rad/s: beyond the Panda's 2.61 rad/s for joint 5.
+        q[4] = mpc_kinematics::PANDA_READY[4] + 0.05;
+        assert_eq!(guard.check(&q, 0.01), Err(Implausible::Jump { joint: 4 }));
         q[4] = 1e10;
         assert_eq!(
             guard.check(&q, 0.01),
@@ -179,17 +190,24 @@ mod tests {
             guard.check(&q, 0.01),
             Err(Implausible::NonFinite { joint: 4 })
         );
-        // 0.05 rad in 10 ms is 5 rad/s: beyond the Panda's 2.61 rad/s for joint 5.
-        q[4] = mpc_kinematics::PANDA_READY[4] + 0.05;
-        assert_eq!(guard.check(&q, 0.01), Err(Implausible::Jump { joint: 4 }));
-        // The last accepted reading is kept; a move at the joint's speed limit is accepted.
+        // The last accepted reading is kept; a move at the joint's speed limit over the four
+        // periods since it is accepted.
         assert_eq!(
             guard.last_accepted().unwrap()[4],
             mpc_kinematics::PANDA_READY[4]
         );
-        q[4] = mpc_kinematics::PANDA_READY[4] + limits.velocity_max[4] * 0.01;
+        q[4] = mpc_kinematics::PANDA_READY[4] + limits.velocity_max[4] * 0.04;
         assert_eq!(guard.check(&q, 0.01), Ok(()));
         assert_eq!(guard.check(&q[..3], 0.01), Err(Implausible::WrongLength));
+        // Four refused readings, then one where joint 5 moved at its limit for five periods:
+        // accepted (the allowance grows with the periods since the last accepted reading).
+        let accepted = q[4];
+        for _ in 0..4 {
+            q[4] = f64::NAN;
+            assert!(guard.check(&q, 0.01).is_err());
+        }
+        q[4] = accepted + limits.velocity_max[4] * 0.05;
+        assert_eq!(guard.check(&q, 0.01), Ok(()));
     }
 
     #[test]

@@ -296,6 +296,15 @@ fn registration_quality(
     }
 }
 
+/// The larger of `a` and `b`, NaN if either is (`f64::max` would hide a NaN violation).
+fn max_or_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
 fn limit_violations(log: &ClosedLoopLog, limits: &JointLimits) -> LimitViolations {
     let n = log.dof;
     let mut worst = LimitViolations {
@@ -303,8 +312,15 @@ fn limit_violations(log: &ClosedLoopLog, limits: &JointLimits) -> LimitViolation
         joint_velocity: 0.0,
         joint_acceleration: 0.0,
         joint_jerk: 0.0,
-        surface_penetration: log.cycles.iter().map(|c| c.penetration).fold(0.0, f64::max),
+        surface_penetration: log
+            .cycles
+            .iter()
+            .map(|c| c.penetration)
+            .fold(0.0, max_or_nan),
     };
+    if n == 0 {
+        return worst;
+    }
     let command = |c: usize, j: usize| {
         if c == 0 {
             0.0
@@ -320,21 +336,21 @@ fn limit_violations(log: &ClosedLoopLog, limits: &JointLimits) -> LimitViolation
     {
         for j in 0..n {
             let position = (limits.position_min[j] - q[j]).max(q[j] - limits.position_max[j]);
-            worst.joint_position = worst.joint_position.max(position);
-            worst.joint_velocity = worst
-                .joint_velocity
-                .max(v[j].abs() - limits.velocity_max[j]);
+            worst.joint_position = max_or_nan(worst.joint_position, position);
+            worst.joint_velocity =
+                max_or_nan(worst.joint_velocity, v[j].abs() - limits.velocity_max[j]);
             let acceleration = (v[j] - command(c, j)) / log.dt;
-            worst.joint_acceleration = worst
-                .joint_acceleration
-                .max(acceleration.abs() - limits.acceleration_max[j]);
+            worst.joint_acceleration = max_or_nan(
+                worst.joint_acceleration,
+                acceleration.abs() - limits.acceleration_max[j],
+            );
             let previous_acceleration = if c == 0 {
                 0.0
             } else {
                 (command(c, j) - command(c - 1, j)) / log.dt
             };
             let jerk = (acceleration - previous_acceleration) / log.dt;
-            worst.joint_jerk = worst.joint_jerk.max(jerk.abs() - limits.jerk_max[j]);
+            worst.joint_jerk = max_or_nan(worst.joint_jerk, jerk.abs() - limits.jerk_max[j]);
         }
     }
     worst

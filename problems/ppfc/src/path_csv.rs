@@ -8,6 +8,10 @@ use crate::error::PathError;
 use crate::path::PathValidation;
 use crate::DesiredPath;
 
+/// Largest path CSV file read (bytes): 256 MiB, twice what 10⁶ points (the default
+/// [`crate::PathValidation::max_points`]) take at 12 significant digits per value.
+pub const MAX_CSV_BYTES: u64 = 256 * 1024 * 1024;
+
 const COLUMNS: [&str; 6] = ["x", "y", "z", "nx", "ny", "nz"];
 
 impl DesiredPath {
@@ -119,9 +123,24 @@ impl DesiredPath {
     /// Reads a path CSV file (see [`DesiredPath::from_csv_str`]).
     ///
     /// # Errors
-    /// [`PathError::Io`] when the file cannot be read, then as [`DesiredPath::from_csv_str`].
+    /// [`PathError::Io`] when the file cannot be read or is larger than [`MAX_CSV_BYTES`], then as [`DesiredPath::from_csv_str`].
     pub fn from_csv_file(path: impl AsRef<Path>) -> Result<Self, PathError> {
         let path = path.as_ref();
+        let bytes = std::fs::metadata(path)
+            .map_err(|e| PathError::Io {
+                path: path.to_owned(),
+                message: e.to_string(),
+            })?
+            .len();
+        if bytes > MAX_CSV_BYTES {
+            return Err(PathError::Io {
+                path: path.to_owned(),
+                message: format!(
+                    "the file has {bytes} bytes, more than the {MAX_CSV_BYTES} a path of the \
+                     largest allowed point count needs (not read)"
+                ),
+            });
+        }
         let text = std::fs::read_to_string(path).map_err(|e| PathError::Io {
             path: path.to_owned(),
             message: e.to_string(),

@@ -125,7 +125,7 @@ impl SimulatedRobot {
     /// # Errors
     /// [`PpfcError::InvalidParameter`] for an invalid configuration.
     pub fn new(config: PlantConfig, q0: &[f64], dt: f64) -> Result<Self, PpfcError> {
-        config.validate()?;
+        config.validate_for_period(dt)?;
         let n = q0.len();
         let step = dt / config.substeps as f64;
         let delay_steps = (config.latency / step).round() as usize;

@@ -59,7 +59,8 @@ impl PpfcProblem {
     /// ranges; call [`PpfcProblem::set_state`] before solving.
     ///
     /// # Errors
-    /// [`PpfcError::TooFewJoints`], [`PpfcError::InvalidParameter`].
+    /// [`PpfcError::TooFewJoints`], [`PpfcError::TooManyJoints`] (see [`MAX_JOINTS`]),
+    /// [`PpfcError::InvalidParameter`] (also for more than [`MAX_VARIABLES`] decision variables).
     pub fn new(
         chain: Chain,
         path: Arc<DesiredPath>,
@@ -69,6 +70,17 @@ impl PpfcProblem {
         let n = chain.dof();
         check_joint_count(n)?;
         let hp = parameters.horizon;
+        if hp * n > MAX_VARIABLES {
+            return Err(PpfcError::InvalidParameter {
+                field: "horizon",
+                reason: format!(
+                    "h_p · n = {hp} · {n} = {} decision variables, more than the {MAX_VARIABLES} \
+                     a solve handles within a control cycle: choose h_p ≤ {}",
+                    hp * n,
+                    MAX_VARIABLES / n
+                ),
+            });
+        }
         let prediction = Prediction {
             horizon: hp,
             dof: n,
@@ -98,7 +110,7 @@ impl PpfcProblem {
             .position_min
             .iter()
             .zip(&limits.position_max)
-            .map(|(lo, hi)| 0.5 * (lo + hi))
+            .map(|(lo, hi)| mid_range(*lo, *hi))
             .collect();
         let mut state_offset = vec![0.0; 2 * hp * n];
         prediction.free_response(&q0, &vec![0.0; n], &mut state_offset);
@@ -865,6 +877,21 @@ impl DiscreteModes for PpfcProblem {
         }
     }
 }
+/// The middle of a joint's range [lo, hi] (rad), 0 for a continuous joint (an infinite side).
+pub(crate) fn mid_range(lo: f64, hi: f64) -> f64 {
+    if lo.is_finite() && hi.is_finite() {
+        0.5 * (lo + hi)
+    } else {
+        0.0
+    }
+}
+
+/// Most decision variables h_p·n of the OCP: its dense curvature has (h_p·n)² entries (20 MB at
+/// 1600) and a dense factorisation grows with their cube, so much larger problems cannot be
+/// solved within a 10 ms control cycle on the machines this project runs on. The Panda (n = 7)
+/// reaches it at h_p = 228, beyond the horizon's own cap of 200.
+pub const MAX_VARIABLES: usize = 1600;
+
 /// Most joints a PPFC chain may have: the OCP has h_p·n variables and its condensed curvature
 /// (h_p·n)² entries, so at h_p = 200 and 32 joints a solve already takes far longer than a
 /// 10 ms cycle; a serial arm has at most a handful of redundant joints beyond six.

@@ -144,11 +144,11 @@ impl Summary {
             },
             solve_time_us: metrics.solve_time,
             max_violation: LimitViolations {
-                joint_position: metrics.max_violation.joint_position.max(0.0),
-                joint_velocity: metrics.max_violation.joint_velocity.max(0.0),
-                joint_acceleration: metrics.max_violation.joint_acceleration.max(0.0),
-                joint_jerk: metrics.max_violation.joint_jerk.max(0.0),
-                surface_penetration: metrics.max_violation.surface_penetration.max(0.0),
+                joint_position: excess(metrics.max_violation.joint_position),
+                joint_velocity: excess(metrics.max_violation.joint_velocity),
+                joint_acceleration: excess(metrics.max_violation.joint_acceleration),
+                joint_jerk: excess(metrics.max_violation.joint_jerk),
+                surface_penetration: excess(metrics.max_violation.surface_penetration),
             },
             converged_fraction: metrics.converged_fraction,
             fallbacks: metrics.fallbacks,
@@ -159,6 +159,16 @@ impl Summary {
             rate_limit_sources: rate_limit_sources.to_owned(),
             wall_time_s,
         }
+    }
+}
+
+/// A violation for the summary: 0 within the limit, NaN kept (it would be `null` in JSON, never
+/// shown as 0).
+fn excess(value: f64) -> f64 {
+    if value.is_nan() {
+        value
+    } else {
+        value.max(0.0)
     }
 }
 

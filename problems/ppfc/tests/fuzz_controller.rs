@@ -101,14 +101,14 @@ proptest! {
             1..40,
         ),
         margin in 0.5f64..=1.0,
-        delay in 0.0f64..0.02,
+        delay in 0.0f64..2.0,
     ) {
         // The stage of either Panda enforces the Panda's published limits (the URDF-loaded one
         // gets them as a known robot, or would be checked against its own).
         let limits = Chain::panda().limits().clone();
         let mut stage = LimitStage::new(limits.clone(), margin)
             .unwrap()
-            .with_response_delay(delay)
+            .with_response_delay(delay, 0.01)
             .unwrap();
         let dt = 0.01;
         let (mut previous, mut previous_acceleration) = (vec![0.0; 7], vec![0.0; 7]);

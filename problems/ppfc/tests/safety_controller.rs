@@ -140,3 +140,89 @@ fn a_stalled_run_flags_its_registration() {
     assert!(m.registration_quality.coverage < 0.5);
     assert!(m.unregistered_position_error.rms.is_finite());
 }
+
+/// A serial chain of `joints` revolute joints 0.1 m apart, axes alternating z and y.
+fn serial_urdf(joints: usize) -> String {
+    let mut text = String::from("<robot name=\"serial\"><link name=\"l0\"/>");
+    for j in 0..joints {
+        let axis = if j % 2 == 0 { "0 0 1" } else { "0 1 0" };
+        text.push_str(&format!(
+            "<link name=\"l{next}\"/><joint name=\"j{j}\" type=\"revolute\"><parent link=\"l{j}\"/>\
+             <child link=\"l{next}\"/><origin xyz=\"0 0 0.1\"/><axis xyz=\"{axis}\"/>\
+             <limit lower=\"-2\" upper=\"2\" velocity=\"2\" acceleration=\"10\" jerk=\"5000\"/></joint>",
+            next = j + 1
+        ));
+    }
+    text.push_str("</robot>");
+    text
+}
+
+#[test]
+fn chains_the_ppfc_cannot_drive_are_refused_with_the_reason() {
+    // Five joints: the PPFC's six task DoFs are named, not "the tool cannot reach".
+    let file = std::env::temp_dir().join(format!("ppfc-five-{}.urdf", std::process::id()));
+    std::fs::write(&file, PANDA_URDF).unwrap();
+    let mut config = ScenarioConfig::default();
+    config.robot.urdf = Some(file.clone());
+    config.robot.tip_link = "panda_link5".into();
+    let error = ppfc::ExperimentSetup::new(&config).unwrap_err().to_string();
+    std::fs::remove_file(&file).unwrap();
+    assert!(
+        error.contains("5 joints") && error.contains("at least 6"),
+        "{error}"
+    );
+    assert!(!error.contains("cannot reach"), "{error}");
+
+    // Too many joints, and too many decision variables for a control cycle.
+    assert!(ppfc::check_joint_count(ppfc::MAX_JOINTS + 1).is_err());
+    let chain = Chain::from_urdf_str(&serial_urdf(9), "l0", "l9").unwrap();
+    let path = DesiredPath::new(
+        vec![Vector3::new(0.0, 0.0, 0.5), Vector3::new(0.001, 0.0, 0.5)],
+        vec![Vector3::z(); 2],
+    )
+    .unwrap();
+    let parameters = PpfcParameters {
+        horizon: 200,
+        ..PpfcParameters::default()
+    };
+    let error = PpfcProblem::new(chain.clone(), Arc::new(path.clone()), parameters)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        error.contains("1800 decision variables") && error.contains("h_p ≤ 177"),
+        "{error}"
+    );
+    let parameters = PpfcParameters {
+        horizon: 177,
+        ..PpfcParameters::default()
+    };
+    assert!(PpfcProblem::new(chain, Arc::new(path), parameters).is_ok());
+}
+
+#[test]
+fn a_continuous_joint_builds_the_ppfc_and_runs() {
+    // Joints 1 and 7 of the Panda made continuous (no position bound): the OCP no longer starts
+    // from the middle of an infinite range (NaN), and the run keeps every limit.
+    let urdf = PANDA_URDF
+        .replace(
+            "name=\"panda_joint1\" type=\"revolute\"",
+            "name=\"panda_joint1\" type=\"continuous\"",
+        )
+        .replace(
+            "name=\"panda_joint7\" type=\"revolute\"",
+            "name=\"panda_joint7\" type=\"continuous\"",
+        );
+    assert_ne!(urdf, PANDA_URDF);
+    let file = std::env::temp_dir().join(format!("ppfc-continuous-{}.urdf", std::process::id()));
+    std::fs::write(&file, &urdf).unwrap();
+    let mut config = ScenarioConfig::default();
+    config.robot.urdf = Some(file.clone());
+    config.run.max_duration = 3.0;
+    let outcome = run_scenario(&config, &mut |_| {});
+    std::fs::remove_file(&file).unwrap();
+    let m = outcome.unwrap().metrics;
+    assert!(m.stop_reason.is_none() || m.stop_reason == Some(StopReason::MaxDuration));
+    assert!(m.max_violation.joint_velocity <= 0.0 && m.max_violation.joint_acceleration <= 0.0);
+    assert!(m.position_error.rms < 1e-3, "{:?}", m.position_error);
+}
