@@ -5,6 +5,7 @@ use mpc_kinematics::JointLimits;
 use serde::{Deserialize, Serialize};
 
 use crate::error::PpfcError;
+use crate::scenario::{setting, within};
 
 /// Settings of the [`MeasurementGuard`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -37,26 +38,27 @@ impl MeasurementGuardSettings {
     /// Checks every field.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] naming the bad field and its valid range.
+    /// [`PpfcError::InvalidSetting`] naming `[measurement]`, the bad key and its valid range.
     pub fn validate(&self) -> Result<(), PpfcError> {
-        let checks = [
-            (
-                "measurement.position_tolerance",
-                self.position_tolerance,
-                0.0,
-                1.0,
-            ),
-            ("measurement.jump_factor", self.jump_factor, 1.0, 100.0),
-            ("measurement.jump_allowance", self.jump_allowance, 0.0, 1.0),
-        ];
-        for (field, value, min, max) in checks {
-            if !(value.is_finite() && (min..=max).contains(&value)) {
-                return Err(PpfcError::InvalidParameter {
-                    field,
-                    reason: format!("must be in [{min}, {max}], got {value}"),
-                });
-            }
-        }
+        const SECTION: &str = "measurement";
+        within(
+            self.position_tolerance,
+            (0.0, 1.0),
+            "rad",
+            setting(SECTION, "position_tolerance"),
+        )?;
+        within(
+            self.jump_factor,
+            (1.0, 100.0),
+            "",
+            setting(SECTION, "jump_factor"),
+        )?;
+        within(
+            self.jump_allowance,
+            (0.0, 1.0),
+            "rad",
+            setting(SECTION, "jump_allowance"),
+        )?;
         Ok(())
     }
 }

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::PpfcError;
+use crate::scenario::{setting, within};
 
 /// The simulated run's contact rule: the nozzle inside the true surface (penetration) or closer to
 /// it along the tool axis than `min_layer_height` is a violation, recorded as an event, that stops
@@ -48,21 +49,20 @@ impl SurfaceContactRule {
     /// Checks every field.
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] naming the bad field and its valid range.
+    /// [`PpfcError::InvalidSetting`] naming `[contact]`, the bad key and its valid range.
     pub fn validate(&self) -> Result<(), PpfcError> {
-        if !(self.min_layer_height.is_finite() && (0.0..=0.1).contains(&self.min_layer_height)) {
-            return Err(PpfcError::InvalidParameter {
-                field: "contact.min_layer_height",
-                reason: format!("must be in [0, 0.1] m, got {}", self.min_layer_height),
-            });
-        }
-        if !(self.settle_time.is_finite() && (0.0..=60.0).contains(&self.settle_time)) {
-            return Err(PpfcError::InvalidParameter {
-                field: "contact.settle_time",
-                reason: format!("must be in [0, 60] s, got {}", self.settle_time),
-            });
-        }
-        Ok(())
+        within(
+            self.min_layer_height,
+            (0.0, 0.1),
+            "m",
+            setting("contact", "min_layer_height"),
+        )?;
+        within(
+            self.settle_time,
+            (0.0, 60.0),
+            "s",
+            setting("contact", "settle_time"),
+        )
     }
 
     /// The violation at time `time` (s) for a nozzle whose true layer height is `height` (m,

@@ -226,3 +226,41 @@ fn a_continuous_joint_builds_the_ppfc_and_runs() {
     assert!(m.max_violation.joint_velocity <= 0.0 && m.max_violation.joint_acceleration <= 0.0);
     assert!(m.position_error.rms < 1e-3, "{:?}", m.position_error);
 }
+
+#[test]
+fn the_safety_sections_have_ranges_named_with_the_file() {
+    for (text, key) in [
+        (
+            "[contact]\nmin_layer_height = 1e300\n",
+            "[contact] min_layer_height",
+        ),
+        ("[contact]\nsettle_time = -1.0\n", "[contact] settle_time"),
+        (
+            "[measurement]\njump_factor = 0.5\n",
+            "[measurement] jump_factor",
+        ),
+        (
+            "[measurement]\nposition_tolerance = nan\n",
+            "[measurement] position_tolerance",
+        ),
+        (
+            "[layer_height]\nmax_correction = 1.0\n",
+            "[layer_height] max_correction",
+        ),
+        (
+            "[robot]\ndefault_acceleration_max = 0.0\n",
+            "[robot] default_acceleration_max",
+        ),
+    ] {
+        let config = ScenarioConfig::from_toml_str(text, "safety.toml").unwrap();
+        let error = config
+            .validate_named("safety.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("safety.toml") && error.contains(key),
+            "{text}: {error}"
+        );
+        assert!(error.contains("must be in"), "{text}: {error}");
+    }
+}
