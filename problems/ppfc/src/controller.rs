@@ -235,7 +235,7 @@ impl<S: Solver> PpfcController<S> {
         let dt = self.problem.parameters().dt;
         self.check_length(q)?;
         if let Err(reason) = self.guard.check(q, dt) {
-            let limit_action = self.brake_from_last_reading()?;
+            let limit_action = self.brake_blind()?;
             return Ok(StepReport {
                 mode_loop: None,
                 solve_time: Duration::ZERO,
@@ -364,16 +364,12 @@ impl<S: Solver> PpfcController<S> {
     pub fn brake(&mut self, q: &[f64]) -> Result<LimitAction, PpfcError> {
         self.check_length(q)?;
         let dt = self.problem.parameters().dt;
-        if self.guard.check(q, dt).is_err() {
-            return self.brake_from_last_reading();
+        if self.guard.check(q, dt).is_ok() {
+            self.brake_positions.copy_from_slice(q);
+        } else {
+            self.brake_positions.fill(f64::NAN);
         }
-        self.command.fill(0.0);
-        let action = self.limit_stage.apply(q, dt, &mut self.command)?;
-        self.ppfc_velocity.copy_from_slice(&self.command);
-        self.external_velocity.fill(0.0);
-        self.previous_input.fill(0.0);
-        self.mu.fill(0.0);
-        Ok(action)
+        self.brake_at_positions()
     }
 
     /// One cycle moving the tool away from the surface, along −n at `speed` (m/s), through the
@@ -388,7 +384,7 @@ impl<S: Solver> PpfcController<S> {
         self.check_length(q)?;
         let dt = self.problem.parameters().dt;
         if self.guard.check(q, dt).is_err() {
-            return self.brake_from_last_reading();
+            return self.brake_blind();
         }
         let resolved = self.problem.chain().update(q, &mut self.kinematics).is_ok() && {
             let axis = self.kinematics.tool_axis();
@@ -410,9 +406,14 @@ impl<S: Solver> PpfcController<S> {
     /// One braking cycle with the joint positions unknown (the reading was refused): the limit
     /// stage drives every joint to rest at the hardest braking its limits allow, ignoring the
     /// position limits it can no longer judge.
-    fn brake_from_last_reading(&mut self) -> Result<LimitAction, PpfcError> {
-        let dt = self.problem.parameters().dt;
+    fn brake_blind(&mut self) -> Result<LimitAction, PpfcError> {
         self.brake_positions.fill(f64::NAN);
+        self.brake_at_positions()
+    }
+
+    /// One braking cycle from the joint positions in `brake_positions` (NaN: unknown).
+    fn brake_at_positions(&mut self) -> Result<LimitAction, PpfcError> {
+        let dt = self.problem.parameters().dt;
         self.command.fill(0.0);
         let action = self
             .limit_stage
