@@ -607,10 +607,9 @@ mod tests {
         assert_eq!(qp.iterations(), 0);
     }
 
-    #[test]
-    fn a_passed_deadline_stops_the_active_set_loop() {
-        // The quadprog problem needs active-set changes: with a deadline in the past the first
-        // change returns TimeLimit; without one the same QP solves.
+    /// The example of R's quadprog: min −(0,5,0)ᵀx + ½xᵀx s.t. Aᵀx ≥ b with
+    /// A = [[−4,2,0],[−3,1,−2],[0,0,1]] (columns), b = (−8, 2, 0). Solution (0.476, 1.048, 2.095).
+    fn quadprog_set() -> Constraints {
         let a = DenseMatrix::from_rows(
             &[&[-4.0, -3.0, 0.0], &[2.0, 1.0, 0.0], &[0.0, -2.0, 1.0]],
             3,
@@ -618,7 +617,14 @@ mod tests {
         .unwrap();
         let linear =
             LinearConstraints::new(a, vec![0.0; 3], vec![-8.0, 2.0, 0.0], vec![INF; 3]).unwrap();
-        let set = Constraints::unconstrained(3).with_linear(linear).unwrap();
+        Constraints::unconstrained(3).with_linear(linear).unwrap()
+    }
+
+    #[test]
+    fn a_passed_deadline_stops_the_active_set_loop() {
+        // The quadprog problem needs active-set changes: with a deadline in the past the first
+        // change returns TimeLimit; without one the same QP solves.
+        let set = quadprog_set();
         let mut qp = qp_for(&set);
         qp.set_deadline(Some(Instant::now()));
         assert!(matches!(
@@ -631,16 +637,7 @@ mod tests {
 
     #[test]
     fn quadprog_reference_problem() {
-        // The example of R's quadprog: min −(0,5,0)ᵀx + ½xᵀx s.t. Aᵀx ≥ b with
-        // A = [[−4,2,0],[−3,1,−2],[0,0,1]] (columns), b = (−8, 2, 0). Solution (0.476, 1.048, 2.095).
-        let a = DenseMatrix::from_rows(
-            &[&[-4.0, -3.0, 0.0], &[2.0, 1.0, 0.0], &[0.0, -2.0, 1.0]],
-            3,
-        )
-        .unwrap();
-        let linear =
-            LinearConstraints::new(a, vec![0.0; 3], vec![-8.0, 2.0, 0.0], vec![INF; 3]).unwrap();
-        let set = Constraints::unconstrained(3).with_linear(linear).unwrap();
+        let set = quadprog_set();
         let mut qp = qp_for(&set);
         qp.solve(QpHessian::Identity, &[0.0, -5.0, 0.0]).unwrap();
         assert_close(qp.solution(), &[0.4761905, 1.0476190, 2.0952381], 1e-7);

@@ -40,6 +40,7 @@
 
 #![warn(missing_docs)]
 
+pub mod cli_values;
 mod closed_loop;
 mod controller;
 mod cost_term;

@@ -5,13 +5,14 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
+use ppfc::cli_values::{integer_in, seed};
 use ppfc::{
     events_csv, log_csv, run_scenario, run_soak, table_one, table_two, write_plots, PlotSeries,
     PpfcParameters, ScenarioConfig, Summary,
 };
 
 /// Most control cycles of a soak: about 14 h at 50 µs per cycle.
-const MAX_SOAK_CYCLES: u64 = 1_000_000_000;
+const MAX_SOAK_CYCLES: usize = 1_000_000_000;
 
 /// The decoupled predictive path following controller (PPFC), in simulation.
 #[derive(Debug, Parser)]
@@ -64,7 +65,7 @@ struct SimulateArgs {
     solver: Option<String>,
     /// Prediction horizon h_p (1 to 200 steps).
     #[arg(long, allow_negative_numbers = true,
-          value_parser = integer_in("horizon", 1, PpfcParameters::MAX_HORIZON as u64))]
+          value_parser = integer_in("horizon", 1, PpfcParameters::MAX_HORIZON))]
     horizon: Option<usize>,
     /// Seed of every random draw (noise, dropouts, calibration error).
     #[arg(long, allow_negative_numbers = true, value_parser = seed)]
@@ -75,36 +76,6 @@ struct SimulateArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-}
-
-/// A parser of an integer flag in lo..=hi (`what` names it in the message), so that a negative
-/// or out-of-range value is an error saying what would be valid instead of clap's "unexpected
-/// argument".
-fn integer_in(
-    what: &'static str,
-    lo: u64,
-    hi: u64,
-) -> impl Fn(&str) -> Result<usize, String> + Clone + Send + Sync + 'static {
-    move |text| {
-        text.trim()
-            .parse::<i128>()
-            .ok()
-            .filter(|v| (i128::from(lo)..=i128::from(hi)).contains(v))
-            .and_then(|v| usize::try_from(v).ok())
-            .ok_or_else(|| {
-                format!("{text} is not a valid {what}: must be an integer in {lo}..={hi}")
-            })
-    }
-}
-
-/// The parser of `--seed`: any integer in 0..=2⁶⁴ − 1.
-fn seed(text: &str) -> Result<u64, String> {
-    text.trim().parse::<u64>().map_err(|_| {
-        format!(
-            "{text} is not a valid seed: must be an integer in 0..={}",
-            u64::MAX
-        )
-    })
 }
 
 /// Checks before any work that `out` can take the output files: an existing path must be a

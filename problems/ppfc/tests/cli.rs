@@ -3,24 +3,17 @@
 //! Also: a good run writes the event counts to `summary.json` and the first events to
 //! `events.csv`.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 use mpc_kinematics::PANDA_URDF;
 
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ppfc-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+#[path = "support/scratch_files.rs"]
+mod scratch_files;
+use scratch_files::{scratch, write};
 
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let file = dir.join(name);
-    std::fs::write(&file, text).unwrap();
-    file.display().to_string()
-}
+/// Prefix of this file's scratch directories.
+const PREFIX: &str = "ppfc-cli";
 
 fn ppfc(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ppfc"))
@@ -53,7 +46,7 @@ const HEADER: &str = "x,y,z,nx,ny,nz\n";
 
 #[test]
 fn bad_path_files_name_the_file_and_line() {
-    let dir = scratch("paths");
+    let dir = scratch(PREFIX, "paths");
     let cases: [(&str, String, &[&str]); 9] = [
         ("empty.csv", String::new(), &["empty.csv", "got 0"]),
         (
@@ -110,7 +103,7 @@ fn bad_path_files_name_the_file_and_line() {
 
 #[test]
 fn bad_scenario_files_name_the_file_line_and_field() {
-    let dir = scratch("configs");
+    let dir = scratch(PREFIX, "configs");
     let cases: [(&str, &str, &[&str]); 12] = [
         (
             "truncated.toml",
@@ -186,7 +179,7 @@ fn bad_scenario_files_name_the_file_line_and_field() {
 
 #[test]
 fn bad_command_line_values_name_the_field() {
-    let dir = scratch("flags");
+    let dir = scratch(PREFIX, "flags");
     fails_naming(&["--horizon", "0"], &dir, &["--horizon", "1..=200"]);
     fails_naming(&["--solver", "newton"], &dir, &["[solver] name", "newton"]);
     let output = ppfc(&["soak", "--cycles", "0"]);
@@ -200,7 +193,7 @@ fn bad_command_line_values_name_the_field() {
 
 #[test]
 fn bad_robots_name_the_file_and_link() {
-    let dir = scratch("robots");
+    let dir = scratch(PREFIX, "robots");
     let urdf = write(&dir, "panda.urdf", PANDA_URDF);
     let config = write(
         &dir,
@@ -224,7 +217,7 @@ fn bad_robots_name_the_file_and_link() {
 
 #[test]
 fn a_run_writes_its_events_to_summary_json_and_events_csv() {
-    let dir = scratch("events");
+    let dir = scratch(PREFIX, "events");
     let config = write(
         &dir,
         "small.toml",

@@ -2,26 +2,18 @@
 //! fail fast (before the run) with a message naming the file, the section and key or the flag,
 //! and what would be valid; never a panic, a hang or an abort by allocation.
 
-use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
+#[path = "support/scratch_files.rs"]
+mod scratch_files;
+use scratch_files::{scratch, write};
+
+/// Prefix of this file's scratch directories.
+const PREFIX: &str = "ppfc-cli-safety";
+
 /// Longest a rejected command may take: validation happens before any simulation.
 const FAST: Duration = Duration::from_secs(5);
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ppfc-cli-safety-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let file = dir.join(name);
-    std::fs::write(&file, text).unwrap();
-    file.display().to_string()
-}
 
 fn ppfc(args: &[&str]) -> (Output, Duration) {
     let started = Instant::now();
@@ -58,7 +50,7 @@ fn fails_fast_naming(args: &[&str], expected: &[&str]) {
 
 #[test]
 fn negative_and_huge_flags_say_what_would_be_valid() {
-    let dir = scratch("flags");
+    let dir = scratch(PREFIX, "flags");
     let out = dir.display().to_string();
     let simulate = |flag: &str, value: &str, expected: &[&str]| {
         fails_fast_naming(
@@ -118,7 +110,7 @@ fn negative_and_huge_flags_say_what_would_be_valid() {
 
 #[test]
 fn an_out_path_that_cannot_be_a_directory_fails_before_the_run() {
-    let dir = scratch("out");
+    let dir = scratch(PREFIX, "out");
     let file = write(&dir, "existing_file", "not a directory\n");
     fails_fast_naming(
         &["simulate", "--quiet", "--out", &file],
@@ -146,7 +138,7 @@ fn an_out_path_that_cannot_be_a_directory_fails_before_the_run() {
 
 #[test]
 fn scenario_values_name_the_file_section_and_key() {
-    let dir = scratch("configs");
+    let dir = scratch(PREFIX, "configs");
     let out = dir.join("out").display().to_string();
     let cases: [(&str, &str, &[&str]); 6] = [
         (

@@ -8,21 +8,10 @@
 
 use ppfc::{ExperimentSetup, PlantConfig, PpfcParameters, ScenarioConfig};
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
 
-/// The fuzz tests' configuration: `PPFC_FUZZ_CASES` cases (default 300) from a fixed seed.
-fn config() -> ProptestConfig {
-    let cases = std::env::var("PPFC_FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(300);
-    ProptestConfig {
-        cases,
-        rng_seed: RngSeed::Fixed(0x5AFE_0016),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
+#[path = "support/fuzz_config.rs"]
+mod fuzz_support;
+use fuzz_support::fuzz_config;
 
 /// Values that break naive checks: huge, negative, non-finite, zero, integers for floats.
 const SPECIALS: &[&str] = &[
@@ -173,7 +162,7 @@ fn assert_bounded(config: &ScenarioConfig) {
 }
 
 proptest! {
-    #![proptest_config(config())]
+    #![proptest_config(fuzz_config(300))]
 
     #[test]
     fn fuzz_scenario_validate(

@@ -3,35 +3,21 @@
 //! sequences, for the embedded and the URDF-loaded Panda. Every command must be finite and within
 //! the velocity, acceleration and jerk limits.
 //!
-//! Seeded; the case count comes from `PPFC_FUZZ_CASES` (default 64 here). The campaign:
+//! Seeded; the case count comes from `PPFC_FUZZ_CASES` (defaults 256 and 24 here). The campaign:
 //! `PPFC_FUZZ_CASES=1000000 cargo test --release --workspace fuzz_`.
-
-use std::sync::Arc;
 
 use mpc_kinematics::{
     Chain, JointLimits, PANDA_BASE_LINK, PANDA_READY, PANDA_TIP_LINK, PANDA_URDF,
 };
-use mpc_solvers::PgSqp;
-use nalgebra::{Isometry3, Vector3};
-use ppfc::{
-    ControllerSettings, DesiredPath, LayerHeightController, LimitStage, PpfcController,
-    PpfcParameters, PpfcProblem,
-};
+use ppfc::LimitStage;
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
 
-fn config(default_cases: u32) -> ProptestConfig {
-    let cases = std::env::var("PPFC_FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default_cases);
-    ProptestConfig {
-        cases,
-        rng_seed: RngSeed::Fixed(0x5AFE_0016),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
+#[path = "support/fuzz_config.rs"]
+mod fuzz_support;
+#[path = "support/straight_controller.rs"]
+mod straight;
+use fuzz_support::fuzz_config;
+use straight::straight_controller;
 
 fn chains() -> [Chain; 2] {
     [
@@ -92,7 +78,7 @@ fn within_limits(
 }
 
 proptest! {
-    #![proptest_config(config(256))]
+    #![proptest_config(fuzz_config(256))]
 
     #[test]
     fn fuzz_limit_stage_apply(
@@ -122,31 +108,6 @@ proptest! {
     }
 }
 
-/// A controller on a short straight path under the ready pose's tool.
-fn controller(chain: Chain) -> PpfcController<PgSqp> {
-    let chain = chain.with_tool(Isometry3::translation(0.0, 0.0, 0.1));
-    let mut ws = chain.workspace();
-    chain.update(&PANDA_READY, &mut ws).unwrap();
-    let start = *ws.position();
-    let axis = ws.tool_axis();
-    let points = (0..12)
-        .map(|i| start + Vector3::new(i as f64 * 0.25e-3, 0.0, 0.0))
-        .collect();
-    let path = DesiredPath::new(points, vec![axis; 12]).unwrap();
-    let parameters = PpfcParameters {
-        horizon: 3,
-        ..PpfcParameters::default()
-    };
-    let problem = PpfcProblem::new(chain, Arc::new(path), parameters).unwrap();
-    PpfcController::new(
-        problem,
-        PgSqp::default(),
-        Box::new(LayerHeightController::default()),
-        ControllerSettings::default(),
-    )
-    .unwrap()
-}
-
 /// One adversarial measurement: a small move from the ready pose, or a glitch in one joint.
 fn measurement() -> impl Strategy<Value = (Vec<f64>, Option<(usize, f64)>, Option<f64>)> {
     (
@@ -162,7 +123,7 @@ fn measurement() -> impl Strategy<Value = (Vec<f64>, Option<(usize, f64)>, Optio
 }
 
 proptest! {
-    #![proptest_config(config(24))]
+    #![proptest_config(fuzz_config(24))]
 
     #[test]
     fn fuzz_controller_step(
@@ -171,7 +132,7 @@ proptest! {
     ) {
         let chain = chains()[usize::from(urdf)].clone();
         let limits = Chain::panda().limits().clone();
-        let mut c = controller(chain);
+        let mut c = straight_controller(chain, 12, 3);
         let dt = c.problem().parameters().dt;
         let (mut previous, mut previous_acceleration) = (vec![0.0; 7], vec![0.0; 7]);
         for (offsets, glitch, reading) in sequence {

@@ -12,21 +12,10 @@
 use nalgebra::Vector3;
 use ppfc::DesiredPath;
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
 
-/// The fuzz tests' configuration: `PPFC_FUZZ_CASES` cases (default 300) from a fixed seed.
-fn config() -> ProptestConfig {
-    let cases = std::env::var("PPFC_FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(300);
-    ProptestConfig {
-        cases,
-        rng_seed: RngSeed::Fixed(0x5AFE_0016),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
+#[path = "support/fuzz_config.rs"]
+mod fuzz_support;
+use fuzz_support::fuzz_config;
 
 /// The default smallest angle between a normal and its segment's line (degrees).
 const LIMIT_DEG: f64 = 60.0;
@@ -286,7 +275,7 @@ fn entry() -> impl Strategy<Value = Entry> {
 }
 
 proptest! {
-    #![proptest_config(config())]
+    #![proptest_config(fuzz_config(300))]
 
     #[test]
     fn fuzz_path_csv_parser(

@@ -6,36 +6,12 @@
 use std::sync::Arc;
 
 use mpc_kinematics::{Chain, PANDA_BASE_LINK, PANDA_READY, PANDA_TIP_LINK, PANDA_URDF};
-use mpc_solvers::PgSqp;
-use nalgebra::{Isometry3, Vector3};
-use ppfc::{
-    run_scenario, ControllerSettings, DesiredPath, LayerHeightController, PpfcController,
-    PpfcParameters, PpfcProblem, ScenarioConfig, StopReason,
-};
+use nalgebra::Vector3;
+use ppfc::{run_scenario, DesiredPath, PpfcParameters, PpfcProblem, ScenarioConfig, StopReason};
 
-fn controller(chain: Chain) -> PpfcController<PgSqp> {
-    let chain = chain.with_tool(Isometry3::translation(0.0, 0.0, 0.1));
-    let mut ws = chain.workspace();
-    chain.update(&PANDA_READY, &mut ws).unwrap();
-    let start = *ws.position();
-    let axis = ws.tool_axis();
-    let points = (0..20)
-        .map(|i| start + Vector3::new(i as f64 * 0.25e-3, 0.0, 0.0))
-        .collect();
-    let path = DesiredPath::new(points, vec![axis; 20]).unwrap();
-    let parameters = PpfcParameters {
-        horizon: 4,
-        ..PpfcParameters::default()
-    };
-    let problem = PpfcProblem::new(chain, Arc::new(path), parameters).unwrap();
-    PpfcController::new(
-        problem,
-        PgSqp::default(),
-        Box::new(LayerHeightController::default()),
-        ControllerSettings::default(),
-    )
-    .unwrap()
-}
+#[path = "support/straight_controller.rs"]
+mod straight;
+use straight::straight_controller;
 
 fn urdf_panda() -> Chain {
     Chain::from_urdf_str(PANDA_URDF, PANDA_BASE_LINK, PANDA_TIP_LINK).unwrap()
@@ -45,7 +21,7 @@ fn urdf_panda() -> Chain {
 fn an_implausible_reading_brakes_with_a_finite_command_for_either_panda() {
     for chain in [Chain::panda(), urdf_panda()] {
         let limits = Chain::panda().limits().clone();
-        let mut c = controller(chain);
+        let mut c = straight_controller(chain, 20, 4);
         let mut q = PANDA_READY.to_vec();
         for _ in 0..5 {
             let report = c.step(&q, Some(0.8e-3)).unwrap();

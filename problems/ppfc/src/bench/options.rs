@@ -6,6 +6,7 @@ use std::time::Duration;
 use mpc_core::{ModeLoopSettings, SolverSettings};
 
 use crate::bench::{BenchError, BenchSolver, GradientKind, StateRecording};
+use crate::cli_values::{integer_in, seed};
 use crate::{PpfcParameters, ScenarioConfig};
 
 /// Most recorded states a benchmark solves (per horizon, with every solver and gradient).
@@ -13,35 +14,6 @@ const MAX_STATES: usize = 100_000;
 
 /// Longest wall-time budget of one benchmarked solve (ms), as `[solver] time_limit_ms`.
 const MAX_TIME_LIMIT_MS: f64 = 10_000.0;
-
-/// A parser of an integer option in lo..=hi (`what` names it in the message), so that a negative
-/// or out-of-range value is an error saying what would be valid.
-fn integer_in(
-    what: &'static str,
-    lo: usize,
-    hi: usize,
-) -> impl Fn(&str) -> Result<usize, String> + Clone + Send + Sync + 'static {
-    move |text| {
-        text.trim()
-            .parse::<i128>()
-            .ok()
-            .and_then(|v| usize::try_from(v).ok())
-            .filter(|v| (lo..=hi).contains(v))
-            .ok_or_else(|| {
-                format!("{text} is not a valid {what}: must be an integer in {lo}..={hi}")
-            })
-    }
-}
-
-/// The parser of `--seed`: any integer in 0..=2⁶⁴ − 1.
-fn seed(text: &str) -> Result<u64, String> {
-    text.trim().parse::<u64>().map_err(|_| {
-        format!(
-            "{text} is not a valid seed: must be an integer in 0..={}",
-            u64::MAX
-        )
-    })
-}
 
 /// What [`crate::bench::run_bench`] measures. Derives [`clap::Args`], so a command line can
 /// flatten it (`bench [--horizons 4,8,16,32] [--solvers …] [--states N] [--json FILE] …`);
