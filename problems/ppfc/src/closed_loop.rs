@@ -107,6 +107,14 @@ pub struct ClosedLoopLog {
 }
 
 impl ClosedLoopLog {
+    /// Ends the run with a controlled stop for `reason` at `cycle` (time `time`, s): the reason
+    /// and its event are recorded; the loop then brakes to rest.
+    fn stop(&mut self, cycle: usize, time: f64, reason: StopReason) {
+        self.stop_reason = Some(reason);
+        self.events
+            .record(cycle, time, EventKind::ControlledStop, reason.name());
+    }
+
     /// Solve times (µs) of the cycles that solved the OCP, in cycle order: braking cycles (a
     /// controlled stop, or the stop after the last segment) solve none.
     pub fn solve_times_us(&self) -> Vec<f64> {
@@ -200,13 +208,7 @@ pub fn run_closed_loop_into<S: Solver>(
         let started = Instant::now();
         let time = cycle as f64 * dt;
         if log.stop_reason.is_none() && !log.completed && cycle >= max_cycles {
-            log.stop_reason = Some(StopReason::MaxDuration);
-            log.events.record(
-                cycle,
-                time,
-                EventKind::ControlledStop,
-                StopReason::MaxDuration.name(),
-            );
+            log.stop(cycle, time, StopReason::MaxDuration);
         }
         plant.robot.measure(&mut measured);
         let kinematics_error = |e: mpc_kinematics::KinematicsError| PpfcError::InvalidState {
@@ -239,12 +241,10 @@ pub fn run_closed_loop_into<S: Solver>(
             (Some(_), None) => log.events.record(cycle, time, EventKind::SensorDropout, ""),
             (Some(_), Some(_)) => {}
         }
-        let inside = plant.surface.implicit(&sensed);
-        let contact = plant.contact.violation(
-            time,
-            true_layer_height,
-            SurfaceContactRule::depth(inside) > 0.0,
-        );
+        let depth = SurfaceContactRule::depth(plant.surface.implicit(&sensed));
+        let contact = plant
+            .contact
+            .violation(time, true_layer_height, depth > 0.0);
         match contact {
             Some(Contact::Penetration) => {
                 log.events
@@ -257,13 +257,7 @@ pub fn run_closed_loop_into<S: Solver>(
             None => {}
         }
         if contact.is_some() && log.stop_reason.is_none() && !log.completed {
-            log.stop_reason = Some(StopReason::SurfaceContact);
-            log.events.record(
-                cycle,
-                time,
-                EventKind::ControlledStop,
-                StopReason::SurfaceContact.name(),
-            );
+            log.stop(cycle, time, StopReason::SurfaceContact);
         }
         let mut record = CycleRecord {
             time,
@@ -272,7 +266,7 @@ pub fn run_closed_loop_into<S: Solver>(
             true_position: nozzle,
             true_layer_height,
             measured_layer_height,
-            penetration: SurfaceContactRule::depth(inside),
+            penetration: depth,
             lateral_distance: 0.0,
             implausible: false,
             tracked_segment: segment,
@@ -291,8 +285,7 @@ pub fn run_closed_loop_into<S: Solver>(
             // After a contact, the nozzle first backs away from the skin until it is clear by
             // twice the minimum layer height, then brakes.
             let clear = 2.0 * plant.contact.min_layer_height;
-            let too_close = SurfaceContactRule::depth(inside) > 0.0
-                || true_layer_height.is_some_and(|h| h < clear);
+            let too_close = depth > 0.0 || true_layer_height.is_some_and(|h| h < clear);
             let action = if log.stop_reason == Some(StopReason::SurfaceContact) && too_close {
                 controller.retract(&measured, RETRACT_SPEED)?
             } else {
@@ -323,13 +316,7 @@ pub fn run_closed_loop_into<S: Solver>(
                     EventKind::ImplausibleMeasurement,
                     reason.name(),
                 );
-                log.stop_reason = Some(StopReason::ImplausibleMeasurement);
-                log.events.record(
-                    cycle,
-                    time,
-                    EventKind::ControlledStop,
-                    StopReason::ImplausibleMeasurement.name(),
-                );
+                log.stop(cycle, time, StopReason::ImplausibleMeasurement);
             }
             record.arc_length = path.arc_length(segment, report.abscissa);
             record.solve_time_us = report.solve_time.as_secs_f64() * 1e6;
@@ -357,9 +344,7 @@ pub fn run_closed_loop_into<S: Solver>(
             log.completed = report.completed;
             if !log.completed && log.stop_reason.is_none() {
                 if let Some(reason) = monitor.update(time, record.arc_length, report.fallback) {
-                    log.stop_reason = Some(reason);
-                    log.events
-                        .record(cycle, time, EventKind::ControlledStop, reason.name());
+                    log.stop(cycle, time, reason);
                 }
             }
             report.limit_action

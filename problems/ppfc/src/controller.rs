@@ -396,10 +396,7 @@ impl<S: Solver> PpfcController<S> {
         }
         self.command.copy_from_slice(&self.external_velocity);
         let action = self.limit_stage.apply(q, dt, &mut self.command)?;
-        self.ppfc_velocity.copy_from_slice(&self.command);
-        self.external_velocity.fill(0.0);
-        self.previous_input.fill(0.0);
-        self.mu.fill(0.0);
+        self.end_solving();
         Ok(action)
     }
 
@@ -418,11 +415,17 @@ impl<S: Solver> PpfcController<S> {
         let action = self
             .limit_stage
             .apply(&self.brake_positions, dt, &mut self.command)?;
+        self.end_solving();
+        Ok(action)
+    }
+
+    /// After a cycle that sent a stopping command without solving the OCP: the integrator of
+    /// block (b) follows what was sent, and the OCP's inputs and warm start restart from zero.
+    fn end_solving(&mut self) {
         self.ppfc_velocity.copy_from_slice(&self.command);
         self.external_velocity.fill(0.0);
         self.previous_input.fill(0.0);
         self.mu.fill(0.0);
-        Ok(action)
     }
 
     /// Whether the last command was exactly zero (the robot is commanded to rest).

@@ -160,11 +160,7 @@ impl LimitStage {
         self.response_delay = response_delay;
         self.window = (6.0 * response_delay / dt).ceil() as usize + 1;
         self.history = vec![0.0; self.window * self.previous.len()];
-        self.head = 0;
-        for j in 0..self.previous.len() {
-            let w = self.window;
-            self.history[j * w..(j + 1) * w].fill(self.previous[j]);
-        }
+        self.fill_history();
         Ok(self)
     }
 
@@ -218,11 +214,18 @@ impl LimitStage {
             let v = self.margin * self.limits.velocity_max[j];
             *p = if c.is_finite() { c.clamp(-v, v) } else { 0.0 };
         }
-        for j in 0..self.previous.len() {
-            let w = self.window;
-            self.history[j * w..(j + 1) * w].fill(self.previous[j]);
-        }
+        self.fill_history();
         self.previous_acceleration.fill(0.0);
+    }
+
+    /// Fills the command history with the last command, as if it had been held for the whole
+    /// window.
+    fn fill_history(&mut self) {
+        let w = self.window;
+        for (j, p) in self.previous.iter().enumerate() {
+            self.history[j * w..(j + 1) * w].fill(*p);
+        }
+        self.head = 0;
     }
 
     /// The last command sent (rad/s).

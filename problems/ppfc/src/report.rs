@@ -318,7 +318,7 @@ pub fn table_two(summary: &Summary) -> String {
 /// The per-cycle log as CSV (SI units; a header names every column).
 pub fn log_csv(log: &ClosedLoopLog) -> String {
     let mut out = String::from(
-        "time_s,x_m,y_m,z_m,nx,ny,nz,true_x_m,true_y_m,true_z_m,true_layer_height_m,measured_layer_height_m,segment,arc_length_m,solve_time_us,outer_iterations,iterations,converged,fallback,normal_speed_m_s,limited,braking,cycle_time_us",
+        "time_s,x_m,y_m,z_m,nx,ny,nz,true_x_m,true_y_m,true_z_m,true_layer_height_m,measured_layer_height_m,segment,arc_length_m,solve_time_us,outer_iterations,iterations,converged,fallback,normal_speed_m_s,limited,braking,cycle_time_us,lateral_distance_m,penetration_m,implausible",
     );
     for j in 0..log.dof {
         let _ = write!(out, ",q{j}_rad");
@@ -331,7 +331,7 @@ pub fn log_csv(log: &ClosedLoopLog) -> String {
     for (c, r) in log.cycles.iter().enumerate() {
         let _ = write!(
             out,
-            "{:.4},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{},{:.9e},{:.2},{},{},{},{},{:.6e},{},{},{:.2}",
+            "{:.4},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{},{:.9e},{:.2},{},{},{},{},{:.6e},{},{},{:.2},{:.9e},{:.9e},{}",
             r.time,
             r.tool_position.x,
             r.tool_position.y,
@@ -354,7 +354,10 @@ pub fn log_csv(log: &ClosedLoopLog) -> String {
             r.normal_speed,
             r.limited,
             r.braking,
-            r.cycle_time_us
+            r.cycle_time_us,
+            r.lateral_distance,
+            r.penetration,
+            r.implausible
         );
         for v in &log.joint_positions[c * log.dof..(c + 1) * log.dof] {
             let _ = write!(out, ",{v:.9e}");
