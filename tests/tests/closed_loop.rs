@@ -24,8 +24,6 @@ fn small_scenario(solver: SolverKind) -> ScenarioConfig {
         },
         solver: SolverConfig {
             name: solver.name().to_owned(),
-            // Debug builds are slow: a generous budget keeps the outcome machine-independent.
-            time_limit_ms: 1000.0,
             ..defaults.solver.clone()
         },
         run: RunConfig {
@@ -105,4 +103,26 @@ fn a_soak_restarts_the_run_and_reports_every_run() {
     assert_eq!(report.max_violation.joint_velocity, 0.0);
     assert_eq!(report.max_violation.joint_acceleration, 0.0);
     assert!(report.cycles >= 2 * cycles_per_run + 300);
+}
+
+/// The default simulation has no wall-clock budget (its budget is counted in iterations), so
+/// the same scenario and seed give the same run bit for bit, on any machine and under any load.
+#[test]
+fn the_default_simulation_is_deterministic() {
+    let defaults = ScenarioConfig::default();
+    assert_eq!(defaults.solver.time_limit_ms, None);
+    assert_eq!(
+        defaults.controller_settings().unwrap().solver.time_limit,
+        None
+    );
+    let config = small_scenario(SolverKind::PgSqp);
+    let first = run_scenario(&config, &mut |_| {}).unwrap();
+    let second = run_scenario(&config, &mut |_| {}).unwrap();
+    assert_eq!(first.log.joint_commands, second.log.joint_commands);
+    assert_eq!(first.log.joint_positions, second.log.joint_positions);
+    assert_eq!(
+        first.metrics.position_errors,
+        second.metrics.position_errors
+    );
+    assert_eq!(first.metrics.angle_errors, second.metrics.angle_errors);
 }

@@ -37,12 +37,16 @@ pub struct SolverConfig {
     /// Optimality tolerance of each inner solve. Default 1e-6. Valid: [1e-15, 1] (below 1e-15
     /// the residual is rounding noise).
     pub tolerance: f64,
-    /// Iteration cap of each inner solve. Default 50. Valid: 1..=10,000 (the time limit ends a
-    /// solve long before).
+    /// Iteration cap of each inner solve. Default 50. Valid: 1..=10,000. With the outer cap
+    /// below it is the simulation's budget per cycle: counted in iterations, so a run gives the
+    /// same numbers on every machine and under any load.
     pub max_iterations: usize,
-    /// Wall-time budget of one OCP solve, Algorithm 2 included (ms). Default 8 ms. Valid:
+    /// Wall-time budget of one OCP solve, Algorithm 2 included (ms): the real-time option, as a
+    /// robot would run it (a solve cut short returns its best iterate). Default: none, so the
+    /// simulation is deterministic (its wall times are reported beside the results). Valid:
     /// (0, 10,000] ms: a budget of more than 10 s per cycle is no real-time controller.
-    pub time_limit_ms: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_limit_ms: Option<f64>,
     /// Outer iteration cap of Algorithm 2. Default 10. Valid: 1..=100 (each pass is one inner
     /// solve; the default run needs 1.3 on average).
     pub max_outer_iterations: usize,
@@ -57,10 +61,7 @@ impl Default for SolverConfig {
             name: SolverKind::PgSqp.name().to_owned(),
             tolerance: controller.solver.tolerance,
             max_iterations: controller.solver.max_iterations,
-            time_limit_ms: controller
-                .solver
-                .time_limit
-                .map_or(8.0, |t| t.as_secs_f64() * 1e3),
+            time_limit_ms: None,
             max_outer_iterations: controller.mode_loop.max_outer_iterations,
             step_tolerance: controller.mode_loop.step_tolerance,
         }
@@ -244,13 +245,18 @@ impl ScenarioConfig {
     pub fn controller_settings(&self) -> Result<ControllerSettings, PpfcError> {
         let s = &self.solver;
         s.validate()?;
-        let time_limit = Duration::try_from_secs_f64(s.time_limit_ms * 1e-3)
-            .map_err(|e| setting("solver", "time_limit_ms")(e.to_string()))?;
+        let time_limit = s
+            .time_limit_ms
+            .map(|ms| {
+                Duration::try_from_secs_f64(ms * 1e-3)
+                    .map_err(|e| setting("solver", "time_limit_ms")(e.to_string()))
+            })
+            .transpose()?;
         Ok(ControllerSettings {
             solver: SolverSettings::default()
                 .with_tolerance(s.tolerance)
                 .with_max_iterations(s.max_iterations)
-                .with_time_limit(Some(time_limit)),
+                .with_time_limit(time_limit),
             mode_loop: ModeLoopSettings::default()
                 .with_max_outer_iterations(s.max_outer_iterations)
                 .with_step_tolerance(s.step_tolerance),
@@ -383,12 +389,14 @@ impl SolverConfig {
             "iterations",
             setting(SECTION, "max_iterations"),
         )?;
-        above(
-            self.time_limit_ms,
-            (0.0, 10_000.0),
-            "ms",
-            setting(SECTION, "time_limit_ms"),
-        )?;
+        if let Some(time_limit_ms) = self.time_limit_ms {
+            above(
+                time_limit_ms,
+                (0.0, 10_000.0),
+                "ms",
+                setting(SECTION, "time_limit_ms"),
+            )?;
+        }
         count_within(
             self.max_outer_iterations,
             1..=100,

@@ -221,7 +221,7 @@ fn a_run_writes_its_events_to_summary_json_and_events_csv() {
     let config = write(
         &dir,
         "small.toml",
-        "[raster]\naxial_length = 0.004\narc_width = 0.001\n\n[solver]\ntime_limit_ms = 1000.0\n\n[sensor]\ndropout_probability = 0.1\n",
+        "[raster]\naxial_length = 0.004\narc_width = 0.001\n\n[sensor]\ndropout_probability = 0.1\n",
     );
     let out = dir.display().to_string();
     let output = ppfc(&["simulate", "--quiet", "--out", &out, "--config", &config]);

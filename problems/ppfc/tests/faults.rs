@@ -20,8 +20,6 @@ fn scenario(file: &str) -> ScenarioConfig {
         arc_width: 0.001,
         ..config.raster
     };
-    // Debug builds are slow: a generous budget keeps the outcome independent of the machine.
-    config.solver.time_limit_ms = 1000.0;
     config
 }
 

@@ -107,7 +107,7 @@ fn a_stalled_run_flags_its_registration() {
     // A 10 µs budget: the robot hardly moves; ICP of a point cloud onto the path is no
     // tracking error.
     let mut config = ScenarioConfig::default();
-    config.solver.time_limit_ms = 0.01;
+    config.solver.time_limit_ms = Some(0.01);
     config.run.max_duration = 3.0;
     let outcome = run(&config);
     let m = &outcome.metrics;
