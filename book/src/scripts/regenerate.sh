@@ -7,7 +7,10 @@ set -euo pipefail
 
 out=book/src/generated
 cargo build --release
-ppfc=target/release/ppfc
+# Wherever cargo puts its builds (CARGO_TARGET_DIR, a configured target-dir, or ./target).
+target_dir=$(cargo metadata --format-version 1 --no-deps |
+  python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
+ppfc=$target_dir/release/ppfc
 
 # `cmd TITLE ARGS...` prints "$ TITLE" then the Table II part of what the binary prints with ARGS.
 cmd() {

@@ -64,6 +64,7 @@ mod problem;
 mod reading_gate;
 mod report;
 mod rotation;
+mod run_outcome;
 mod scenario;
 mod soak;
 mod stop_rule;
@@ -98,10 +99,11 @@ pub use prediction::Prediction;
 pub use problem::{check_joint_count, PpfcProblem, MAX_JOINTS, MAX_VARIABLES};
 pub use reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
 pub use report::{
-    events_csv, log_csv, paper, table_one, table_two, RegistrationSummary, RmsMax, RmsStdMax,
-    Summary,
+    events_csv, log_csv, paper, table_one, table_two, IterationBudget, RegistrationSummary, RmsMax,
+    RmsStdMax, Summary,
 };
 pub use rotation::rotate;
+pub use run_outcome::RunOutcome;
 pub use scenario::{
     run_scenario, run_scenario_reusing, RobotConfig, RunConfig, ScenarioConfig, ScenarioOutcome,
     SchemeConfig, SolverConfig,

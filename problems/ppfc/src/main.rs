@@ -175,13 +175,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
     })
     .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
-    let summary = Summary::new(
-        &outcome.metrics,
-        &outcome.solver,
-        config.controller.horizon,
-        &outcome.rate_limit_sources,
-        outcome.wall_time,
-    );
+    let summary = Summary::new(&outcome, &config);
     println!("{}", table_two(&summary));
 
     let write = |name: &str, text: String| {
@@ -196,7 +190,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
     write("events.csv", events_csv(&outcome.log))?;
     write("config.toml", config.to_toml_string())?;
     write("path.csv", outcome.path.to_csv_string())?;
-    let series = PlotSeries::from_outcome(&outcome);
+    let series = PlotSeries::from_outcome(&outcome, config.layer_height.desired_height);
     write_plots(&args.out, &outcome.log, &series).map_err(|e| e.to_string())?;
     println!(
         "wrote summary.json, log.csv, events.csv, config.toml, path.csv and path.svg, errors.svg, layer_height.svg, solve_time.svg to {}/ ({:.1} s wall time)",

@@ -1,5 +1,5 @@
-//! The run's plots (SVG, with `plotters`): desired vs executed path, errors along the path, layer
-//! height over time and the solve-time histogram.
+//! The run's plots (SVG, with `plotters`): desired vs executed path, errors along the path with
+//! their RMS beside the paper's, layer height over time with h_d, and the solve-time histogram.
 
 use std::path::Path;
 
@@ -8,6 +8,7 @@ use plotters::prelude::*;
 use crate::closed_loop::ClosedLoopLog;
 use crate::error::PpfcError;
 use crate::experiment::percentile;
+use crate::report::paper;
 
 /// Percentile of the solve times at which the histogram's range ends.
 const HISTOGRAM_PERCENTILE: f64 = 99.5;
@@ -23,12 +24,15 @@ pub struct PlotSeries {
     pub angle_error_deg: Vec<f64>,
     /// The registered desired path, projected on the base x–y plane (mm).
     pub desired_xy_mm: Vec<(f64, f64)>,
+    /// The desired layer height h_d (mm), drawn on the layer-height plot.
+    pub desired_layer_height_mm: f64,
 }
 
 impl PlotSeries {
-    /// The series of a finished run.
-    pub fn from_outcome(outcome: &crate::ScenarioOutcome) -> Self {
+    /// The series of a finished run whose layer-height set-point was `desired_layer_height` (m).
+    pub fn from_outcome(outcome: &crate::ScenarioOutcome, desired_layer_height: f64) -> Self {
         Self {
+            desired_layer_height_mm: desired_layer_height * 1e3,
             arc_length_mm: outcome
                 .log
                 .cycles
@@ -75,161 +79,244 @@ fn range(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// A legend swatch: a short line in `color` at the legend entry's position.
+fn swatch(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+}
+
+/// Root mean square of `values` (0 for none).
+fn rms(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    (values.iter().map(|v| v * v).sum::<f64>() / values.len() as f64).sqrt()
+}
+
 /// Writes `path.svg`, `errors.svg`, `layer_height.svg` and `solve_time.svg` into `dir`.
 ///
 /// # Errors
 /// [`PpfcError::InvalidParameter`] (field `out`) when a file cannot be drawn.
 pub fn write_plots(dir: &Path, log: &ClosedLoopLog, series: &PlotSeries) -> Result<(), PpfcError> {
+    plot_path(&dir.join("path.svg"), log, series)?;
+    plot_errors(&dir.join("errors.svg"), series)?;
+    plot_layer_height(&dir.join("layer_height.svg"), log, series)?;
+    plot_solve_times(&dir.join("solve_time.svg"), log)
+}
+
+/// The registered desired path and the executed one, on the base x–y plane.
+fn plot_path(file: &Path, log: &ClosedLoopLog, series: &PlotSeries) -> Result<(), PpfcError> {
     let executed: Vec<(f64, f64)> = log
         .cycles
         .iter()
         .map(|c| (c.tool_position.x * 1e3, c.tool_position.y * 1e3))
         .collect();
-    {
-        let file = dir.join("path.svg");
-        let root = SVGBackend::new(&file, (900, 700)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let all = executed.iter().chain(&series.desired_xy_mm);
-        let (x0, x1) = range(all.clone().map(|p| p.0));
-        let (y0, y1) = range(all.map(|p| p.1));
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                "desired (registered) vs executed path, base x-y (mm)",
-                ("sans-serif", 20),
-            )
+    let root = SVGBackend::new(file, (900, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error)?;
+    let all = executed.iter().chain(&series.desired_xy_mm);
+    let (x0, x1) = range(all.clone().map(|p| p.0));
+    let (y0, y1) = range(all.map(|p| p.1));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "desired (registered) vs executed path, base x-y (mm)",
+            ("sans-serif", 20),
+        )
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (mm)")
+        .y_desc("y (mm)")
+        .draw()
+        .map_err(plot_error)?;
+    chart
+        .draw_series(LineSeries::new(series.desired_xy_mm.iter().copied(), &BLUE))
+        .map_err(plot_error)?
+        .label("desired P_r")
+        .legend(swatch(BLUE));
+    chart
+        .draw_series(LineSeries::new(executed.iter().copied(), &RED))
+        .map_err(plot_error)?
+        .label("executed P")
+        .legend(swatch(RED));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_error)?;
+    root.present().map_err(plot_error)
+}
+
+/// The positioning and angular errors along the path, with their RMS and the paper's.
+fn plot_errors(file: &Path, series: &PlotSeries) -> Result<(), PpfcError> {
+    let root = SVGBackend::new(file, (900, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error)?;
+    let (top, bottom) = root.split_vertically(350);
+    let (s0, s1) = range(series.arc_length_mm.iter().copied());
+    for (area, values, label, unit, paper_rms) in [
+        (
+            &top,
+            &series.position_error_mm,
+            "positioning error (mm)",
+            " mm",
+            paper::POSITION_RMS_MM,
+        ),
+        (
+            &bottom,
+            &series.angle_error_deg,
+            "angular error (deg)",
+            "°",
+            paper::ANGLE_RMS_DEG,
+        ),
+    ] {
+        let (_, v1) = range(values.iter().copied());
+        let run_rms = rms(values);
+        let mut chart = ChartBuilder::on(area)
+            .caption(label, ("sans-serif", 18))
             .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d(x0..x1, y0..y1)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d(s0..s1, 0.0..v1.max(paper_rms * 1.1).max(1e-6))
             .map_err(plot_error)?;
         chart
             .configure_mesh()
-            .x_desc("x (mm)")
-            .y_desc("y (mm)")
+            .x_desc("arc length (mm)")
             .draw()
             .map_err(plot_error)?;
         chart
-            .draw_series(LineSeries::new(series.desired_xy_mm.iter().copied(), &BLUE))
+            .draw_series(LineSeries::new(
+                series
+                    .arc_length_mm
+                    .iter()
+                    .copied()
+                    .zip(values.iter().copied()),
+                &RED,
+            ))
             .map_err(plot_error)?
-            .label("desired P_r");
+            .label("this run")
+            .legend(swatch(RED));
         chart
-            .draw_series(LineSeries::new(executed.iter().copied(), &RED))
+            .draw_series(LineSeries::new(
+                [(s0, run_rms), (s1, run_rms)],
+                BLACK.stroke_width(2),
+            ))
             .map_err(plot_error)?
-            .label("executed P");
+            .label(format!("RMS of this run, {run_rms:.3}{unit}"))
+            .legend(swatch(BLACK));
+        chart
+            .draw_series(LineSeries::new(
+                [(s0, paper_rms), (s1, paper_rms)],
+                GREEN.stroke_width(2),
+            ))
+            .map_err(plot_error)?
+            .label(format!(
+                "RMS of the paper (real robot), {paper_rms:.3}{unit}"
+            ))
+            .legend(swatch(GREEN));
         chart
             .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
             .map_err(plot_error)?;
-        root.present().map_err(plot_error)?;
     }
-    {
-        let file = dir.join("errors.svg");
-        let root = SVGBackend::new(&file, (900, 700)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let (top, bottom) = root.split_vertically(350);
-        let (s0, s1) = range(series.arc_length_mm.iter().copied());
-        for (area, values, label) in [
-            (&top, &series.position_error_mm, "positioning error (mm)"),
-            (&bottom, &series.angle_error_deg, "angular error (deg)"),
-        ] {
-            let (_, v1) = range(values.iter().copied());
-            let mut chart = ChartBuilder::on(area)
-                .caption(label, ("sans-serif", 18))
-                .margin(10)
-                .x_label_area_size(35)
-                .y_label_area_size(55)
-                .build_cartesian_2d(s0..s1, 0.0..v1.max(1e-6))
-                .map_err(plot_error)?;
-            chart
-                .configure_mesh()
-                .x_desc("arc length (mm)")
-                .draw()
-                .map_err(plot_error)?;
-            chart
-                .draw_series(LineSeries::new(
-                    series
-                        .arc_length_mm
-                        .iter()
-                        .copied()
-                        .zip(values.iter().copied()),
-                    &RED,
-                ))
-                .map_err(plot_error)?;
-        }
-        root.present().map_err(plot_error)?;
+    root.present().map_err(plot_error)
+}
+
+/// The true layer height over time, with the set-point h_d.
+fn plot_layer_height(
+    file: &Path,
+    log: &ClosedLoopLog,
+    series: &PlotSeries,
+) -> Result<(), PpfcError> {
+    let root = SVGBackend::new(file, (900, 450)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error)?;
+    let points: Vec<(f64, f64)> = log
+        .cycles
+        .iter()
+        .filter_map(|c| c.true_layer_height.map(|h| (c.time, h * 1e3)))
+        .collect();
+    let desired = series.desired_layer_height_mm;
+    let (t0, t1) = range(points.iter().map(|p| p.0));
+    let (h0, h1) = range(points.iter().map(|p| p.1).chain([desired]));
+    let mut chart = ChartBuilder::on(&root)
+        .caption("true layer height (mm)", ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(55)
+        .build_cartesian_2d(t0..t1, h0..h1)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .draw()
+        .map_err(plot_error)?;
+    chart
+        .draw_series(LineSeries::new(points, &BLUE))
+        .map_err(plot_error)?
+        .label("true nozzle-to-skin distance")
+        .legend(swatch(BLUE));
+    chart
+        .draw_series(LineSeries::new(
+            [(t0, desired), (t1, desired)],
+            BLACK.stroke_width(2),
+        ))
+        .map_err(plot_error)?
+        .label(format!("h_d = {desired:.3} mm"))
+        .legend(swatch(BLACK));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_error)?;
+    root.present().map_err(plot_error)
+}
+
+/// The histogram of the solve times, its range ending at [`HISTOGRAM_PERCENTILE`].
+fn plot_solve_times(file: &Path, log: &ClosedLoopLog) -> Result<(), PpfcError> {
+    let root = SVGBackend::new(file, (900, 450)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error)?;
+    let mut times = log.solve_times_us();
+    times.sort_by(f64::total_cmp);
+    let max = times.last().copied().unwrap_or(0.0);
+    // The range ends at the 99.5th percentile: one descheduled cycle would otherwise squeeze
+    // every other one into the first bin. The last bin also counts the cycles beyond.
+    let upper = percentile(&times, HISTOGRAM_PERCENTILE)
+        .unwrap_or(max)
+        .max(1.0);
+    let beyond = times.iter().filter(|t| **t > upper).count();
+    let bins = 60usize;
+    let width = upper / bins as f64;
+    let mut counts = vec![0u32; bins];
+    for t in &times {
+        counts[((t / width) as usize).min(bins - 1)] += 1;
     }
-    {
-        let file = dir.join("layer_height.svg");
-        let root = SVGBackend::new(&file, (900, 450)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let points: Vec<(f64, f64)> = log
-            .cycles
-            .iter()
-            .filter_map(|c| c.true_layer_height.map(|h| (c.time, h * 1e3)))
-            .collect();
-        let (t0, t1) = range(points.iter().map(|p| p.0));
-        let (h0, h1) = range(points.iter().map(|p| p.1));
-        let mut chart = ChartBuilder::on(&root)
-            .caption("true layer height (mm)", ("sans-serif", 18))
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(55)
-            .build_cartesian_2d(t0..t1, h0..h1)
-            .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .draw()
-            .map_err(plot_error)?;
-        chart
-            .draw_series(LineSeries::new(points, &BLUE))
-            .map_err(plot_error)?;
-        root.present().map_err(plot_error)?;
-    }
-    {
-        let file = dir.join("solve_time.svg");
-        let root = SVGBackend::new(&file, (900, 450)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let mut times = log.solve_times_us();
-        times.sort_by(f64::total_cmp);
-        let (_, t1) = range(times.iter().copied());
-        // The range ends at the 99.5th percentile: one descheduled cycle would otherwise squeeze
-        // every other one into the first bin. The last bin also counts the cycles beyond.
-        let upper = percentile(&times, HISTOGRAM_PERCENTILE)
-            .unwrap_or(t1)
-            .max(1.0);
-        let beyond = times.iter().filter(|t| **t > upper).count();
-        let bins = 60usize;
-        let width = upper / bins as f64;
-        let mut counts = vec![0u32; bins];
-        for t in &times {
-            counts[((t / width) as usize).min(bins - 1)] += 1;
-        }
-        let top = counts.iter().copied().max().unwrap_or(1).max(1);
-        let caption = format!(
-            "solve time histogram (µs); last bin includes {beyond} cycles above {upper:.0} µs (max {t1:.0} µs)"
-        );
-        let mut chart = ChartBuilder::on(&root)
-            .caption(caption, ("sans-serif", 16))
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(55)
-            .build_cartesian_2d(0.0..upper, 0u32..top + 1)
-            .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_desc("µs")
-            .y_desc("cycles")
-            .draw()
-            .map_err(plot_error)?;
-        chart
-            .draw_series(counts.iter().enumerate().map(|(b, c)| {
-                let x = b as f64 * width;
-                Rectangle::new([(x, 0), (x + width, *c)], BLUE.filled())
-            }))
-            .map_err(plot_error)?;
-        root.present().map_err(plot_error)?;
-    }
-    Ok(())
+    let top = counts.iter().copied().max().unwrap_or(1).max(1);
+    let caption = format!(
+        "solve time histogram (µs); last bin includes {beyond} cycles above {upper:.0} µs (max {max:.0} µs)"
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(caption, ("sans-serif", 16))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(55)
+        .build_cartesian_2d(0.0..upper, 0u32..top + 1)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("µs")
+        .y_desc("cycles")
+        .draw()
+        .map_err(plot_error)?;
+    chart
+        .draw_series(counts.iter().enumerate().map(|(b, c)| {
+            let x = b as f64 * width;
+            Rectangle::new([(x, 0), (x + width, *c)], BLUE.filled())
+        }))
+        .map_err(plot_error)?;
+    root.present().map_err(plot_error)
 }

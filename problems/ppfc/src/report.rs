@@ -7,9 +7,10 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use crate::closed_loop::ClosedLoopLog;
-use crate::metrics::{LimitViolations, RunMetrics, SolveTimeStatistics};
+use crate::metrics::{LimitViolations, SolveTimeStatistics};
+use crate::run_outcome::RunOutcome;
 use crate::stop_rule::StopReason;
-use crate::{LayerHeightController, PpfcParameters};
+use crate::{LayerHeightController, PpfcParameters, ScenarioConfig, ScenarioOutcome};
 
 /// The paper's Table II and solve-time figures (real robot, i7-7820HQ).
 pub mod paper {
@@ -92,10 +93,13 @@ pub struct Summary {
     pub converged_fraction: f64,
     /// Cycles that fell back to the shifted previous solution.
     pub fallbacks: usize,
-    /// Why the stop rule stopped the run (`null` when the path was completed).
+    /// How the run ended, in one word.
+    pub outcome: RunOutcome,
+    /// Why the stop rule stopped the run (`null` when it never fired).
     pub stop_reason: Option<StopReason>,
-    /// Whether a controlled stop after the stop rule brought the robot to rest.
-    pub stopped_safely: bool,
+    /// Whether the controlled stop after the stop rule brought the robot to rest (`null` when
+    /// the stop rule never fired: no controlled stop was needed).
+    pub stopped_safely: Option<bool>,
     /// Whether the robot was at rest when the run ended (also after a completed path).
     pub at_rest: bool,
     /// Event name → count: solver fallbacks and time limits, limit-stage scaling and clamping,
@@ -104,20 +108,28 @@ pub struct Summary {
     /// Where the robot's acceleration and jerk limits came from (URDF, a known robot's
     /// published table, the `[robot]` defaults), one line per table.
     pub rate_limit_sources: String,
+    /// Iteration caps of each solve: inner iterations per Algorithm 2 pass, and passes.
+    pub iteration_budget: IterationBudget,
+    /// The wall-clock budget of one solve (ms), the real-time option; `null` (the default) when
+    /// the solves were bounded by the iteration budget only, so the run is deterministic.
+    pub time_limit_ms: Option<f64>,
     /// Wall time of the whole run (s).
     pub wall_time_s: f64,
 }
 
+/// The iteration caps that bound every solve of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct IterationBudget {
+    /// Inner solver iterations per Algorithm 2 pass (`[solver] max_iterations`).
+    pub max_iterations: usize,
+    /// Algorithm 2 passes per solve (`[solver] max_outer_iterations`).
+    pub max_outer_iterations: usize,
+}
+
 impl Summary {
-    /// Builds the summary from the metrics.
-    /// `rate_limit_sources` names where the robot's acceleration and jerk limits came from.
-    pub fn new(
-        metrics: &RunMetrics,
-        solver: &str,
-        horizon: usize,
-        rate_limit_sources: &str,
-        wall_time_s: f64,
-    ) -> Self {
+    /// Builds the summary of `outcome`, a run of `config`.
+    pub fn new(outcome: &ScenarioOutcome, config: &ScenarioConfig) -> Self {
+        let metrics = &outcome.metrics;
         let to = |s: &crate::experiment::ErrorStatistics, k: f64| RmsStdMax {
             rms: s.rms * k,
             std: s.std * k,
@@ -126,8 +138,8 @@ impl Summary {
         Self {
             path_completed: metrics.path_completed,
             cycles: metrics.cycles,
-            solver: solver.to_owned(),
-            horizon,
+            solver: outcome.solver.clone(),
+            horizon: config.controller.horizon,
             position_error_mm: to(&metrics.position_error, 1e3),
             unregistered_position_error_mm: to(&metrics.unregistered_position_error, 1e3),
             registration: RegistrationSummary {
@@ -152,12 +164,18 @@ impl Summary {
             },
             converged_fraction: metrics.converged_fraction,
             fallbacks: metrics.fallbacks,
+            outcome: RunOutcome::of(metrics),
             stop_reason: metrics.stop_reason,
-            stopped_safely: metrics.stopped_safely,
+            stopped_safely: metrics.stop_reason.map(|_| metrics.stopped_safely),
             at_rest: metrics.at_rest,
             events: metrics.events.clone(),
-            rate_limit_sources: rate_limit_sources.to_owned(),
-            wall_time_s,
+            rate_limit_sources: outcome.rate_limit_sources.clone(),
+            iteration_budget: IterationBudget {
+                max_iterations: config.solver.max_iterations,
+                max_outer_iterations: config.solver.max_outer_iterations,
+            },
+            time_limit_ms: config.solver.time_limit_ms,
+            wall_time_s: outcome.wall_time,
         }
     }
 }
@@ -285,19 +303,33 @@ pub fn table_two(summary: &Summary) -> String {
     }
     let _ = writeln!(
         out,
-        "  path completed: {}, at rest at the end: {}, cycles: {}, converged: {:.1} %, fallbacks: {}",
+        "  outcome: {}, path completed: {}, at rest at the end: {}, cycles: {}, fallbacks: {}",
+        summary.outcome.name(),
         summary.path_completed,
         summary.at_rest,
         summary.cycles,
-        100.0 * summary.converged_fraction,
         summary.fallbacks
+    );
+    let _ = writeln!(
+        out,
+        "  solves converged: {} %, cut short by the time limit: {} ({})",
+        percent_floor(summary.converged_fraction),
+        summary
+            .events
+            .get("solver_time_limit")
+            .copied()
+            .unwrap_or(0),
+        summary.time_limit_ms.map_or_else(
+            || "none: the run is deterministic".to_owned(),
+            |ms| format!("{ms} ms per solve")
+        )
     );
     if let Some(reason) = summary.stop_reason {
         let _ = writeln!(
             out,
             "  controlled stop: {}, at rest: {}",
             reason.name(),
-            summary.stopped_safely
+            summary.stopped_safely == Some(true)
         );
     }
     if let Some(reason) = summary.registration.reason {
@@ -313,6 +345,12 @@ pub fn table_two(summary: &Summary) -> String {
         v.joint_position, v.joint_velocity, v.joint_acceleration, v.joint_jerk, v.surface_penetration
     );
     out
+}
+
+/// `fraction` as a percentage with two decimals, rounded down, so that anything short of all
+/// reads below 100 (0.99954 → "99.95", never "100.00").
+fn percent_floor(fraction: f64) -> String {
+    format!("{:.2}", (fraction * 1e4).floor() / 1e2)
 }
 
 /// The per-cycle log as CSV (SI units; a header names every column).
@@ -384,4 +422,17 @@ pub fn events_csv(log: &ClosedLoopLog) -> String {
         );
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::percent_floor;
+
+    #[test]
+    fn a_fraction_short_of_one_never_prints_as_a_hundred_percent() {
+        assert_eq!(percent_floor(0.99954), "99.95");
+        assert_eq!(percent_floor(0.999_999), "99.99");
+        assert_eq!(percent_floor(1.0), "100.00");
+        assert_eq!(percent_floor(0.0), "0.00");
+    }
 }

@@ -236,7 +236,11 @@ fn a_run_writes_its_events_to_summary_json_and_events_csv() {
     assert!(events["sensor_dropout"].as_u64().unwrap() > 0, "{events:?}");
     assert_eq!(events["controlled_stop"].as_u64(), Some(0));
     assert_eq!(summary["path_completed"], serde_json::Value::Bool(true));
-    assert_eq!(summary["stopped_safely"], serde_json::Value::Bool(false));
+    assert_eq!(summary["outcome"], "completed");
+    assert!(
+        summary["stopped_safely"].is_null(),
+        "no controlled stop was needed"
+    );
     let csv = std::fs::read_to_string(dir.join("events.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("cycle,time_s,event,detail"));
