@@ -31,6 +31,16 @@ pub struct JointLimits {
 }
 
 impl JointLimits {
+    /// Whether joint `index` has no position bound on either side (both infinite): a
+    /// continuous joint, whose angle (rad) matters only modulo 2π, so that a robot may report
+    /// it wrapped to any interval of 2π. False for an index out of range.
+    pub fn is_unbounded(&self, index: usize) -> bool {
+        matches!(
+            (self.position_min.get(index), self.position_max.get(index)),
+            (Some(lower), Some(upper)) if *lower == f64::NEG_INFINITY && *upper == f64::INFINITY
+        )
+    }
+
     /// Checks every table against the chain's joints.
     ///
     /// # Errors

@@ -1,6 +1,8 @@
 //! Plausibility of the measured joint positions: a reading no robot can produce is an event that
 //! leads to braking, never a solve on garbage.
 
+use std::f64::consts::TAU;
+
 use mpc_kinematics::JointLimits;
 use serde::{Deserialize, Serialize};
 
@@ -102,6 +104,14 @@ impl Implausible {
 /// accepted reading; keeps the last accepted one, which a controlled stop uses in place of an
 /// implausible reading.
 ///
+/// # Continuous joints
+/// A joint without a position bound on either side ([`JointLimits::is_unbounded`]: a continuous
+/// joint) may be reported wrapped to any interval of 2π, as robot drivers do (e.g. (−π, π] or
+/// a multi-turn counter that resets): its change since the last accepted reading is taken
+/// modulo 2π, so a wrap is neither a jump nor a velocity. The readings are passed on as they
+/// are: everything downstream depends on such a joint's angle only modulo 2π (the forward
+/// kinematics; the OCP and the limit stage, which bound no position of it).
+///
 /// # Allocation
 /// n entries at construction; [`MeasurementGuard::check`] does not allocate.
 #[derive(Debug, Clone)]
@@ -157,7 +167,14 @@ impl MeasurementGuard {
             if self.has_last {
                 let largest =
                     s.jump_factor * l.velocity_max[joint] * dt * periods + s.jump_allowance;
-                if (value - self.last[joint]).abs() > largest {
+                let change = value - self.last[joint];
+                let change = if l.is_unbounded(joint) {
+                    // A continuous joint's reading may wrap (by a multiple of 2π).
+                    change - TAU * (change / TAU).round()
+                } else {
+                    change
+                };
+                if change.abs() > largest {
                     return Err(Implausible::Jump { joint });
                 }
             }
