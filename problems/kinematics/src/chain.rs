@@ -5,7 +5,7 @@ use nalgebra::Isometry3;
 
 use crate::error::{KinematicsError, LimitKind};
 use crate::joint::JointKind;
-use crate::limit_source::{LimitSource, LimitSources};
+use crate::limit_source::{known_robot, LimitSource, LimitSources};
 use crate::limits::JointLimits;
 use crate::transform::RigidTransform;
 use crate::workspace::KinematicsWorkspace;
@@ -225,6 +225,13 @@ impl Chain {
                 .map(move |(index, _)| (index, kind))
         })
         .collect()
+    }
+
+    /// The maker's ready (home) configuration (rad or m, one entry per joint) when the chain's
+    /// joint names are exactly a known robot's (the Franka Emika Panda's `panda_joint1` …
+    /// `panda_joint7`: [`PANDA_READY`](crate::PANDA_READY)); `None` for any other chain.
+    pub fn known_ready_pose(&self) -> Option<&'static [f64]> {
+        known_robot(&self.joint_names).map(|robot| robot.ready_pose)
     }
 
     /// Number of joints n (≥ 1), the length of q and q̇.

@@ -64,6 +64,27 @@ impl fmt::Display for LimitKind {
     }
 }
 
+/// A leaf of a URDF tree that could be a chain's tip ([`KinematicsError::AmbiguousChain`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ChainCandidate {
+    /// The leaf link.
+    pub leaf: String,
+    /// The movable joints from the base down to it.
+    pub movable_joints: usize,
+}
+
+/// `a` (1 movable joint), `b` (7 movable joints), …
+fn candidate_list(candidates: &[ChainCandidate]) -> String {
+    candidates
+        .iter()
+        .map(|c| {
+            let plural = if c.movable_joints == 1 { "" } else { "s" };
+            format!("`{}` ({} movable joint{plural})", c.leaf, c.movable_joints)
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Everything that can go wrong when building a [`Chain`](crate::Chain) or
 /// evaluating it. Every variant names the offending element (file, link,
 /// joint, joint index or argument).
@@ -188,6 +209,30 @@ pub enum KinematicsError {
         base: String,
         /// The tip link.
         tip: String,
+    },
+
+    /// Several links of the URDF have no parent joint, so the base link must be named.
+    #[error("the URDF has {} root links (links that are no joint's child): {}; name the base link", roots.len(), roots.join(", "))]
+    SeveralRoots {
+        /// The root links, in document order.
+        roots: Vec<String>,
+    },
+
+    /// No tip link was named and no movable joint lies below the base link.
+    #[error("no movable joint below base link `{base}`: no chain to find")]
+    NoChainBelow {
+        /// The base link.
+        base: String,
+    },
+
+    /// No tip link was named and several leaves below the base end a chain of movable joints
+    /// (a tree with several branches, or several frames after the last movable joint).
+    #[error("the chain from base link `{base}` is ambiguous: {} leaves end a chain of movable joints ({}); name the tip link", candidates.len(), candidate_list(candidates))]
+    AmbiguousChain {
+        /// The base link.
+        base: String,
+        /// The leaves that could be the tip, sorted by name.
+        candidates: Vec<ChainCandidate>,
     },
 
     /// The path from base to tip contains no revolute, continuous or prismatic joint.

@@ -79,6 +79,7 @@
 #![warn(missing_docs)]
 
 mod chain;
+mod chain_ends;
 mod error;
 mod evaluation;
 mod joint;
@@ -91,7 +92,8 @@ mod urdf_scan;
 mod workspace;
 
 pub use chain::{Chain, MAX_CHAIN_REACH};
-pub use error::{KinematicsError, LimitKind, LinkRole, UrdfSource};
+pub use chain_ends::{find_chain_ends, ChainEnds, EndChoice};
+pub use error::{ChainCandidate, KinematicsError, LimitKind, LinkRole, UrdfSource};
 pub use joint::JointKind;
 pub use limit_source::{LimitSource, LimitSources};
 pub use limits::JointLimits;

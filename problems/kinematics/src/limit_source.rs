@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use crate::panda::{PANDA_ACCELERATION_MAX, PANDA_JERK_MAX, PANDA_ROBOT_NAME};
+use crate::panda::{PANDA_ACCELERATION_MAX, PANDA_JERK_MAX, PANDA_READY, PANDA_ROBOT_NAME};
 
 /// Where one acceleration or jerk limit of a [`Chain`](crate::Chain) came
 /// from. A limit is `f64::INFINITY` exactly when its source is
@@ -98,7 +98,7 @@ fn uniform(sources: &[LimitSource]) -> Option<LimitSource> {
         .then_some(first)
 }
 
-/// A robot whose published rate limits the crate holds.
+/// A robot whose published rate limits and ready pose the crate holds.
 pub(crate) struct KnownRobot {
     /// The robot's name, as recorded in [`LimitSource::KnownRobot`].
     pub(crate) name: &'static str,
@@ -108,6 +108,8 @@ pub(crate) struct KnownRobot {
     pub(crate) acceleration_max: &'static [f64],
     /// Jerk limit per joint (rad/s³ or m/s³).
     pub(crate) jerk_max: &'static [f64],
+    /// The maker's ready (home) configuration (rad or m).
+    pub(crate) ready_pose: &'static [f64],
 }
 
 /// The robots recognised by their joint names.
@@ -124,6 +126,7 @@ static KNOWN_ROBOTS: [KnownRobot; 1] = [KnownRobot {
     ],
     acceleration_max: &PANDA_ACCELERATION_MAX,
     jerk_max: &PANDA_JERK_MAX,
+    ready_pose: &PANDA_READY,
 }];
 
 /// The known robot whose joint names are exactly `joint_names` (same names,

@@ -11,6 +11,7 @@ use nalgebra::{Isometry3, Vector3};
 use urdf_rs::{Joint, JointType, Robot};
 
 use crate::chain::Chain;
+use crate::chain_ends::{find_chain_ends, ChainEnds};
 use crate::error::{KinematicsError, LinkRole, UrdfSource};
 use crate::joint::JointKind;
 use crate::limit_source::{known_robot, LimitSource, LimitSources};
@@ -72,19 +73,43 @@ impl Chain {
     ) -> Result<Chain, KinematicsError> {
         let path = path.as_ref();
         let origin = UrdfSource::File(path.to_path_buf());
-        let read_error = |source| KinematicsError::UrdfRead {
-            path: path.to_path_buf(),
-            source,
-        };
-        let file = File::open(path).map_err(read_error)?;
-        check_size(file.metadata().map_err(read_error)?.len(), &origin)?;
-        // The metadata may not tell (a pipe, a file still growing): never
-        // read more than one byte over the limit.
-        let mut text = String::new();
-        file.take(URDF_MAX_BYTES as u64 + 1)
-            .read_to_string(&mut text)
-            .map_err(read_error)?;
+        let text = read_bounded(path, &origin)?;
         from_text(&text, origin, base, tip)
+    }
+
+    /// Parses URDF text and builds the chain from `base` to `tip`, finding the links not given
+    /// (`None`) as [`find_chain_ends`](crate::find_chain_ends) does: the root of the tree and
+    /// the one leaf that ends its chain of movable joints. Returns the chain (identity tool)
+    /// and which links were chosen, and how. Otherwise as
+    /// [`from_urdf_str`](Self::from_urdf_str).
+    ///
+    /// # Errors
+    /// Every error of [`from_urdf_str`](Self::from_urdf_str) and of
+    /// [`find_chain_ends`](crate::find_chain_ends).
+    pub fn from_urdf_str_auto(
+        urdf: &str,
+        base: Option<&str>,
+        tip: Option<&str>,
+    ) -> Result<(Chain, ChainEnds), KinematicsError> {
+        from_text_auto(urdf, UrdfSource::Text, base, tip)
+    }
+
+    /// Reads a URDF file and builds the chain as
+    /// [`from_urdf_str_auto`](Self::from_urdf_str_auto), with the file's bounds of
+    /// [`from_urdf_file`](Self::from_urdf_file).
+    ///
+    /// # Errors
+    /// Every error of [`from_urdf_file`](Self::from_urdf_file) and of
+    /// [`find_chain_ends`](crate::find_chain_ends).
+    pub fn from_urdf_file_auto(
+        path: impl AsRef<Path>,
+        base: Option<&str>,
+        tip: Option<&str>,
+    ) -> Result<(Chain, ChainEnds), KinematicsError> {
+        let path = path.as_ref();
+        let origin = UrdfSource::File(path.to_path_buf());
+        let text = read_bounded(path, &origin)?;
+        from_text_auto(&text, origin, base, tip)
     }
 
     /// Builds the chain from link `base` to link `tip` of an already parsed
@@ -142,6 +167,24 @@ fn smaller(a: f64, b: f64) -> f64 {
     }
 }
 
+/// The text of the URDF file `path`, refused from its metadata if it is larger than
+/// [`URDF_MAX_BYTES`], and never read more than one byte beyond it.
+fn read_bounded(path: &Path, origin: &UrdfSource) -> Result<String, KinematicsError> {
+    let read_error = |source| KinematicsError::UrdfRead {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(read_error)?;
+    check_size(file.metadata().map_err(read_error)?.len(), origin)?;
+    // The metadata may not tell (a pipe, a file still growing): never
+    // read more than one byte over the limit.
+    let mut text = String::new();
+    file.take(URDF_MAX_BYTES as u64 + 1)
+        .read_to_string(&mut text)
+        .map_err(read_error)?;
+    Ok(text)
+}
+
 /// Pre-scans `text`, parses it and builds the chain with the rate limits
 /// read by the scan.
 fn from_text(
@@ -150,6 +193,25 @@ fn from_text(
     base: &str,
     tip: &str,
 ) -> Result<Chain, KinematicsError> {
+    let (robot, rates) = parse(text, origin)?;
+    build(&robot, &rates, base, tip)
+}
+
+/// [`from_text`] with the links not given found by [`find_chain_ends`].
+fn from_text_auto(
+    text: &str,
+    origin: UrdfSource,
+    base: Option<&str>,
+    tip: Option<&str>,
+) -> Result<(Chain, ChainEnds), KinematicsError> {
+    let (robot, rates) = parse(text, origin)?;
+    let ends = find_chain_ends(&robot, base, tip)?;
+    let chain = build(&robot, &rates, &ends.base, &ends.tip)?;
+    Ok((chain, ends))
+}
+
+/// Pre-scans and parses `text`: the robot and the rate limits of its joints, in document order.
+fn parse(text: &str, origin: UrdfSource) -> Result<(Robot, Vec<RateLimits>), KinematicsError> {
     let scanned = scan(text, &origin)?;
     let robot =
         urdf_rs::read_from_string(text).map_err(|source| KinematicsError::MalformedUrdf {
@@ -180,7 +242,7 @@ fn from_text(
             jerk: joint.jerk.unwrap_or(unknown),
         })
         .collect();
-    build(&robot, &rates, base, tip)
+    Ok((robot, rates))
 }
 
 /// Builds the chain from `base` to `tip`; `rates[i]` holds the rate limits of
