@@ -1,6 +1,6 @@
 //! Optional capabilities a problem may offer: Gauss-Newton residuals, curvature, cost terms.
 
-use crate::DenseMatrix;
+use crate::{DenseMatrix, TermSelection};
 
 /// Gauss-Newton form of the cost: `f(µ) = ½‖r(µ)‖² + c` with residuals `r ∈ Rʳ`.
 ///
@@ -72,4 +72,30 @@ pub trait CostTerms {
         mu: &[f64],
         gradient: &mut [f64],
     ) -> f64;
+
+    /// Value of the sum of the terms in `terms` at µ, with its gradient written into `gradient`
+    /// (indices at or beyond [`CostTerms::term_count`] are ignored).
+    ///
+    /// The default evaluates each selected term with [`CostTerms::term_cost_gradient`] into
+    /// `scratch` (m entries, caller-owned) and sums them; a problem whose terms share work (the
+    /// kinematics of one prediction, say) overrides it to evaluate them in one pass. No
+    /// allocation.
+    fn selected_cost_gradient(
+        &self,
+        workspace: &mut Self::Workspace,
+        terms: TermSelection,
+        mu: &[f64],
+        gradient: &mut [f64],
+        scratch: &mut [f64],
+    ) -> f64 {
+        gradient.fill(0.0);
+        let mut value = 0.0;
+        for term in terms.iter().take_while(|t| *t < self.term_count()) {
+            value += self.term_cost_gradient(workspace, term, mu, scratch);
+            for (g, s) in gradient.iter_mut().zip(scratch.iter()) {
+                *g += s;
+            }
+        }
+        value
+    }
 }

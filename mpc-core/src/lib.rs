@@ -29,6 +29,7 @@ mod settings;
 mod solver;
 mod stage_structure;
 mod status;
+mod term_selection;
 
 pub use capabilities::{CostTerms, Curvature, CurvatureKind, GaussNewton};
 pub use constraints::{interval_violation, Constraints, LinearConstraints};
@@ -42,3 +43,4 @@ pub use settings::{positive, SolverSettings};
 pub use solver::{check_solve_arguments, Solver};
 pub use stage_structure::{StageLayout, StageModel, StageStructure};
 pub use status::SolveStatus;
+pub use term_selection::TermSelection;

@@ -1,5 +1,7 @@
 //! The named terms of the stage cost (4).
 
+use mpc_core::TermSelection;
+
 /// One term of the stage cost (4), summed over the horizon in the cost (3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum CostTerm {
@@ -46,9 +48,31 @@ impl CostTerm {
     }
 }
 
-/// A set of [`CostTerm`]s to evaluate.
+/// A set of [`CostTerm`]s to evaluate; combine terms with `|`.
+///
+/// ```
+/// use ppfc::{CostTerm, TermMask};
+///
+/// let geometric = CostTerm::PlaneDistance.bit() | CostTerm::Alignment.bit();
+/// assert!(geometric.contains(CostTerm::Alignment) && !geometric.contains(CostTerm::Input));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct TermMask(u8);
+
+impl std::ops::BitOr for TermMask {
+    type Output = TermMask;
+
+    fn bitor(self, other: TermMask) -> TermMask {
+        TermMask(self.0 | other.0)
+    }
+}
+
+impl From<TermSelection> for TermMask {
+    /// The terms whose [`CostTerm::ALL`] indices are selected (other indices are ignored).
+    fn from(selection: TermSelection) -> Self {
+        TermMask((selection.bits() & u64::from(TermMask::ALL.0)) as u8)
+    }
+}
 
 impl TermMask {
     /// Every term: the full cost (3).

@@ -5,8 +5,9 @@ use std::sync::Arc;
 use mpc_core::{
     Constraints, CoreError, CostTerms, Curvature, CurvatureKind, DenseMatrix, DiscreteModes,
     GaussNewton, LinearConstraints, Problem, StageLayout, StageModel, StageStructure,
+    TermSelection,
 };
-use mpc_kinematics::{Chain, KinematicsWorkspace};
+use mpc_kinematics::{Chain, JointLimits, KinematicsWorkspace};
 use nalgebra::Vector3;
 
 use crate::cost_term::{CostTerm, TermMask};
@@ -87,25 +88,12 @@ impl PpfcProblem {
             dt: parameters.dt,
         };
         let limits = chain.limits().clone();
-        let acceleration = |l: usize| {
-            if parameters.acceleration_limits {
-                limits.acceleration_max[l]
-            } else {
-                f64::INFINITY
-            }
-        };
-        let upper: Vec<f64> = (0..hp * n).map(|r| acceleration(r % n)).collect();
-        let lower: Vec<f64> = upper.iter().map(|u| -u).collect();
-        let mut state_lower = Vec::with_capacity(2 * hp * n);
-        let mut state_upper = Vec::with_capacity(2 * hp * n);
-        for _ in 0..hp {
-            state_lower.extend_from_slice(&limits.position_min);
-            state_upper.extend_from_slice(&limits.position_max);
-        }
-        for _ in 0..hp {
-            state_lower.extend(limits.velocity_max.iter().map(|v| -v));
-            state_upper.extend_from_slice(&limits.velocity_max);
-        }
+        let HorizonBounds {
+            lower,
+            upper,
+            state_lower,
+            state_upper,
+        } = HorizonBounds::new(&limits, hp, parameters.acceleration_limits);
         let q0: Vec<f64> = limits
             .position_min
             .iter()
@@ -201,6 +189,31 @@ impl PpfcProblem {
             *speed = self
                 .parameters
                 .speed_before_end(remaining - (i + 1) as f64 * step);
+        }
+        Ok(())
+    }
+
+    /// Replaces the joint limits the OCP enforces, without rebuilding the chain: positions
+    /// (14b) within `[position_min, position_max]` (rad, ±∞ for a continuous joint), velocities
+    /// (14c) within `±velocity_max` (rad/s) and, when the parameters' `acceleration_limits` is on,
+    /// the inputs within `±acceleration_max` (rad/s²); `jerk_max` is not used by the OCP. The
+    /// chain's own limits (what a controller's limit stage enforces) are unchanged. Allocates
+    /// the new bound vectors: a set-up call, not one per cycle.
+    ///
+    /// # Errors
+    /// [`PpfcError::InvalidParameter`] naming the table and joint for a wrong length, a NaN, an
+    /// empty position range, or a velocity or acceleration limit that is not > 0.
+    pub fn set_joint_limits(&mut self, limits: &JointLimits) -> Result<(), PpfcError> {
+        check_ocp_limits(limits, self.dof())?;
+        let HorizonBounds {
+            lower,
+            upper,
+            state_lower,
+            state_upper,
+        } = HorizonBounds::new(limits, self.horizon(), self.parameters.acceleration_limits);
+        self.constraints.set_bounds(&lower, &upper)?;
+        if let Some(linear) = self.constraints.linear_mut() {
+            linear.set_bounds(&state_lower, &state_upper)?;
         }
         Ok(())
     }
@@ -825,6 +838,18 @@ impl CostTerms for PpfcProblem {
             }
         }
     }
+
+    /// One pass over the horizon for every selected term (the kinematics are shared).
+    fn selected_cost_gradient(
+        &self,
+        ws: &mut PpfcWorkspace,
+        terms: TermSelection,
+        mu: &[f64],
+        gradient: &mut [f64],
+        _scratch: &mut [f64],
+    ) -> f64 {
+        self.evaluate(ws, mu, Some(gradient), TermMask::from(terms))
+    }
 }
 
 impl DiscreteModes for PpfcProblem {
@@ -896,6 +921,94 @@ pub const MAX_VARIABLES: usize = 1600;
 /// (h_p·n)² entries, so at h_p = 200 and 32 joints a solve already takes far longer than a
 /// 10 ms cycle; a serial arm has at most a handful of redundant joints beyond six.
 pub const MAX_JOINTS: usize = 32;
+
+/// The bounds of (14) over the horizon: `±acceleration_max` on µ (or none), and the position
+/// then velocity limits of every predicted state (the rows of the state constraints).
+struct HorizonBounds {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    state_lower: Vec<f64>,
+    state_upper: Vec<f64>,
+}
+
+impl HorizonBounds {
+    fn new(limits: &JointLimits, horizon: usize, acceleration_limits: bool) -> Self {
+        let n = limits.position_min.len();
+        let acceleration = |l: usize| {
+            if acceleration_limits {
+                limits.acceleration_max[l]
+            } else {
+                f64::INFINITY
+            }
+        };
+        let upper: Vec<f64> = (0..horizon * n).map(|r| acceleration(r % n)).collect();
+        let lower: Vec<f64> = upper.iter().map(|u| -u).collect();
+        let mut state_lower = Vec::with_capacity(2 * horizon * n);
+        let mut state_upper = Vec::with_capacity(2 * horizon * n);
+        for _ in 0..horizon {
+            state_lower.extend_from_slice(&limits.position_min);
+            state_upper.extend_from_slice(&limits.position_max);
+        }
+        for _ in 0..horizon {
+            state_lower.extend(limits.velocity_max.iter().map(|v| -v));
+            state_upper.extend_from_slice(&limits.velocity_max);
+        }
+        Self {
+            lower,
+            upper,
+            state_lower,
+            state_upper,
+        }
+    }
+}
+
+/// Checks the limit tables the OCP uses for `n` joints (see [`PpfcProblem::set_joint_limits`]).
+fn check_ocp_limits(limits: &JointLimits, n: usize) -> Result<(), PpfcError> {
+    let invalid =
+        |field: &'static str, reason: String| PpfcError::InvalidParameter { field, reason };
+    for (field, table) in [
+        ("limits.position_min", &limits.position_min),
+        ("limits.position_max", &limits.position_max),
+        ("limits.velocity_max", &limits.velocity_max),
+        ("limits.acceleration_max", &limits.acceleration_max),
+    ] {
+        if table.len() != n {
+            return Err(invalid(
+                field,
+                format!(
+                    "expected {n} entries (one per joint), found {}",
+                    table.len()
+                ),
+            ));
+        }
+    }
+    for l in 0..n {
+        let (lo, hi) = (limits.position_min[l], limits.position_max[l]);
+        if lo.is_nan() || hi.is_nan() || lo >= hi || lo == f64::INFINITY || hi == f64::NEG_INFINITY
+        {
+            return Err(invalid(
+                "limits.position_min",
+                format!("joint {l}: the range [{lo}, {hi}] rad is not a non-empty interval"),
+            ));
+        }
+        for (field, value, unit) in [
+            ("limits.velocity_max", limits.velocity_max[l], "rad/s"),
+            (
+                "limits.acceleration_max",
+                limits.acceleration_max[l],
+                "rad/s²",
+            ),
+        ] {
+            if value.is_nan() || value <= 0.0 {
+                return Err(invalid(
+                    field,
+                    format!("joint {l}: must be > 0 {unit} (∞ for none), got {value}"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
 
 /// Checks that a chain of `dof` joints can drive the PPFC: at least six (the five task DoFs of
 /// the MPC plus the translation along the tool axis owned by the external controller) and at
