@@ -2,13 +2,15 @@
 
 use std::sync::Arc;
 
-use mpc_kinematics::{Chain, PANDA_READY};
+use mpc_kinematics::Chain;
 use nalgebra::{Isometry3, Vector3};
 
 use crate::error::PpfcError;
 use crate::experiment::{apply_to_path, ForearmSurface};
-use crate::problem::{check_joint_count, mid_range};
-use crate::{place_tool, DesiredPath, PathError, ScenarioConfig};
+use crate::initial_configuration::{place_tool_from_seeds, start_seeds};
+use crate::problem::check_joint_count;
+use crate::robot_chain::RobotChain;
+use crate::{DesiredPath, PathError, ScenarioConfig};
 
 /// What a scenario describes before anything runs (SI units, base frame).
 #[derive(Debug, Clone)]
@@ -21,7 +23,9 @@ pub struct ExperimentSetup {
     /// surface (the true raster moved by the calibration error), or the `run.path_csv` file.
     pub path: Arc<DesiredPath>,
     /// Joint positions (rad) putting the nozzle on the first path point, shifted sideways by
-    /// `run.start_offset`, with the tool axis along the first normal.
+    /// `run.start_offset`, with the tool axis along the first normal: of the configurations
+    /// reached from the robot's start seeds ([`start_seeds`](crate::start_seeds)), the one
+    /// farthest from its joint limits.
     pub start: Vec<f64>,
 }
 
@@ -33,15 +37,7 @@ impl ExperimentSetup {
     pub fn new(config: &ScenarioConfig) -> Result<Self, PpfcError> {
         config.validate()?;
         let robot = &config.robot;
-        let chain =
-            match &robot.urdf {
-                None => Chain::panda(),
-                Some(file) => Chain::from_urdf_file(file, &robot.base_link, &robot.tip_link)
-                    .map_err(|e| PpfcError::InvalidParameter {
-                        field: "robot.urdf",
-                        reason: format!("{}: {e}", file.display()),
-                    })?,
-            };
+        let (chain, _) = RobotChain::load(robot)?;
         if !(robot.tool_length.is_finite() && robot.tool_length >= 0.0) {
             return Err(PpfcError::InvalidParameter {
                 field: "robot.tool_length",
@@ -77,17 +73,6 @@ impl ExperimentSetup {
                 apply_to_path(&print.path, &config.calibration.transform()?)?
             }
         };
-        let seed: Vec<f64> = if chain.dof() == PANDA_READY.len() {
-            PANDA_READY.to_vec()
-        } else {
-            let limits = chain.limits();
-            limits
-                .position_min
-                .iter()
-                .zip(&limits.position_max)
-                .map(|(a, b)| mid_range(*a, *b))
-                .collect()
-        };
         let first = path.segment(0);
         let lateral = first
             .direction
@@ -95,7 +80,8 @@ impl ExperimentSetup {
             .try_normalize(1e-12)
             .unwrap_or_else(Vector3::zeros);
         let nozzle = path.points()[0] + lateral * config.run.start_offset;
-        let start = place_tool(&chain, &seed, &nozzle, &path.normals()[0])?;
+        let start =
+            place_tool_from_seeds(&chain, &start_seeds(&chain), &nozzle, &path.normals()[0])?;
         Ok(Self {
             chain,
             surface,

@@ -63,6 +63,7 @@ mod prediction;
 mod problem;
 mod reading_gate;
 mod report;
+mod robot_chain;
 mod rotation;
 mod run_outcome;
 mod scenario;
@@ -83,7 +84,9 @@ pub use error::{PathError, PpfcError};
 pub use events::{Event, EventKind, EventLog};
 pub use experiment_setup::ExperimentSetup;
 pub use external_controller::{ExternalController, LayerHeightController};
-pub use initial_configuration::place_tool;
+pub use initial_configuration::{
+    limit_margin, place_tool, place_tool_from_seeds, start_seeds, DRAWN_SEEDS,
+};
 pub use limit_stage::{LimitAction, LimitStage};
 pub use measurement_guard::{Implausible, MeasurementGuard, MeasurementGuardSettings};
 pub use metrics::{
@@ -102,6 +105,7 @@ pub use report::{
     events_csv, log_csv, paper, table_one, table_two, IterationBudget, RegistrationSummary, RmsMax,
     RmsStdMax, Summary,
 };
+pub use robot_chain::RobotChain;
 pub use rotation::rotate;
 pub use run_outcome::RunOutcome;
 pub use scenario::{

@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use ppfc::cli_values::{integer_in, seed};
 use ppfc::{
     events_csv, log_csv, run_scenario, run_soak, table_one, table_two, write_plots, PlotSeries,
-    PpfcParameters, ScenarioConfig, Summary,
+    PpfcParameters, RobotChain, ScenarioConfig, Summary,
 };
 
 /// Most control cycles of a soak: about 14 h at 50 µs per cycle.
@@ -54,9 +54,24 @@ struct SimulateArgs {
     /// Print the scenario (defaults, or the loaded config with overrides) as TOML and exit.
     #[arg(long)]
     print_config: bool,
-    /// A URDF to use instead of the embedded Panda.
-    #[arg(long)]
+    /// A URDF to use instead of the embedded Panda (any serial arm of 6 to 32 movable joints;
+    /// the print head is attached along the tip link's z axis). The chain runs from
+    /// --base-link to --tip-link; a link not given is found: the Panda's panda_link0 →
+    /// panda_link8 if the URDF has them, otherwise the root of the URDF tree and the one leaf
+    /// that ends its chain of movable joints (an error lists the candidate leaves when there
+    /// are several). The chosen chain is printed and recorded in summary.json. The default
+    /// surface sits where the Panda reaches it (first point near (0.44, −0.02, 0.24) m in the
+    /// base frame, tool axis down): for an arm that does not reach it there, move it with
+    /// [surface] axis_origin in a --config file.
+    #[arg(long, verbatim_doc_comment)]
     robot: Option<PathBuf>,
+    /// The base link of --robot's chain (overrides [robot] base_link).
+    #[arg(long, requires = "robot")]
+    base_link: Option<String>,
+    /// The tip link of --robot's chain, where the print head is attached (overrides [robot]
+    /// tip_link).
+    #[arg(long, requires = "robot")]
+    tip_link: Option<String>,
     /// A path CSV (x,y,z,nx,ny,nz per line, m, base frame) instead of the generated raster.
     #[arg(long)]
     path: Option<PathBuf>,
@@ -140,6 +155,12 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
     if let Some(robot) = &args.robot {
         config.robot.urdf = Some(robot.clone());
     }
+    if let Some(link) = &args.base_link {
+        config.robot.base_link = Some(link.clone());
+    }
+    if let Some(link) = &args.tip_link {
+        config.robot.tip_link = Some(link.clone());
+    }
     if let Some(path) = &args.path {
         config.run.path_csv = Some(path.clone());
     }
@@ -160,6 +181,13 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
     }
     config.validate().map_err(|e| e.to_string())?;
     prepare_out("--out", &args.out)?;
+    let (_, robot) = RobotChain::load(&config.robot).map_err(|e| e.to_string())?;
+    if config.robot.urdf.is_some() {
+        // config.toml repeats the run with the chain found.
+        config.robot.base_link = Some(robot.base_link.clone());
+        config.robot.tip_link = Some(robot.tip_link.clone());
+    }
+    println!("robot: {robot}\n");
     println!("{}", table_one(&config.controller, &config.layer_height));
     let bar = if args.quiet {
         ProgressBar::hidden()
@@ -175,7 +203,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
     })
     .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
-    let summary = Summary::new(&outcome, &config);
+    let summary = Summary::new(&outcome, &config).with_robot(robot);
     println!("{}", table_two(&summary));
 
     let write = |name: &str, text: String| {

@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use crate::closed_loop::ClosedLoopLog;
 use crate::metrics::{LimitViolations, SolveTimeStatistics};
+use crate::robot_chain::RobotChain;
 use crate::run_outcome::RunOutcome;
 use crate::stop_rule::StopReason;
 use crate::{LayerHeightController, PpfcParameters, ScenarioConfig, ScenarioOutcome};
@@ -105,6 +106,9 @@ pub struct Summary {
     /// Event name → count: solver fallbacks and time limits, limit-stage scaling and clamping,
     /// sensor dropouts, rejected outliers, surface shifts, controlled stops.
     pub events: BTreeMap<&'static str, usize>,
+    /// The robot's chain (URDF, base and tip link, joints) and how its links were chosen;
+    /// `null` unless the caller records it ([`Summary::with_robot`]; `simulate` does).
+    pub robot: Option<RobotChain>,
     /// Where the robot's acceleration and jerk limits came from (URDF, a known robot's
     /// published table, the `[robot]` defaults), one line per table.
     pub rate_limit_sources: String,
@@ -169,6 +173,7 @@ impl Summary {
             stopped_safely: metrics.stop_reason.map(|_| metrics.stopped_safely),
             at_rest: metrics.at_rest,
             events: metrics.events.clone(),
+            robot: None,
             rate_limit_sources: outcome.rate_limit_sources.clone(),
             iteration_budget: IterationBudget {
                 max_iterations: config.solver.max_iterations,
@@ -187,6 +192,12 @@ fn excess(value: f64) -> f64 {
         value
     } else {
         value.max(0.0)
+    }
+
+    /// The same summary recording the robot chain the run drove.
+    pub fn with_robot(mut self, robot: RobotChain) -> Self {
+        self.robot = Some(robot);
+        self
     }
 }
 

@@ -6,7 +6,6 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use mpc_core::{ModeLoopSettings, SolverSettings};
-use mpc_kinematics::{PANDA_BASE_LINK, PANDA_TIP_LINK};
 use mpc_solvers::{AnySolver, SolverKind};
 use serde::{Deserialize, Serialize};
 
@@ -74,10 +73,17 @@ impl Default for SolverConfig {
 pub struct RobotConfig {
     /// A URDF file; `None` for the embedded Panda.
     pub urdf: Option<PathBuf>,
-    /// Base link name. Default `panda_link0`.
-    pub base_link: String,
-    /// Tip link name. Default `panda_link8` (the flange).
-    pub tip_link: String,
+    /// Base link name; the frame the path and the surface are given in. Not given (the
+    /// default): the embedded Panda's `panda_link0`; with a `urdf`, `panda_link0` if the URDF
+    /// has the Panda's links `panda_link0` and `panda_link8`, otherwise the root of its tree.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base_link: Option<String>,
+    /// Tip link name; the print head is attached to it. Not given (the default): the embedded
+    /// Panda's flange `panda_link8`; with a `urdf`, `panda_link8` if the URDF has the Panda's
+    /// links, otherwise the one leaf below the base that ends the chain of movable joints (an
+    /// error lists the candidates when there are several).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tip_link: Option<String>,
     /// Print-head length along the tip link's z axis, flange to nozzle (m). Default 0.1.
     /// Valid: [0, 1] m (a tool longer than the Panda's reach makes no sense).
     pub tool_length: f64,
@@ -97,8 +103,8 @@ impl Default for RobotConfig {
     fn default() -> Self {
         Self {
             urdf: None,
-            base_link: PANDA_BASE_LINK.to_owned(),
-            tip_link: PANDA_TIP_LINK.to_owned(),
+            base_link: None,
+            tip_link: None,
             tool_length: 0.1,
             default_acceleration_max: 5.0,
             default_jerk_max: 2500.0,

@@ -140,7 +140,7 @@ fn chains_the_ppfc_cannot_drive_are_refused_with_the_reason() {
     std::fs::write(&file, PANDA_URDF).unwrap();
     let mut config = ScenarioConfig::default();
     config.robot.urdf = Some(file.clone());
-    config.robot.tip_link = "panda_link5".into();
+    config.robot.tip_link = Some("panda_link5".into());
     let error = ppfc::ExperimentSetup::new(&config).unwrap_err().to_string();
     std::fs::remove_file(&file).unwrap();
     assert!(
