@@ -12,7 +12,7 @@
 
 use mpc_solvers::SolverKind;
 use ppfc::experiment::RasterConfig;
-use ppfc::{run_scenario, RunConfig, ScenarioConfig, SolverConfig};
+use ppfc::{run_scenario, RunConfig, ScenarioConfig, SolverConfig, StopReason};
 
 fn small_scenario(solver: SolverKind) -> ScenarioConfig {
     let defaults = ScenarioConfig::default();
@@ -125,4 +125,25 @@ fn the_default_simulation_is_deterministic() {
         second.metrics.position_errors
     );
     assert_eq!(first.metrics.angle_errors, second.metrics.angle_errors);
+}
+
+/// At h_p = 4 with Table I's gains the OCP does not hold the tool on the raster (the distance
+/// term has too little leverage over a 40 ms horizon), with either solver: the run says so
+/// (`PathLost`) and brakes to rest within the limits, instead of swinging across the path
+/// until another rule fires.
+#[test]
+fn a_horizon_that_cannot_follow_the_path_stops_the_run_and_says_why() {
+    for solver in SolverKind::ALL {
+        let mut config = small_scenario(solver);
+        config.controller.horizon = 4;
+        let outcome = run_scenario(&config, &mut |_| {}).unwrap();
+        let m = &outcome.metrics;
+        assert_eq!(m.stop_reason, Some(StopReason::PathLost), "{solver}");
+        assert!(m.stopped_safely && m.at_rest && !m.path_completed, "{solver}");
+        assert!(m.max_violation.joint_velocity <= 0.0, "{solver}");
+        assert!(m.max_violation.joint_acceleration <= 0.0, "{solver}");
+        assert!(m.max_violation.surface_penetration <= 0.0, "{solver}");
+        let why = StopReason::PathLost.explanation(&config.controller);
+        assert!(why.contains("h_p = 4"), "{why}");
+    }
 }

@@ -1,7 +1,7 @@
 //! `CostTerms::selected_cost_gradient`'s provided evaluation (a problem that does not override
 //! it): the sum of the selected terms, value and gradient.
 
-use mpc_core::{CostTerms, Problem, TermSelection};
+use mpc_core::{Problem, TermSelection};
 
 #[test]
 fn the_provided_selection_is_the_sum_of_its_terms() {

@@ -343,7 +343,12 @@ pub fn run_closed_loop_into<S: Solver>(
             }
             log.completed = report.completed;
             if !log.completed && log.stop_reason.is_none() {
-                if let Some(reason) = monitor.update(time, record.arc_length, report.fallback) {
+                if let Some(reason) = monitor.update(
+                    time,
+                    record.arc_length,
+                    report.lateral_distance,
+                    report.fallback,
+                ) {
                     log.stop(cycle, time, reason);
                 }
             }

@@ -98,6 +98,8 @@ pub struct Summary {
     pub outcome: RunOutcome,
     /// Why the stop rule stopped the run (`null` when it never fired).
     pub stop_reason: Option<StopReason>,
+    /// What `stop_reason` means for this run and what to change (`null` with it).
+    pub stop_explanation: Option<String>,
     /// Whether the controlled stop after the stop rule brought the robot to rest (`null` when
     /// the stop rule never fired: no controlled stop was needed).
     pub stopped_safely: Option<bool>,
@@ -170,6 +172,9 @@ impl Summary {
             fallbacks: metrics.fallbacks,
             outcome: RunOutcome::of(metrics),
             stop_reason: metrics.stop_reason,
+            stop_explanation: metrics
+                .stop_reason
+                .map(|r| r.explanation(&config.controller)),
             stopped_safely: metrics.stop_reason.map(|_| metrics.stopped_safely),
             at_rest: metrics.at_rest,
             events: metrics.events.clone(),
@@ -183,6 +188,12 @@ impl Summary {
             wall_time_s: outcome.wall_time,
         }
     }
+
+    /// The same summary recording the robot chain the run drove.
+    pub fn with_robot(mut self, robot: RobotChain) -> Self {
+        self.robot = Some(robot);
+        self
+    }
 }
 
 /// A violation for the summary: 0 within the limit, NaN kept (it would be `null` in JSON, never
@@ -192,12 +203,6 @@ fn excess(value: f64) -> f64 {
         value
     } else {
         value.max(0.0)
-    }
-
-    /// The same summary recording the robot chain the run drove.
-    pub fn with_robot(mut self, robot: RobotChain) -> Self {
-        self.robot = Some(robot);
-        self
     }
 }
 
@@ -342,6 +347,9 @@ pub fn table_two(summary: &Summary) -> String {
             reason.name(),
             summary.stopped_safely == Some(true)
         );
+    }
+    if let Some(explanation) = &summary.stop_explanation {
+        let _ = writeln!(out, "  why: {explanation}");
     }
     if let Some(reason) = summary.registration.reason {
         let _ = writeln!(

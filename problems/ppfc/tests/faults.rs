@@ -143,7 +143,7 @@ fn a_path_out_of_reach_ends_in_a_controlled_stop() {
     assert!(
         matches!(
             m.stop_reason,
-            Some(StopReason::NoProgress | StopReason::RepeatedFallbacks)
+            Some(StopReason::NoProgress | StopReason::RepeatedFallbacks | StopReason::PathLost)
         ),
         "{summary}"
     );

@@ -100,7 +100,12 @@ impl StateRecording {
                 break;
             }
             let arc_length = path.arc_length(report.tracked_segment, report.abscissa);
-            stopped = monitor.update(cycle as f64 * dt, arc_length, report.fallback);
+            stopped = monitor.update(
+                cycle as f64 * dt,
+                arc_length,
+                report.lateral_distance,
+                report.fallback,
+            );
             if stopped.is_some() {
                 break;
             }
