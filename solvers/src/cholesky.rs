@@ -1,4 +1,5 @@
-//! Dense Cholesky factorisation `B + δI = L Lᵀ` on faer, with buffers owned across solves.
+//! Dense Cholesky factorisation `B + δI = L Lᵀ` on faer, with buffers owned across solves, and a
+//! pivot test relative to the matrix scale.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{
@@ -57,9 +58,11 @@ impl DenseCholesky {
 
     /// Factors `matrix + shift · I` (column-major `n × n`, lower triangle read).
     ///
-    /// Returns `false` when the shifted matrix is not numerically positive definite or holds a
-    /// non-finite entry; the factor is then unusable.
-    pub(crate) fn factor(&mut self, matrix: &[f64], shift: f64) -> bool {
+    /// Returns `false` when the shifted matrix holds a non-finite entry or is not numerically
+    /// positive definite: some pivot `Lⱼⱼ²` (the diagonal entry left after eliminating the
+    /// earlier columns) is below `min_pivot` — a positive pivot that small is what rounding
+    /// leaves of a zero one, and the step it gives is meaningless. The factor is then unusable.
+    pub(crate) fn factor(&mut self, matrix: &[f64], shift: f64, min_pivot: f64) -> bool {
         let n = self.dimension;
         debug_assert_eq!(matrix.len(), n * n);
         if matrix.iter().any(|v| !v.is_finite()) || !shift.is_finite() {
@@ -79,7 +82,10 @@ impl DenseCholesky {
         )
         .is_ok();
         factored
-            && (0..n).all(|i| self.factor[i * n + i].is_finite() && self.factor[i * n + i] > 0.0)
+            && (0..n).all(|i| {
+                let root = self.factor[i * n + i];
+                root.is_finite() && root > 0.0 && root * root >= min_pivot
+            })
     }
 
     fn lower(&self) -> MatRef<'_, f64> {
@@ -129,7 +135,7 @@ mod tests {
     fn solves_a_symmetric_positive_definite_system() {
         let mut cholesky = DenseCholesky::new();
         cholesky.resize(3);
-        assert!(cholesky.factor(&SPD, 0.0));
+        assert!(cholesky.factor(&SPD, 0.0, 1e-9));
         // B · (1, 2, 3) = (8, 15, 11)
         let mut rhs = [8.0, 15.0, 11.0];
         cholesky.solve_in_place(&mut rhs);
@@ -142,7 +148,7 @@ mod tests {
     fn inverse_transpose_whitens_the_matrix() {
         let mut cholesky = DenseCholesky::new();
         cholesky.resize(3);
-        assert!(cholesky.factor(&SPD, 0.5));
+        assert!(cholesky.factor(&SPD, 0.5, 1e-9));
         let mut j = [0.0; 9];
         cholesky.inverse_transpose_into(&mut j);
         // Jᵀ (B + 0.5 I) J = I
@@ -165,9 +171,20 @@ mod tests {
     fn rejects_indefinite_and_non_finite_matrices() {
         let mut cholesky = DenseCholesky::new();
         cholesky.resize(2);
-        assert!(!cholesky.factor(&[1.0, 2.0, 2.0, 1.0], 0.0));
-        assert!(cholesky.factor(&[1.0, 2.0, 2.0, 1.0], 1.5));
-        assert!(!cholesky.factor(&[f64::NAN, 0.0, 0.0, 1.0], 0.0));
+        assert!(!cholesky.factor(&[1.0, 2.0, 2.0, 1.0], 0.0, 0.0));
+        assert!(cholesky.factor(&[1.0, 2.0, 2.0, 1.0], 1.5, 1e-9));
+        assert!(!cholesky.factor(&[f64::NAN, 0.0, 0.0, 1.0], 0.0, 0.0));
         assert_eq!(cholesky.dimension(), 2);
+    }
+
+    #[test]
+    fn a_tiny_positive_pivot_is_rejected_against_the_threshold() {
+        let mut cholesky = DenseCholesky::new();
+        cholesky.resize(2);
+        // [[1, 1], [1, 1 + 1e-11]]: the second pivot is 1e-11, positive but negligible.
+        let nearly_singular = [1.0, 1.0, 1.0, 1.0 + 1e-11];
+        assert!(cholesky.factor(&nearly_singular, 0.0, 0.0));
+        assert!(!cholesky.factor(&nearly_singular, 0.0, 1e-9));
+        assert!(cholesky.factor(&nearly_singular, 1e-8, 1e-9));
     }
 }

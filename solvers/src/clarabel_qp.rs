@@ -417,6 +417,27 @@ impl ClarabelQp {
         }
     }
 
+    /// Moves the entries of `step` (the last solution) onto the bounds the QP holds active: bound
+    /// rows whose multiplier exceeds their slack. An interior-point solution stops a tolerance
+    /// short of its active bounds; without this, a variable held on its bound drifts off it by
+    /// that tolerance at every iteration, and near a solution the merit function's rise from the
+    /// drift outweighs the decrease from the free variables, so the line search fails.
+    pub(crate) fn snap_to_active_bounds(&self, step: &mut [f64]) {
+        let z = self.multipliers();
+        for ((row, b), z) in self.layout.iter().zip(&self.b).zip(z).skip(self.equalities) {
+            if row.index >= self.n {
+                continue;
+            }
+            let target = match row.side {
+                Side::Upper => *b,
+                Side::Lower => -*b,
+            };
+            if *z > (target - step[row.index]).abs() {
+                step[row.index] = target;
+            }
+        }
+    }
+
     /// `‖z‖∞` of the last solve's multipliers.
     pub(crate) fn multiplier_norm(&self) -> f64 {
         self.multipliers().iter().fold(0.0, |m, z| m.max(z.abs()))

@@ -298,7 +298,10 @@ impl Solver for ClarabelSqp {
                     break Exit::Status(SolveStatus::Converged);
                 }
             }
-            if !self.curvature.factor(&self.settings.curvature) {
+            if !self
+                .curvature
+                .factor(&self.settings.curvature, set, mu, &self.gradient)
+            {
                 break Exit::Status(SolveStatus::NumericalFailure);
             }
             if let Some(limit) = settings.time_limit {
@@ -307,7 +310,7 @@ impl Solver for ClarabelSqp {
             match self.qp.solve(
                 set,
                 mu,
-                self.curvature.matrix(),
+                self.curvature.factored_matrix(),
                 self.curvature.shift(),
                 &self.gradient,
                 &qp_settings,
@@ -322,6 +325,7 @@ impl Solver for ClarabelSqp {
                 }
             }
             self.step.copy_from_slice(self.qp.solution());
+            self.qp.snap_to_active_bounds(&mut self.step);
             let optimality = self
                 .qp
                 .kkt_residual_at_origin(&self.gradient, &mut self.work);

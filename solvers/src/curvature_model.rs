@@ -1,13 +1,15 @@
 //! The curvature matrix `B` of the SQP subproblems: which capability provides it, and how it is
-//! made positive definite.
+//! made positive definite (a pivot test relative to the matrix scale, the reduced Hessian on the
+//! active constraints, then a shift `δI` only where those do not suffice).
 
 use std::fmt;
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
-use mpc_core::{positive, CoreError, CurvatureKind, DenseMatrix, Problem};
+use mpc_core::{positive, Constraints, CoreError, CurvatureKind, DenseMatrix, Problem};
 use serde::{Deserialize, Serialize};
 
+use crate::active_set_curvature::ActiveSetCurvature;
 use crate::bfgs::DampedBfgs;
 use crate::cholesky::DenseCholesky;
 
@@ -15,8 +17,9 @@ use crate::cholesky::DenseCholesky;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum CurvatureSource {
-    /// [`Problem::curvature`] with [`CurvatureKind::Exact`]: the exact Hessian, shifted by `δI`
-    /// (growing until its Cholesky factorisation succeeds) when it is not positive definite.
+    /// [`Problem::curvature`] with [`CurvatureKind::Exact`]: the exact Hessian; when it is not
+    /// positive definite, its reduced Hessian on the active constraints (see
+    /// [`CurvatureSettings`]), shifted by `δI` only if that is not positive definite either.
     ExactHessian,
     /// [`Problem::curvature`] with [`CurvatureKind::PositiveSemidefinite`], plus a tiny `δI`.
     SemidefiniteCurvature,
@@ -69,8 +72,27 @@ pub enum CurvatureChoice {
     Bfgs,
 }
 
-/// How the curvature matrix is chosen and regularised. Shifts are relative to
-/// `max(1, maxᵢ |Bᵢᵢ|)`.
+/// How the curvature matrix is chosen and regularised. Shifts and pivots are relative to the
+/// scale `s = max(1, maxᵢ |Bᵢᵢ|)`.
+///
+/// # Regularisation
+/// 1. `B` (plus `semidefinite_shift · s · I` for semidefinite and Gauss-Newton curvature) is
+///    used when its Cholesky factorisation has every pivot at least `pivot_tolerance · s`.
+/// 2. Otherwise, when constraints are active at the iterate (within `active_set_tolerance`; a
+///    bound only when the gradient pushes against it), `B` is replaced by its reduced Hessian on
+///    them, `B̃ = P_Z B P_Z + s · P_N` (`P_N` the orthogonal projector onto the span of the active
+///    normals, `P_Z = I − P_N`): the same model on the face of the active constraints, with
+///    curvature `s` off it. It is used when it passes the same pivot test, so no shift is applied
+///    where the reduced Hessian is positive definite, e.g. near a strict minimiser whose full
+///    Hessian is singular or indefinite, and SQP keeps its superlinear rate there.
+/// 3. Otherwise the matrix `M` of step 2 (or `B`) is shifted by `δI`, `δ` the first of
+///    `δ₁ = s · max(initial_shift, initial_shift − minᵢ Mᵢᵢ / s)` (no smaller shift can make `M`
+///    positive definite), `δ₁ · shift_growth`, … that passes the pivot test (at most
+///    `max_shift_attempts`), where the growth stops once at `δ_G = 2γ + initial_shift · s`, `γ =
+///    max(0, maxᵢ (Σ_{j≠i} |Mᵢⱼ| − Mᵢᵢ))` the Gershgorin bound (`M + γI` is positive
+///    semidefinite): `M + δ_G I` has every eigenvalue at least `|λ_min(M)|`, so the shift stays
+///    within a factor of what is needed and a step along a direction of negative curvature is not
+///    shortened much more than that.
 ///
 /// # Example
 /// ```
@@ -83,8 +105,11 @@ pub enum CurvatureChoice {
 pub struct CurvatureSettings {
     /// Which sources may be used. Default [`CurvatureChoice::Automatic`].
     pub choice: CurvatureChoice,
-    /// First relative shift `δ` tried when `B` is not positive definite (added to `−minᵢ Bᵢᵢ`
-    /// when that is positive). Default `1e-8`.
+    /// First relative shift `δ` tried when neither `B` nor its reduced Hessian is positive
+    /// definite (added to `−minᵢ Bᵢᵢ` when that is positive). It is the curvature given to
+    /// directions where the model has none (a singular `B`, a cost linear along the active face),
+    /// so it bounds the step there by `‖∇f‖ / (initial_shift · s)`: much smaller values make
+    /// steps whose rounding error exceeds the solvers' tolerances. Default `1e-4`.
     pub initial_shift: f64,
     /// Factor by which `δ` grows after a failed factorisation, `> 1`. Default `10`.
     pub shift_growth: f64,
@@ -97,17 +122,27 @@ pub struct CurvatureSettings {
     /// Powell's damping threshold in `(0, 1)`: the BFGS update is damped when
     /// `sᵀy < bfgs_damping · sᵀBs`. Default `0.2`.
     pub bfgs_damping: f64,
+    /// Smallest Cholesky pivot accepted, relative to the scale `s`, in `(0, 1)`: a matrix with a
+    /// smaller pivot is treated as not positive definite (also by the Riccati recursion of the
+    /// stage-structured step, relative to each stage block's scale). Default `1e-9`, far below
+    /// the default `initial_shift`, so that the first shift of a singular matrix passes.
+    pub pivot_tolerance: f64,
+    /// Relative distance `tolerance · (1 + |bound|)` within which a bound or a linear constraint
+    /// counts as active for the reduced Hessian, in `(0, 1)`. Default `1e-8`.
+    pub active_set_tolerance: f64,
 }
 
 impl Default for CurvatureSettings {
     fn default() -> Self {
         Self {
             choice: CurvatureChoice::Automatic,
-            initial_shift: 1e-8,
+            initial_shift: 1e-4,
             shift_growth: 10.0,
             max_shift_attempts: 40,
             semidefinite_shift: 1e-10,
             bfgs_damping: 0.2,
+            pivot_tolerance: 1e-9,
+            active_set_tolerance: 1e-8,
         }
     }
 }
@@ -149,6 +184,18 @@ impl CurvatureSettings {
         self
     }
 
+    /// Sets [`CurvatureSettings::pivot_tolerance`].
+    pub fn with_pivot_tolerance(mut self, pivot_tolerance: f64) -> Self {
+        self.pivot_tolerance = pivot_tolerance;
+        self
+    }
+
+    /// Sets [`CurvatureSettings::active_set_tolerance`].
+    pub fn with_active_set_tolerance(mut self, active_set_tolerance: f64) -> Self {
+        self.active_set_tolerance = active_set_tolerance;
+        self
+    }
+
     /// Checks every field.
     ///
     /// # Errors
@@ -175,6 +222,18 @@ impl CurvatureSettings {
                 reason: format!("must be < 1, got {}", self.bfgs_damping),
             });
         }
+        for (field, value) in [
+            ("curvature.pivot_tolerance", self.pivot_tolerance),
+            ("curvature.active_set_tolerance", self.active_set_tolerance),
+        ] {
+            positive(field, value)?;
+            if value >= 1.0 {
+                return Err(CoreError::InvalidSetting {
+                    field,
+                    reason: format!("must be < 1, got {value}"),
+                });
+            }
+        }
         Ok(())
     }
 }
@@ -192,6 +251,9 @@ pub(crate) struct CurvatureModel {
     jacobian: DenseMatrix,
     bfgs: DampedBfgs,
     cholesky: DenseCholesky,
+    active_set: ActiveSetCurvature,
+    /// Whether the last successful factorisation is of the reduced Hessian `B̃`.
+    reduced: bool,
     shift: f64,
 }
 
@@ -206,6 +268,8 @@ impl CurvatureModel {
             jacobian: DenseMatrix::zeros(0, 0),
             bfgs: DampedBfgs::new(),
             cholesky: DenseCholesky::new(),
+            active_set: ActiveSetCurvature::new(),
+            reduced: false,
             shift: 0.0,
         }
     }
@@ -219,6 +283,9 @@ impl CurvatureModel {
         }
         self.n = n;
         self.cholesky.resize(n);
+        self.active_set
+            .resize(n, problem.constraints().linear_rows());
+        self.reduced = false;
         let residual_count = match (self.source, problem.gauss_newton()) {
             (CurvatureSource::GaussNewton, Some(gauss_newton)) => gauss_newton.residual_count(),
             _ => 0,
@@ -314,54 +381,113 @@ impl CurvatureModel {
         }
     }
 
+    /// The matrix factored by the last successful [`CurvatureModel::factor`], before its shift:
+    /// `B`, or its reduced Hessian `B̃` on the active constraints (column-major `n × n`).
+    pub(crate) fn factored_matrix(&self) -> &[f64] {
+        if self.reduced {
+            self.active_set.matrix()
+        } else {
+            self.matrix()
+        }
+    }
+
     /// The shift `δ` of the last successful [`CurvatureModel::factor`].
     pub(crate) fn shift(&self) -> f64 {
         self.shift
     }
 
-    /// The Cholesky factor of `B + δI` from the last successful [`CurvatureModel::factor`].
+    /// The Cholesky factor of the factored matrix plus `δI` from the last successful
+    /// [`CurvatureModel::factor`].
     pub(crate) fn cholesky(&self) -> &DenseCholesky {
         &self.cholesky
     }
 
-    /// Factors `B + δI` with the smallest `δ` of the sequence `0` (or the semidefinite shift),
-    /// `δ₁ = max(initial, initial − minᵢ Bᵢᵢ)`, `δ₁·growth`, … that succeeds. Returns `false`
-    /// when every attempt fails or `B` is not finite.
-    pub(crate) fn factor(&mut self, settings: &CurvatureSettings) -> bool {
-        let n = self.n;
+    /// Factors a positive definite model of `B` at `mu` (gradient `gradient`, constraints `set`),
+    /// as [`CurvatureSettings`] describes: `B + δ₀I` (`δ₀` zero, or the semidefinite shift), else
+    /// the reduced Hessian `B̃ + δ₀I` on the constraints active at `mu`, else the first of them
+    /// shifted by `δ₁`, `δ₁·growth`, … that passes the pivot test. Returns `false` when every
+    /// attempt fails or `B` is not finite.
+    pub(crate) fn factor(
+        &mut self,
+        settings: &CurvatureSettings,
+        set: &Constraints,
+        mu: &[f64],
+        gradient: &[f64],
+    ) -> bool {
         let source = self.source;
-        let matrix = if source == CurvatureSource::Bfgs {
+        let raw = if source == CurvatureSource::Bfgs {
             self.bfgs.matrix()
         } else {
             self.matrix.as_slice()
         };
-        let (mut max_diagonal, mut min_diagonal) = (0.0_f64, f64::INFINITY);
-        for i in 0..n {
-            let d = matrix[i * n + i];
-            max_diagonal = max_diagonal.max(d.abs());
-            min_diagonal = min_diagonal.min(d);
-        }
-        let scale = max_diagonal.max(1.0);
-        let mut shift = match source {
+        let scale = diagonal_range(raw, self.n).0.max(1.0);
+        let min_pivot = settings.pivot_tolerance * scale;
+        let base = match source {
             CurvatureSource::SemidefiniteCurvature | CurvatureSource::GaussNewton => {
                 settings.semidefinite_shift * scale
             }
             CurvatureSource::ExactHessian | CurvatureSource::Bfgs => 0.0,
         };
-        for attempt in 0..=settings.max_shift_attempts {
-            if self.cholesky.factor(matrix, shift) {
+        self.reduced = false;
+        if self.cholesky.factor(raw, base, min_pivot) {
+            self.shift = base;
+            return true;
+        }
+        if self
+            .active_set
+            .load(set, mu, gradient, settings.active_set_tolerance)
+            > 0
+        {
+            self.active_set.reduce(raw, scale);
+            self.reduced = true;
+        }
+        let matrix = if self.reduced {
+            self.active_set.matrix()
+        } else {
+            raw
+        };
+        if self.reduced && self.cholesky.factor(matrix, base, min_pivot) {
+            self.shift = base;
+            return true;
+        }
+        let initial = settings.initial_shift * scale;
+        let mut shift = base
+            .max(initial)
+            .max(initial - diagonal_range(matrix, self.n).1);
+        let sufficient = 2.0 * gershgorin_shift(matrix, self.n).max(0.0) + initial;
+        for _ in 0..settings.max_shift_attempts {
+            if self.cholesky.factor(matrix, shift, min_pivot) {
                 self.shift = shift;
                 return true;
             }
-            shift = if attempt == 0 {
-                let initial = settings.initial_shift * scale;
-                shift.max(initial).max(initial - min_diagonal)
+            shift = if shift < sufficient {
+                (shift * settings.shift_growth).min(sufficient)
             } else {
                 shift * settings.shift_growth
             };
         }
         false
     }
+}
+
+/// `maxᵢ (Σ_{j≠i} |Mᵢⱼ| − Mᵢᵢ)`: the shift that makes a symmetric `M` diagonally dominant
+/// (Gershgorin), so positive semidefinite; `−∞` for `n = 0`.
+fn gershgorin_shift(matrix: &[f64], n: usize) -> f64 {
+    matrix.chunks_exact(n.max(1)).take(n).enumerate().fold(
+        f64::NEG_INFINITY,
+        |worst, (i, column)| {
+            let off_diagonal: f64 = column.iter().map(|v| v.abs()).sum::<f64>() - column[i].abs();
+            worst.max(off_diagonal - column[i])
+        },
+    )
+}
+
+/// `(maxᵢ |Mᵢᵢ|, minᵢ Mᵢᵢ)` of a column-major `n × n` matrix (`(0, ∞)` for `n = 0`).
+fn diagonal_range(matrix: &[f64], n: usize) -> (f64, f64) {
+    (0..n).fold((0.0_f64, f64::INFINITY), |(max, min), i| {
+        let d = matrix[i * n + i];
+        (max.max(d.abs()), min.min(d))
+    })
 }
 
 #[cfg(test)]
@@ -443,9 +569,10 @@ mod tests {
         assert_eq!(model.source(), CurvatureSource::ExactHessian);
         let mut gradient = [0.0; 2];
         model.evaluate(&problem, &mut (), &[1.0, 1.0], &mut gradient);
-        assert!(model.factor(&CurvatureSettings::default()));
+        let settings = CurvatureSettings::default();
+        assert!(model.factor(&settings, &problem.constraints, &[1.0, 1.0], &gradient));
         assert!(
-            model.shift() > 1.0 && model.shift() < 1.0 + 1e-6,
+            model.shift() > 1.0 && model.shift() <= 1.0 + 1e-4,
             "{}",
             model.shift()
         );
@@ -464,7 +591,8 @@ mod tests {
         let f = model.evaluate(&problem, &mut (), &[1.0, 1.0], &mut gradient);
         assert_eq!((f, gradient), (3.5, [1.0, 4.0]));
         assert_eq!(model.matrix(), &[1.0, 0.0, 0.0, 4.0]);
-        assert!(model.factor(&CurvatureSettings::default()));
+        let settings = CurvatureSettings::default();
+        assert!(model.factor(&settings, &problem.constraints, &[1.0, 1.0], &gradient));
         assert!(model.shift() > 0.0 && model.shift() < 1e-9);
         model.prepare(&problem, CurvatureChoice::Bfgs);
         assert_eq!(model.source(), CurvatureSource::Bfgs);

@@ -579,7 +579,7 @@ mod tests {
     fn factored(matrix: &[f64], n: usize) -> DenseCholesky {
         let mut cholesky = DenseCholesky::new();
         cholesky.resize(n);
-        assert!(cholesky.factor(matrix, 0.0));
+        assert!(cholesky.factor(matrix, 0.0, 1e-9));
         cholesky
     }
 

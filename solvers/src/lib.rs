@@ -96,6 +96,7 @@ pub use gradient_check::{
 
 // --- SQP solvers and run-time selection (owned by the SQP work) ---
 
+mod active_set_curvature;
 mod bfgs;
 mod cholesky;
 mod clarabel_qp;

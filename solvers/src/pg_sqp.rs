@@ -323,7 +323,9 @@ impl PgSqp {
         }
         self.dense_qps += 1;
         self.qp.load_shifted(set, mu);
-        if self.curvature.factor(&self.settings.curvature)
+        if self
+            .curvature
+            .factor(&self.settings.curvature, set, mu, &self.gradient)
             && self
                 .qp
                 .solve(

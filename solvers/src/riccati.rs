@@ -1,7 +1,7 @@
 //! The Riccati recursion: factors the curvature of a problem in stage form ([`StageModel`]) and
 //! solves `(H + δI) d = −g` in O(N) stages, without forming the condensed `H`.
 
-use mpc_core::{DenseMatrix, StageLayout, StageModel};
+use mpc_core::{CoreError, DenseMatrix, StageLayout, StageModel};
 
 /// Nonzeros of a dense matrix, column by column.
 #[derive(Debug, Clone, Default)]
@@ -105,7 +105,7 @@ fn transpose(m: &[f64], rows: usize, cols: usize, out: &mut [f64]) {
 ///
 /// # Example
 /// ```
-/// use mpc_core::{DenseMatrix, StageLayout, StageModel};
+/// use mpc_core::{CoreError, DenseMatrix, StageLayout, StageModel};
 /// use mpc_solvers::Riccati;
 /// // Two steps of x_{k+1} = x_k + u_k with cost ½(x₁² + x₂²) + ½(u₀² + u₁²): H = [[3, 1], [1, 2]].
 /// let layout = StageLayout { stages: 2, state_dimension: 1, input_dimension: 1 };
@@ -125,6 +125,8 @@ fn transpose(m: &[f64], rows: usize, cols: usize, out: &mut [f64]) {
 #[derive(Debug, Clone)]
 pub struct Riccati {
     layout: StageLayout,
+    /// Smallest pivot of an `H_uu` factor, relative to the block's scale.
+    pivot_tolerance: f64,
     a: SparseColumns,
     b: SparseColumns,
     /// P_{k+1} during the backward pass (nx × nx).
@@ -157,6 +159,10 @@ impl Default for Riccati {
 }
 
 impl Riccati {
+    /// The default relative pivot tolerance, the default of
+    /// [`crate::CurvatureSettings::pivot_tolerance`].
+    pub const DEFAULT_PIVOT_TOLERANCE: f64 = 1e-9;
+
     /// An empty factorisation; buffers are sized by the first [`Riccati::factor`].
     pub fn new() -> Self {
         Self {
@@ -165,6 +171,7 @@ impl Riccati {
                 state_dimension: 0,
                 input_dimension: 0,
             },
+            pivot_tolerance: Self::DEFAULT_PIVOT_TOLERANCE,
             a: SparseColumns::default(),
             b: SparseColumns::default(),
             p: Vec::new(),
@@ -181,6 +188,26 @@ impl Riccati {
             state: Vec::new(),
             next_state: Vec::new(),
         }
+    }
+
+    /// Sets the relative pivot tolerance of the `H_uu` factors.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidSetting`] unless `0 < tolerance < 1`; the tolerance is then unchanged.
+    pub fn set_pivot_tolerance(&mut self, tolerance: f64) -> Result<(), CoreError> {
+        if !(tolerance > 0.0 && tolerance < 1.0) {
+            return Err(CoreError::InvalidSetting {
+                field: "pivot_tolerance",
+                reason: format!("must be in (0, 1), got {tolerance}"),
+            });
+        }
+        self.pivot_tolerance = tolerance;
+        Ok(())
+    }
+
+    /// The relative pivot tolerance of the `H_uu` factors.
+    pub fn pivot_tolerance(&self) -> f64 {
+        self.pivot_tolerance
     }
 
     fn resize(&mut self, layout: StageLayout) {
@@ -214,8 +241,8 @@ impl Riccati {
     }
 
     /// Factors `H + δI` for the model and the dynamics `a` (nx × nx), `b` (nx × nu). Returns
-    /// `false` when some `H_uu` is not positive definite (or not finite): `H + δI` is then not
-    /// positive definite.
+    /// `false` when some `H_uu` is not finite or not numerically positive definite (a pivot below
+    /// the pivot tolerance times its scale): `H + δI` is then not (safely) positive definite.
     pub fn factor(
         &mut self,
         a: &DenseMatrix,
@@ -273,7 +300,8 @@ impl Riccati {
             for i in 0..nu {
                 factor[i * nu + i] += shift;
             }
-            if !cholesky_in_place(factor, nu) {
+            let block_scale = (0..nu).fold(1.0_f64, |m, i| m.max(factor[i * nu + i].abs()));
+            if !cholesky_in_place(factor, nu, self.pivot_tolerance * block_scale) {
                 return false;
             }
             let reduced = &mut self.reduced[k * nx * nu..(k + 1) * nx * nu];
@@ -392,15 +420,16 @@ impl Riccati {
 }
 
 /// In-place Cholesky `M = LLᵀ` of a column-major `n × n` matrix (lower triangle used and
-/// overwritten). Returns `false` when `M` is not positive definite.
+/// overwritten). Returns `false` when `M` is not numerically positive definite: some pivot is
+/// below `min_pivot` (or not finite).
 #[inline(always)]
-fn cholesky_in_place(m: &mut [f64], n: usize) -> bool {
+fn cholesky_in_place(m: &mut [f64], n: usize, min_pivot: f64) -> bool {
     for j in 0..n {
         let mut diagonal = m[j * n + j];
         for k in 0..j {
             diagonal -= m[k * n + j] * m[k * n + j];
         }
-        if !(diagonal > 0.0 && diagonal.is_finite()) {
+        if !(diagonal > 0.0 && diagonal >= min_pivot && diagonal.is_finite()) {
             return false;
         }
         let root = diagonal.sqrt();
@@ -589,5 +618,30 @@ mod tests {
         assert!(!Riccati::new().factor(&one, &one, &model, 0.0));
         model.input_hessian_mut(0)[0] = f64::NAN;
         assert!(!Riccati::new().factor(&one, &one, &model, 0.0));
+    }
+
+    #[test]
+    fn a_nearly_singular_input_block_fails_the_pivot_test() {
+        // One stage, x₁ = u₀ + u₁ with cost ½x₁² + ½·1e-12·u₁²: H_uu = [[1, 1], [1, 1 + 1e-12]],
+        // whose second pivot 1e-12 is positive but below 1e-9 of the block's scale.
+        let layout = StageLayout {
+            stages: 1,
+            state_dimension: 1,
+            input_dimension: 2,
+        };
+        let mut model = StageModel::new(layout);
+        model.state_hessian_mut(1)[0] = 1.0;
+        model.input_hessian_mut(0)[3] = 1e-12;
+        let a = DenseMatrix::from_rows(&[&[1.0]], 1).unwrap();
+        let b = DenseMatrix::from_rows(&[&[1.0, 1.0]], 2).unwrap();
+        let mut riccati = Riccati::new();
+        assert_eq!(riccati.pivot_tolerance(), Riccati::DEFAULT_PIVOT_TOLERANCE);
+        assert!(!riccati.factor(&a, &b, &model, 0.0));
+        assert!(riccati.factor(&a, &b, &model, 1e-8));
+        riccati.set_pivot_tolerance(1e-13).unwrap();
+        assert!(riccati.factor(&a, &b, &model, 0.0));
+        assert!(riccati.set_pivot_tolerance(0.0).is_err());
+        assert!(riccati.set_pivot_tolerance(f64::NAN).is_err());
+        assert_eq!(riccati.pivot_tolerance(), 1e-13);
     }
 }

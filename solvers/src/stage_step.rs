@@ -83,8 +83,9 @@ impl StageStep {
     }
 
     /// The minimiser `d = −(H + δI)⁻¹ g` of the QP without its constraints, into `step`, with
-    /// `δ = semidefinite_shift · max(1, largest diagonal entry of the Q_k and R_k)`. Returns
-    /// `false` when the factorisation fails.
+    /// `δ = semidefinite_shift · max(1, largest diagonal entry of the Q_k and R_k)` and the
+    /// settings' pivot tolerance for the stage blocks. Returns `false` when the factorisation
+    /// fails.
     pub(crate) fn unconstrained_step<P: Problem>(
         &mut self,
         problem: &P,
@@ -107,12 +108,16 @@ impl StageStep {
             }
         }
         let shift = settings.semidefinite_shift * scale;
-        self.factored = self.riccati.factor(
-            stages.state_transition(),
-            stages.input_matrix(),
-            model,
-            shift,
-        );
+        self.factored = self
+            .riccati
+            .set_pivot_tolerance(settings.pivot_tolerance)
+            .is_ok()
+            && self.riccati.factor(
+                stages.state_transition(),
+                stages.input_matrix(),
+                model,
+                shift,
+            );
         self.reused_step(gradient, step)
     }
 

@@ -9,6 +9,11 @@
 //!
 //! Inequalities `g(x) ≥ 0` become rows `l ≤ A x ≤ u` of [`mpc_core::LinearConstraints`].
 //!
+//! Some problems also carry their exact Hessian and, where the cost is a sum of squares, its
+//! Gauss-Newton residuals; [`HsProblem::offering`] chooses which of them the solvers see
+//! ([`Offer`]), so one problem runs with every curvature source. [`curvature`] adds HS-style
+//! problems whose curvature is singular, nearly singular or indefinite.
+//!
 //! # Example
 //! ```
 //! use mpc_core::Problem;
@@ -27,15 +32,41 @@
 //! ```
 
 mod bounds;
+pub mod curvature;
 mod linear_equalities;
 mod linear_inequalities;
 
-use mpc_core::{Constraints, DenseMatrix, LinearConstraints, Problem};
+use mpc_core::{
+    Constraints, Curvature, CurvatureKind, DenseMatrix, GaussNewton, LinearConstraints, Problem,
+};
 
 /// The cost `f(x)` of a test problem.
 type CostFn = fn(&[f64]) -> f64;
 /// The gradient `∇f(x)`, written into the second argument.
 type GradientFn = fn(&[f64], &mut [f64]);
+/// The exact Hessian `∇²f(x)`, written (both triangles) into the second argument.
+type HessianFn = fn(&[f64], &mut DenseMatrix);
+/// The residuals `r(x)` and their Jacobian `∂r/∂x` of a cost `½‖r‖² + c`.
+type ResidualFn = fn(&[f64], &mut [f64], &mut DenseMatrix);
+
+/// The Gauss-Newton form `f = ½‖r‖² + offset` of a sum-of-squares cost.
+#[derive(Debug, Clone, Copy)]
+struct Residuals {
+    count: usize,
+    offset: f64,
+    evaluate: ResidualFn,
+}
+
+/// Which derivative capability a problem offers the solvers, and so which curvature they use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Offer {
+    /// The gradient only: the solvers use damped BFGS.
+    Gradient,
+    /// [`Problem::curvature`] with the exact Hessian.
+    ExactHessian,
+    /// [`Problem::gauss_newton`] with the residuals of a sum-of-squares cost.
+    GaussNewton,
+}
 
 /// One Hock–Schittkowski problem: a [`Problem`] (with an empty workspace) plus its reference data.
 #[derive(Debug, Clone)]
@@ -48,6 +79,9 @@ pub struct HsProblem {
     optimum_point: Option<Vec<f64>>,
     cost: CostFn,
     gradient: GradientFn,
+    hessian: Option<HessianFn>,
+    residuals: Option<Residuals>,
+    offer: Offer,
 }
 
 impl HsProblem {
@@ -62,7 +96,32 @@ impl HsProblem {
             optimum_point: None,
             cost,
             gradient,
+            hessian: None,
+            residuals: None,
+            offer: Offer::Gradient,
         }
+    }
+
+    /// Renames the problem (the HS-style problems of [`curvature`], which have number 0).
+    fn named(mut self, name: &str) -> Self {
+        self.name = name.to_owned();
+        self
+    }
+
+    /// Adds the exact Hessian (offered once [`HsProblem::offering`] asks for it).
+    fn hessian(mut self, hessian: HessianFn) -> Self {
+        self.hessian = Some(hessian);
+        self
+    }
+
+    /// Adds the Gauss-Newton form: `count` residuals with `f = ½‖r‖² + offset`.
+    fn residuals(mut self, count: usize, offset: f64, evaluate: ResidualFn) -> Self {
+        self.residuals = Some(Residuals {
+            count,
+            offset,
+            evaluate,
+        });
+        self
     }
 
     /// Sets the bounds (the collection's data, consistent by construction).
@@ -97,12 +156,12 @@ impl HsProblem {
         self
     }
 
-    /// The collection's number (e.g. 21).
+    /// The collection's number (e.g. 21); 0 for the HS-style problems of [`curvature`].
     pub fn number(&self) -> u32 {
         self.number
     }
 
-    /// The name, `"HS"` followed by the number (e.g. `"HS21"`).
+    /// The name: `"HS"` followed by the number (e.g. `"HS21"`) for the collection's problems.
     pub fn name(&self) -> &str {
         &self.name
     }
@@ -120,6 +179,33 @@ impl HsProblem {
     /// The published solution `x*`, where the collection gives one.
     pub fn optimum_point(&self) -> Option<&[f64]> {
         self.optimum_point.as_deref()
+    }
+
+    /// The capabilities this problem can offer: always [`Offer::Gradient`], then
+    /// [`Offer::ExactHessian`] and [`Offer::GaussNewton`] where it has them.
+    pub fn offers(&self) -> Vec<Offer> {
+        let mut offers = vec![Offer::Gradient];
+        if self.hessian.is_some() {
+            offers.push(Offer::ExactHessian);
+        }
+        if self.residuals.is_some() {
+            offers.push(Offer::GaussNewton);
+        }
+        offers
+    }
+
+    /// The capability offered now ([`Offer::Gradient`] unless [`HsProblem::offering`] changed
+    /// it).
+    pub fn offer(&self) -> Offer {
+        self.offer
+    }
+
+    /// The same problem offering `offer`; `None` when it has no such capability.
+    pub fn offering(&self, offer: Offer) -> Option<Self> {
+        self.offers().contains(&offer).then(|| Self {
+            offer,
+            ..self.clone()
+        })
     }
 }
 
@@ -155,6 +241,82 @@ impl Problem for HsProblem {
             f64::NAN
         }
     }
+
+    fn curvature(&self) -> Option<&dyn Curvature<Workspace = ()>> {
+        (self.offer == Offer::ExactHessian && self.hessian.is_some()).then_some(self as _)
+    }
+
+    fn gauss_newton(&self) -> Option<&dyn GaussNewton<Workspace = ()>> {
+        (self.offer == Offer::GaussNewton && self.residuals.is_some()).then_some(self as _)
+    }
+}
+
+impl Curvature for HsProblem {
+    type Workspace = ();
+
+    fn curvature_kind(&self) -> CurvatureKind {
+        CurvatureKind::Exact
+    }
+
+    /// The cost, gradient and exact Hessian; NaN everywhere for arguments of the wrong size.
+    fn cost_gradient_curvature(
+        &self,
+        workspace: &mut (),
+        mu: &[f64],
+        gradient: &mut [f64],
+        hessian: &mut DenseMatrix,
+    ) -> f64 {
+        let m = self.dimension();
+        match self.hessian {
+            Some(evaluate) if mu.len() == m && hessian.rows() == m && hessian.cols() == m => {
+                hessian.fill_zero();
+                evaluate(mu, hessian);
+                self.cost_gradient(workspace, mu, gradient)
+            }
+            _ => {
+                hessian.as_mut_slice().fill(f64::NAN);
+                gradient.fill(f64::NAN);
+                f64::NAN
+            }
+        }
+    }
+}
+
+impl GaussNewton for HsProblem {
+    type Workspace = ();
+
+    fn residual_count(&self) -> usize {
+        self.residuals.map_or(0, |r| r.count)
+    }
+
+    fn cost_offset(&self) -> f64 {
+        self.residuals.map_or(0.0, |r| r.offset)
+    }
+
+    /// The residuals and Jacobian; NaN for arguments of the wrong size.
+    fn residuals(&self, _: &mut (), mu: &[f64], residuals: &mut [f64], jacobian: &mut DenseMatrix) {
+        match self.residuals {
+            Some(form)
+                if mu.len() == self.dimension()
+                    && residuals.len() == form.count
+                    && jacobian.rows() == form.count
+                    && jacobian.cols() == self.dimension() =>
+            {
+                jacobian.fill_zero();
+                (form.evaluate)(mu, residuals, jacobian);
+            }
+            _ => {
+                residuals.fill(f64::NAN);
+                jacobian.as_mut_slice().fill(f64::NAN);
+            }
+        }
+    }
+}
+
+/// Sets `h[i][j]` and `h[j][i]` to `value`.
+fn set_symmetric(h: &mut DenseMatrix, i: usize, j: usize, value: f64) {
+    h.set(i, j, value);
+    h.set(j, i, value);
 }
 
 /// Every problem of the module, in the collection's order.

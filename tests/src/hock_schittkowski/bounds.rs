@@ -2,7 +2,7 @@
 
 use std::f64::consts::PI;
 
-use super::HsProblem;
+use super::{set_symmetric, HsProblem};
 
 const INF: f64 = f64::INFINITY;
 
@@ -25,6 +25,19 @@ fn hs1() -> HsProblem {
     )
     .bounds(&[-INF, -1.5], &[INF, INF])
     .optimum(0.0, Some(&[1.0, 1.0]))
+    .hessian(|x, h| {
+        h.set(0, 0, 1200.0 * x[0] * x[0] - 400.0 * x[1] + 2.0);
+        set_symmetric(h, 0, 1, -400.0 * x[0]);
+        h.set(1, 1, 200.0);
+    })
+    .residuals(2, 0.0, |x, r, j| {
+        let root = 200f64.sqrt();
+        r[0] = root * (x[1] - x[0] * x[0]);
+        r[1] = 2f64.sqrt() * (1.0 - x[0]);
+        j.set(0, 0, -2.0 * root * x[0]);
+        j.set(0, 1, root);
+        j.set(1, 0, -(2f64.sqrt()));
+    })
 }
 
 /// HS3: `x₂ + 10⁻⁵ (x₂ − x₁)²` with `x₂ ≥ 0`.
@@ -40,6 +53,11 @@ fn hs3() -> HsProblem {
     )
     .bounds(&[-INF, 0.0], &[INF, INF])
     .optimum(0.0, Some(&[0.0, 0.0]))
+    .hessian(|_, h| {
+        h.set(0, 0, 2e-5);
+        set_symmetric(h, 0, 1, -2e-5);
+        h.set(1, 1, 2e-5);
+    })
 }
 
 /// HS4: `(x₁ + 1)³/3 + x₂` with `x₁ ≥ 1`, `x₂ ≥ 0`.
@@ -55,6 +73,7 @@ fn hs4() -> HsProblem {
     )
     .bounds(&[1.0, 0.0], &[INF, INF])
     .optimum(8.0 / 3.0, Some(&[1.0, 0.0]))
+    .hessian(|x, h| h.set(0, 0, 2.0 * (x[0] + 1.0)))
 }
 
 /// HS5: `sin(x₁ + x₂) + (x₁ − x₂)² − 1.5x₁ + 2.5x₂ + 1` on `[−1.5, 4] × [−3, 3]`.
@@ -74,6 +93,12 @@ fn hs5() -> HsProblem {
         -0.75f64.sqrt() - PI / 3.0,
         Some(&[0.5 - PI / 3.0, -0.5 - PI / 3.0]),
     )
+    .hessian(|x, h| {
+        let s = (x[0] + x[1]).sin();
+        h.set(0, 0, 2.0 - s);
+        set_symmetric(h, 0, 1, -2.0 - s);
+        h.set(1, 1, 2.0 - s);
+    })
 }
 
 /// HS38: Colville's function (Wood's function) on `[−10, 10]⁴`.
@@ -121,6 +146,17 @@ fn hs45() -> HsProblem {
     )
     .bounds(&[0.0; 5], &[1.0, 2.0, 3.0, 4.0, 5.0])
     .optimum(1.0, Some(&[1.0, 2.0, 3.0, 4.0, 5.0]))
+    .hessian(|x, h| {
+        for i in 0..5 {
+            for j in i + 1..5 {
+                let others: f64 = (0..5)
+                    .filter(|k| *k != i && *k != j)
+                    .map(|k| x[k])
+                    .product();
+                set_symmetric(h, i, j, -others / 120.0);
+            }
+        }
+    })
 }
 
 /// HS110: `Σ (ln(xᵢ − 2))² + (ln(10 − xᵢ))² − (Π xᵢ)^0.2` on `[2.001, 9.999]¹⁰`. The solution

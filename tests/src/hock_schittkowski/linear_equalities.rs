@@ -1,7 +1,7 @@
 //! Hock–Schittkowski problems with linear equality constraints (some with bounds): HS28, HS41,
 //! HS48, HS49, HS50, HS51, HS52, HS53.
 
-use super::HsProblem;
+use super::{set_symmetric, HsProblem};
 
 /// The problems of this file.
 pub(super) fn problems() -> Vec<HsProblem> {
@@ -32,6 +32,22 @@ fn hs28() -> HsProblem {
     )
     .rows(&[&[1.0, 2.0, 3.0]], &[1.0], &[1.0])
     .optimum(0.0, Some(&[0.5, -0.5, 0.5]))
+    .hessian(|_, h| {
+        h.set(0, 0, 2.0);
+        h.set(1, 1, 4.0);
+        h.set(2, 2, 2.0);
+        set_symmetric(h, 0, 1, 2.0);
+        set_symmetric(h, 1, 2, 2.0);
+    })
+    .residuals(2, 0.0, |x, r, j| {
+        let root = 2f64.sqrt();
+        r[0] = root * (x[0] + x[1]);
+        r[1] = root * (x[1] + x[2]);
+        j.set(0, 0, root);
+        j.set(0, 1, root);
+        j.set(1, 1, root);
+        j.set(1, 2, root);
+    })
 }
 
 /// HS41: `2 − x₁x₂x₃` with `x₁ + 2x₂ + 2x₃ − x₄ = 0`, `0 ≤ x ≤ (1, 1, 1, 2)`.
@@ -50,6 +66,11 @@ fn hs41() -> HsProblem {
     .bounds(&[0.0; 4], &[1.0, 1.0, 1.0, 2.0])
     .rows(&[&[1.0, 2.0, 2.0, -1.0]], &[0.0], &[0.0])
     .optimum(52.0 / 27.0, Some(&[2.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0, 2.0]))
+    .hessian(|x, h| {
+        set_symmetric(h, 0, 1, -x[2]);
+        set_symmetric(h, 0, 2, -x[1]);
+        set_symmetric(h, 1, 2, -x[0]);
+    })
 }
 
 /// HS48: `(x₁ − 1)² + (x₂ − x₃)² + (x₄ − x₅)²` with `Σxᵢ = 5`, `x₃ − 2(x₄ + x₅) = −3`.
