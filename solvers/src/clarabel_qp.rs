@@ -32,6 +32,11 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use mpc_core::Constraints;
 
+/// Largest relative distance `|b − d| / (1 + |b|)` over which a step entry is moved onto a bound
+/// its QP holds active: well above an interior-point solution's distance to its active bounds
+/// (its gap tolerance), well below any step the SQP needs.
+const SNAP_DISTANCE: f64 = 1e-6;
+
 /// Which side of which constraint a Clarabel row encodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Side {
@@ -418,7 +423,9 @@ impl ClarabelQp {
     }
 
     /// Moves the entries of `step` (the last solution) onto the bounds the QP holds active: bound
-    /// rows whose multiplier exceeds their slack. An interior-point solution stops a tolerance
+    /// rows within [`SNAP_DISTANCE`] (relative) of the step whose multiplier exceeds their slack
+    /// (complementarity `z·s ≈ 0` read as "active"; the distance test keeps a large slack from
+    /// being snapped whatever the multipliers' scale). An interior-point solution stops a tolerance
     /// short of its active bounds; without this, a variable held on its bound drifts off it by
     /// that tolerance at every iteration, and near a solution the merit function's rise from the
     /// drift outweighs the decrease from the free variables, so the line search fails.
@@ -432,7 +439,8 @@ impl ClarabelQp {
                 Side::Upper => *b,
                 Side::Lower => -*b,
             };
-            if *z > (target - step[row.index]).abs() {
+            let slack = (target - step[row.index]).abs();
+            if slack <= SNAP_DISTANCE * (1.0 + target.abs()) && *z > slack {
                 step[row.index] = target;
             }
         }

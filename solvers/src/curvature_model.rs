@@ -73,11 +73,13 @@ pub enum CurvatureChoice {
 }
 
 /// How the curvature matrix is chosen and regularised. Shifts and pivots are relative to the
-/// scale `s = max(1, maxᵢ |Bᵢᵢ|)`.
+/// scale `s = maxᵢ |Bᵢᵢ|` (1 for a zero diagonal), so that a matrix and any multiple of it are
+/// treated alike.
 ///
 /// # Regularisation
 /// 1. `B` (plus `semidefinite_shift · s · I` for semidefinite and Gauss-Newton curvature) is
-///    used when its Cholesky factorisation has every pivot at least `pivot_tolerance · s`.
+///    used when its Cholesky factorisation has every pivot at least `pivot_tolerance · s`
+///    (semidefinite curvature: [`CurvatureSettings::semidefinite_pivot_tolerance`] `· s`).
 /// 2. Otherwise, when constraints are active at the iterate (within `active_set_tolerance`; a
 ///    bound only when the gradient pushes against it), `B` is replaced by its reduced Hessian on
 ///    them, `B̃ = P_Z B P_Z + s · P_N` (`P_N` the orthogonal projector onto the span of the active
@@ -116,8 +118,10 @@ pub struct CurvatureSettings {
     /// Shifted factorisations tried before the solver falls back to a projected-gradient step.
     /// Default `40`.
     pub max_shift_attempts: usize,
-    /// Relative shift always added to semidefinite and Gauss-Newton curvature, `≥ 0`.
-    /// Default `1e-10`.
+    /// Relative shift always added to semidefinite and Gauss-Newton curvature, `≥ 0`. Such a
+    /// matrix is positive semidefinite by construction, so its pivot test accepts pivots down to
+    /// half this shift (when that is below `pivot_tolerance`): a rank-deficient Gauss-Newton
+    /// matrix is used with this shift alone. Default `1e-10`.
     pub semidefinite_shift: f64,
     /// Powell's damping threshold in `(0, 1)`: the BFGS update is damped when
     /// `sᵀy < bfgs_damping · sᵀBs`. Default `0.2`.
@@ -188,6 +192,18 @@ impl CurvatureSettings {
     pub fn with_pivot_tolerance(mut self, pivot_tolerance: f64) -> Self {
         self.pivot_tolerance = pivot_tolerance;
         self
+    }
+
+    /// The relative pivot tolerance for positive semidefinite (and Gauss-Newton) curvature:
+    /// `pivot_tolerance`, or half of `semidefinite_shift` when that is smaller (a semidefinite
+    /// matrix's pivot that small is the shift's own curvature, not rounding of an indefinite
+    /// one).
+    pub fn semidefinite_pivot_tolerance(&self) -> f64 {
+        if self.semidefinite_shift > 0.0 {
+            self.pivot_tolerance.min(0.5 * self.semidefinite_shift)
+        } else {
+            self.pivot_tolerance
+        }
     }
 
     /// Sets [`CurvatureSettings::active_set_tolerance`].
@@ -420,13 +436,15 @@ impl CurvatureModel {
         } else {
             self.matrix.as_slice()
         };
-        let scale = diagonal_range(raw, self.n).0.max(1.0);
-        let min_pivot = settings.pivot_tolerance * scale;
-        let base = match source {
-            CurvatureSource::SemidefiniteCurvature | CurvatureSource::GaussNewton => {
-                settings.semidefinite_shift * scale
+        let scale = relative_scale(diagonal_range(raw, self.n).0);
+        let (base, min_pivot) = match source {
+            CurvatureSource::SemidefiniteCurvature | CurvatureSource::GaussNewton => (
+                settings.semidefinite_shift * scale,
+                settings.semidefinite_pivot_tolerance() * scale,
+            ),
+            CurvatureSource::ExactHessian | CurvatureSource::Bfgs => {
+                (0.0, settings.pivot_tolerance * scale)
             }
-            CurvatureSource::ExactHessian | CurvatureSource::Bfgs => 0.0,
         };
         self.reduced = false;
         if self.cholesky.factor(raw, base, min_pivot) {
@@ -483,6 +501,16 @@ fn gershgorin_shift(matrix: &[f64], n: usize) -> f64 {
 }
 
 /// `(maxᵢ |Mᵢᵢ|, minᵢ Mᵢᵢ)` of a column-major `n × n` matrix (`(0, ∞)` for `n = 0`).
+/// The scale shifts and pivots are relative to: the largest diagonal magnitude, or 1 when it is
+/// zero or not finite (a zero matrix, whose every direction gets the shift's curvature).
+pub(crate) fn relative_scale(largest_diagonal: f64) -> f64 {
+    if largest_diagonal > 0.0 && largest_diagonal.is_finite() {
+        largest_diagonal
+    } else {
+        1.0
+    }
+}
+
 fn diagonal_range(matrix: &[f64], n: usize) -> (f64, f64) {
     (0..n).fold((0.0_f64, f64::INFINITY), |(max, min), i| {
         let d = matrix[i * n + i];
@@ -593,7 +621,9 @@ mod tests {
         assert_eq!(model.matrix(), &[1.0, 0.0, 0.0, 4.0]);
         let settings = CurvatureSettings::default();
         assert!(model.factor(&settings, &problem.constraints, &[1.0, 1.0], &gradient));
-        assert!(model.shift() > 0.0 && model.shift() < 1e-9);
+        // The semidefinite shift, relative to the largest diagonal entry (4).
+        assert_eq!(model.shift(), settings.semidefinite_shift * 4.0);
+        assert!(settings.semidefinite_pivot_tolerance() < settings.pivot_tolerance);
         model.prepare(&problem, CurvatureChoice::Bfgs);
         assert_eq!(model.source(), CurvatureSource::Bfgs);
         model.start(&[3.0, -5.0]);

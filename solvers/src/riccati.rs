@@ -300,7 +300,9 @@ impl Riccati {
             for i in 0..nu {
                 factor[i * nu + i] += shift;
             }
-            let block_scale = (0..nu).fold(1.0_f64, |m, i| m.max(factor[i * nu + i].abs()));
+            let block_scale = crate::curvature_model::relative_scale(
+                (0..nu).fold(0.0_f64, |m, i| m.max(factor[i * nu + i].abs())),
+            );
             if !cholesky_in_place(factor, nu, self.pivot_tolerance * block_scale) {
                 return false;
             }

@@ -83,8 +83,9 @@ impl StageStep {
     }
 
     /// The minimiser `d = −(H + δI)⁻¹ g` of the QP without its constraints, into `step`, with
-    /// `δ = semidefinite_shift · max(1, largest diagonal entry of the Q_k and R_k)` and the
-    /// settings' pivot tolerance for the stage blocks. Returns `false` when the factorisation
+    /// `δ = semidefinite_shift · (largest diagonal entry of the Q_k and R_k, 1 if 0)` and the
+    /// settings' semidefinite pivot tolerance for the stage blocks (the stage model is
+    /// Gauss-Newton). Returns `false` when the factorisation
     /// fails.
     pub(crate) fn unconstrained_step<P: Problem>(
         &mut self,
@@ -98,7 +99,7 @@ impl StageStep {
         };
         let layout = model.layout();
         let (nx, nu) = (layout.state_dimension, layout.input_dimension);
-        let mut scale = 1.0_f64;
+        let mut scale = 0.0_f64;
         for k in 0..=layout.stages {
             let q = model.state_hessian(k);
             scale = (0..nx).fold(scale, |m, i| m.max(q[i * nx + i].abs()));
@@ -107,10 +108,10 @@ impl StageStep {
                 scale = (0..nu).fold(scale, |m, i| m.max(r[i * nu + i].abs()));
             }
         }
-        let shift = settings.semidefinite_shift * scale;
+        let shift = settings.semidefinite_shift * crate::curvature_model::relative_scale(scale);
         self.factored = self
             .riccati
-            .set_pivot_tolerance(settings.pivot_tolerance)
+            .set_pivot_tolerance(settings.semidefinite_pivot_tolerance())
             .is_ok()
             && self.riccati.factor(
                 stages.state_transition(),

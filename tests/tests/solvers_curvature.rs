@@ -136,5 +136,7 @@ fn collection_problems_with_their_exact_hessians() {
         .filter(|case| case.offers().contains(&Offer::ExactHessian))
         .collect();
     assert!(cases.len() >= 12, "{}", cases.len());
+    // Not bounded: BFGS (also offered) takes 43 iterations on HS1's Rosenbrock valley, and
+    // Clarabel-SQP 36 on HS41 with its exact Hessian.
     run_all(cases, None);
 }
