@@ -139,7 +139,10 @@ fn a_horizon_that_cannot_follow_the_path_stops_the_run_and_says_why() {
         let outcome = run_scenario(&config, &mut |_| {}).unwrap();
         let m = &outcome.metrics;
         assert_eq!(m.stop_reason, Some(StopReason::PathLost), "{solver}");
-        assert!(m.stopped_safely && m.at_rest && !m.path_completed, "{solver}");
+        assert!(
+            m.stopped_safely && m.at_rest && !m.path_completed,
+            "{solver}"
+        );
         assert!(m.max_violation.joint_velocity <= 0.0, "{solver}");
         assert!(m.max_violation.joint_acceleration <= 0.0, "{solver}");
         assert!(m.max_violation.surface_penetration <= 0.0, "{solver}");

@@ -6,7 +6,7 @@ use mpc_core::{
     ModeLoop, ModeLoopReport, ModeLoopSettings, ModeLoopStop, Problem, SolveStatus, Solver,
     SolverSettings,
 };
-use mpc_kinematics::KinematicsWorkspace;
+use mpc_kinematics::{JointLimits, KinematicsWorkspace};
 
 use crate::decoupling::{normal_translation, remove_normal_translation};
 use crate::error::PpfcError;
@@ -191,6 +191,27 @@ impl<S: Solver> PpfcController<S> {
             scratch: vec![0.0; n],
             command: vec![0.0; n],
         })
+    }
+
+    /// Replaces the joint limits everywhere the controller uses them, without rebuilding the
+    /// chain: the OCP's bounds ([`PpfcProblem::set_joint_limits`]), the limit stage every command
+    /// passes (velocity, acceleration and jerk, and the stopping curve at the position limits)
+    /// and the plausibility checks on the readings. Positions in rad (±∞ for a continuous
+    /// joint), velocities rad/s, accelerations rad/s², jerks rad/s³. A set-up call: it
+    /// allocates.
+    ///
+    /// # Errors
+    /// [`PpfcError::InvalidParameter`] naming the table and joint (see
+    /// [`PpfcProblem::set_joint_limits`] and [`LimitStage::new`]); nothing changes then.
+    pub fn set_joint_limits(&mut self, limits: &JointLimits) -> Result<(), PpfcError> {
+        let dt = self.problem.parameters().dt;
+        let limit_stage = LimitStage::new(limits.clone(), self.settings.limit_margin)?
+            .with_response_delay(self.settings.response_delay, dt)?
+            .with_position_margin(self.settings.position_margin)?;
+        self.problem.set_joint_limits(limits)?;
+        self.limit_stage = limit_stage;
+        self.guard.set_limits(limits.clone());
+        Ok(())
     }
 
     /// The OCP.

@@ -88,7 +88,9 @@ pub use initial_configuration::{
     limit_margin, place_tool, place_tool_from_seeds, start_seeds, DRAWN_SEEDS,
 };
 pub use limit_stage::{LimitAction, LimitStage};
-pub use measurement_guard::{Implausible, MeasurementGuard, MeasurementGuardSettings};
+pub use measurement_guard::{
+    Implausible, MeasurementGuard, MeasurementGuardSettings, MAX_CONTINUOUS_ANGLE,
+};
 pub use metrics::{
     evaluate_run, LimitViolations, RegistrationQuality, RunMetrics, SolveTimeStatistics,
 };

@@ -1,13 +1,18 @@
 //! Plausibility of the measured joint positions: a reading no robot can produce is an event that
 //! leads to braking, never a solve on garbage.
 
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 
 use mpc_kinematics::JointLimits;
 use serde::{Deserialize, Serialize};
 
 use crate::error::PpfcError;
 use crate::scenario::{setting, within};
+
+/// Largest reading (rad) accepted from a joint with no position limit: 159,155 turns. Beyond it
+/// the reading has lost the precision a command needs (its ulp grows with its size), so it is
+/// taken as a fault, not as an angle.
+pub const MAX_CONTINUOUS_ANGLE: f64 = 1e6;
 
 /// Settings of the [`MeasurementGuard`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -137,6 +142,17 @@ impl MeasurementGuard {
         }
     }
 
+    /// Replaces the joint limits the readings are checked against, keeping the last accepted
+    /// reading (a table of another length restarts the history).
+    pub fn set_limits(&mut self, limits: JointLimits) {
+        if limits.velocity_max.len() != self.last.len() {
+            self.last = vec![0.0; limits.velocity_max.len()];
+            self.has_last = false;
+            self.periods = 1;
+        }
+        self.limits = limits;
+    }
+
     /// The last accepted reading (rad), if any.
     pub fn last_accepted(&self) -> Option<&[f64]> {
         self.has_last.then_some(self.last.as_slice())
@@ -161,20 +177,27 @@ impl MeasurementGuard {
                 return Err(Implausible::NonFinite { joint });
             }
             let beyond = (l.position_min[joint] - value).max(value - l.position_max[joint]);
-            if beyond > s.position_tolerance {
+            let unbounded = l.is_unbounded(joint);
+            if beyond > s.position_tolerance || (unbounded && value.abs() > MAX_CONTINUOUS_ANGLE) {
                 return Err(Implausible::BeyondRange { joint });
             }
             if self.has_last {
                 let largest =
                     s.jump_factor * l.velocity_max[joint] * dt * periods + s.jump_allowance;
                 let change = value - self.last[joint];
-                let change = if l.is_unbounded(joint) {
-                    // A continuous joint's reading may wrap (by a multiple of 2π).
-                    change - TAU * (change / TAU).round()
+                let change = if unbounded {
+                    // A continuous joint's reading may wrap (by a multiple of 2π): its change
+                    // is taken in (−π, π].
+                    let wrapped = change.rem_euclid(TAU);
+                    if wrapped > PI {
+                        wrapped - TAU
+                    } else {
+                        wrapped
+                    }
                 } else {
                     change
                 };
-                if change.abs() > largest {
+                if change.is_nan() || change.abs() > largest {
                     return Err(Implausible::Jump { joint });
                 }
             }
@@ -240,5 +263,34 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("jump_factor"));
+    }
+
+    #[test]
+    fn a_continuous_joint_may_wrap_but_not_run_off_to_any_size() {
+        let mut limits = mpc_kinematics::Chain::panda().limits().clone();
+        limits.position_min[0] = f64::NEG_INFINITY;
+        limits.position_max[0] = f64::INFINITY;
+        let mut guard = MeasurementGuard::new(limits.clone(), MeasurementGuardSettings::default());
+        let mut q = mpc_kinematics::PANDA_READY.to_vec();
+        assert_eq!(guard.check(&q, 0.01), Ok(()));
+        q[0] += 3.0 * TAU + 1e-3;
+        assert_eq!(guard.check(&q, 0.01), Ok(()), "a wrap by three turns");
+        q[0] = -3.0 * TAU + 1e-3;
+        assert_eq!(guard.check(&q, 0.01), Ok(()), "and back");
+        for huge in [1e300, -1.7e308, 2.0 * MAX_CONTINUOUS_ANGLE] {
+            let mut fresh =
+                MeasurementGuard::new(limits.clone(), MeasurementGuardSettings::default());
+            q[0] = huge;
+            assert_eq!(
+                fresh.check(&q, 0.01),
+                Err(Implausible::BeyondRange { joint: 0 }),
+                "{huge}"
+            );
+        }
+        q[0] = MAX_CONTINUOUS_ANGLE;
+        let mut fresh = MeasurementGuard::new(limits, MeasurementGuardSettings::default());
+        assert_eq!(fresh.check(&q, 0.01), Ok(()));
+        q[0] = MAX_CONTINUOUS_ANGLE - 1.0;
+        assert_eq!(fresh.check(&q, 0.01), Err(Implausible::Jump { joint: 0 }));
     }
 }

@@ -197,8 +197,10 @@ impl PpfcProblem {
     /// (14b) within `[position_min, position_max]` (rad, ±∞ for a continuous joint), velocities
     /// (14c) within `±velocity_max` (rad/s) and, when the parameters' `acceleration_limits` is on,
     /// the inputs within `±acceleration_max` (rad/s²); `jerk_max` is not used by the OCP. The
-    /// chain's own limits (what a controller's limit stage enforces) are unchanged. Allocates
-    /// the new bound vectors: a set-up call, not one per cycle.
+    /// chain's own limits are unchanged: a controller's limit stage and measurement checks keep
+    /// them, so to change the limits of a running controller use
+    /// [`crate::PpfcController::set_joint_limits`], which changes all three. Allocates the new
+    /// bound vectors: a set-up call, not one per cycle.
     ///
     /// # Errors
     /// [`PpfcError::InvalidParameter`] naming the table and joint for a wrong length, a NaN, an

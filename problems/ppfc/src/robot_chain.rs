@@ -35,16 +35,30 @@ impl RobotChain {
     /// # Errors
     /// [`PpfcError::InvalidParameter`] naming `robot.urdf`, the file and what is wrong (a file
     /// that cannot be read or parsed, a link that does not exist, an ambiguous chain with its
-    /// candidate leaves, invalid limits).
+    /// candidate leaves, invalid limits); naming `robot.base_link` or `robot.tip_link` for a link
+    /// other than the Panda's given without a URDF.
     pub fn load(robot: &RobotConfig) -> Result<(Chain, RobotChain), PpfcError> {
         let Some(file) = &robot.urdf else {
-            let chain = Chain::panda();
-            let chosen = if robot.base_link.is_some() || robot.tip_link.is_some() {
-                "the embedded Panda's links (the [robot] links apply to a URDF only)"
-            } else {
-                "the embedded Panda"
-            };
-            return Ok(Self::describe(chain, None, chosen.to_owned()));
+            for (field, given, panda) in [
+                ("robot.base_link", &robot.base_link, PANDA_BASE_LINK),
+                ("robot.tip_link", &robot.tip_link, PANDA_TIP_LINK),
+            ] {
+                if let Some(link) = given.as_deref().filter(|link| *link != panda) {
+                    return Err(PpfcError::InvalidParameter {
+                        field,
+                        reason: format!(
+                            "\"{link}\" given without a URDF: the embedded Panda's chain is \
+                             {PANDA_BASE_LINK} → {PANDA_TIP_LINK}; give the robot's URDF with \
+                             --robot or [robot] urdf"
+                        ),
+                    });
+                }
+            }
+            return Ok(Self::describe(
+                Chain::panda(),
+                None,
+                "the embedded Panda".to_owned(),
+            ));
         };
         let invalid = |e: KinematicsError| {
             let hint = match e {

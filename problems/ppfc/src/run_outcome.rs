@@ -3,6 +3,7 @@
 use serde::Serialize;
 
 use crate::metrics::RunMetrics;
+use crate::StopReason;
 
 /// How a run ended (`summary.json`'s `outcome`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -10,11 +11,12 @@ use crate::metrics::RunMetrics;
 pub enum RunOutcome {
     /// The end of the path was reached.
     Completed,
-    /// The stop rule fired and the controlled stop brought the robot to rest.
+    /// A stop rule other than the duration cap fired, and the controlled stop brought the robot
+    /// to rest.
     StoppedSafely,
     /// The stop rule fired, and the run ended before the robot was at rest.
     StoppedNotAtRest,
-    /// The run's duration cap ended it before the end of the path, with no stop-rule event.
+    /// `[run] max_duration` ran out before the end of the path (the controller then braked).
     DurationCap,
 }
 
@@ -23,9 +25,9 @@ impl RunOutcome {
     pub fn of(metrics: &RunMetrics) -> Self {
         match (metrics.path_completed, metrics.stop_reason) {
             (true, _) => Self::Completed,
+            (false, Some(StopReason::MaxDuration) | None) => Self::DurationCap,
             (false, Some(_)) if metrics.stopped_safely => Self::StoppedSafely,
             (false, Some(_)) => Self::StoppedNotAtRest,
-            (false, None) => Self::DurationCap,
         }
     }
 

@@ -136,21 +136,35 @@ impl StopReason {
             StopReason::SurfaceContact => {
                 "the nozzle came closer to the skin than [contact] min_layer_height".to_owned()
             }
-            StopReason::PathLost => format!(
-                "the tool left the path ([stop_rule] max_lateral_distance). Either the path \
-                 leaves what the robot can reach or follow at this speed, or h_p = {horizon} is \
-                 too short for these gains: over h_p·∆t = {:.0} ms the accelerations move the \
-                 predicted positions by ∝ t², so k_d d² weighs a lateral velocity by only \
-                 k_d·Σt_i² = {:.0} s²/m² against k_q̇‖q̇‖² = {}‖q̇‖². With Table I's gains \
-                 h_p ≥ 6 follows the default raster and h_p = 4 and 5 do not: lengthen the \
-                 horizon or raise k_d",
-                horizon as f64 * dt * 1e3,
-                parameters.k_d * (1..=horizon).map(|i| (i as f64 * dt).powi(2)).sum::<f64>(),
-                parameters.k_qdot,
-            ),
+            StopReason::PathLost => {
+                let leverage =
+                    parameters.k_d * (1..=horizon).map(|i| (i as f64 * dt).powi(2)).sum::<f64>();
+                let mut text = String::from(
+                    "the tool left the path ([stop_rule] max_lateral_distance): the path leaves \
+                     what the robot can reach or follow at this speed, or the controller's horizon \
+                     and gains do not hold the tool on it",
+                );
+                if horizon < SHORTEST_FOLLOWING_HORIZON {
+                    text.push_str(&format!(
+                        ". h_p = {horizon} is short: over h_p·∆t = {:.0} ms the accelerations move \
+                         the predicted positions by ∝ t², so k_d d² weighs a lateral velocity by \
+                         only k_d·Σt_i² = {leverage:.0} s²/m² against k_q̇‖q̇‖² = {}‖q̇‖² \
+                         (with Table I's gains h_p = 4 and 5 leave the default raster, h_p ≥ {} \
+                         follows it): lengthen the horizon or raise k_d",
+                        horizon as f64 * dt * 1e3,
+                        parameters.k_qdot,
+                        SHORTEST_FOLLOWING_HORIZON,
+                    ));
+                }
+                text
+            }
         }
     }
 }
+
+/// The shortest horizon that follows the default raster with Table I's gains (measured: h_p = 4
+/// and 5 leave it, 6 completes it with 0.70 mm positioning RMS).
+const SHORTEST_FOLLOWING_HORIZON: usize = 6;
 
 /// Applies a [`StopRule`] cycle by cycle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -308,6 +322,11 @@ mod tests {
         assert!(
             text.contains("h_p = 4") && text.contains("40 ms") && text.contains("= 240 s²/m²"),
             "{text}"
+        );
+        let long = StopReason::PathLost.explanation(&PpfcParameters::default());
+        assert!(
+            long.contains("reach") && !long.contains("h_p = 8"),
+            "{long}"
         );
         for bad in [0.0, -1.0, f64::NAN, 2.0] {
             let rule = StopRule {

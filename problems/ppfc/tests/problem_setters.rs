@@ -1,6 +1,9 @@
 //! Changing a built OCP without rebuilding it: its joint limits, and the cost of a chosen set of
 //! its named terms in one evaluation.
 
+#[path = "support/straight_controller.rs"]
+mod straight;
+
 use std::sync::Arc;
 
 use mpc_core::{Problem, TermSelection};
@@ -8,6 +11,7 @@ use mpc_kinematics::JointLimits;
 use mpc_kinematics::{Chain, PANDA_READY};
 use nalgebra::{Isometry3, Vector3};
 use ppfc::{CostTerm, DesiredPath, PpfcError, PpfcParameters, PpfcProblem};
+use straight::straight_controller;
 
 fn problem() -> PpfcProblem {
     let chain = Chain::panda().with_tool(Isometry3::translation(0.0, 0.0, 0.1));
@@ -169,4 +173,35 @@ fn a_selection_of_terms_is_their_sum_in_one_evaluation() {
         &mut scratch,
     );
     assert_eq!(pair, from_selection);
+}
+
+/// The controller's limits change together: a tighter velocity limit on one joint holds in
+/// every command the limit stage lets out, and the OCP's bounds move with it.
+#[test]
+fn a_controller_takes_new_joint_limits_in_its_ocp_limit_stage_and_guard() {
+    let mut controller = straight_controller(Chain::panda(), 200, 8);
+    let mut limits = controller.problem().chain().limits().clone();
+    let slow = 0.01;
+    for l in 0..7 {
+        limits.velocity_max[l] = slow;
+    }
+    controller.set_joint_limits(&limits).unwrap();
+    let n = 7;
+    let hp = controller.problem().horizon();
+    let linear = controller.problem().constraints().linear().unwrap();
+    assert_eq!(linear.upper()[hp * n], slow);
+    let mut q = PANDA_READY.to_vec();
+    let dt = controller.problem().parameters().dt;
+    for _ in 0..60 {
+        controller.step(&q, Some(0.8e-3)).unwrap();
+        for (l, v) in controller.command().iter().enumerate() {
+            assert!(v.abs() <= slow * (1.0 + 1e-12), "joint {l}: {v} rad/s");
+            q[l] += v * dt;
+        }
+    }
+    let mut bad = limits.clone();
+    bad.jerk_max[3] = -1.0;
+    let before = controller.problem().constraints().clone();
+    assert!(controller.set_joint_limits(&bad).is_err());
+    assert_eq!(controller.problem().constraints(), &before);
 }
