@@ -302,7 +302,11 @@ pub fn interval_violation(value: f64, lower: f64, upper: f64) -> f64 {
     (lower - value).max(value - upper).max(0.0)
 }
 
-fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), CoreError> {
+pub(crate) fn check_len(
+    what: &'static str,
+    expected: usize,
+    found: usize,
+) -> Result<(), CoreError> {
     if expected == found {
         Ok(())
     } else {
@@ -325,7 +329,7 @@ fn check_finite(what: &'static str, values: &[f64]) -> Result<(), CoreError> {
     }
 }
 
-fn check_interval(
+pub(crate) fn check_interval(
     what: &'static str,
     lower: &[f64],
     upper: &[f64],

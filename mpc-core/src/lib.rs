@@ -5,7 +5,8 @@
 //! - [`Problem`]: a nonlinear program in µ ∈ Rᵐ with cost and analytic gradient written into
 //!   caller-provided buffers, its [`Constraints`] (`lo ≤ µ ≤ hi`, `l ≤ A µ + c ≤ u`), and optional
 //!   capabilities: [`GaussNewton`] residuals, a [`Curvature`] matrix, named [`CostTerms`], the
-//!   [`StageStructure`] of an optimal control problem for Riccati solvers;
+//!   [`StageStructure`] of an optimal control problem for Riccati solvers, and
+//!   [`NonlinearConstraints`] `l ≤ g(µ) ≤ u` (with a [`JacobianPattern`] for sparse rows);
 //! - [`DiscreteModes`]: integers frozen during a solve and recomputed between solves, driven by
 //!   [`ModeLoop`], the paper's Algorithm 2 with a cycle guard;
 //! - [`Solver`]: `solve(problem, warm start, settings) → report`, with [`SolveStatus`],
@@ -21,8 +22,10 @@ mod capabilities;
 mod constraints;
 mod dense_matrix;
 mod error;
+mod jacobian_pattern;
 mod mode_loop;
 mod modes;
+mod nonlinear_constraints;
 mod problem;
 mod report;
 mod settings;
@@ -35,8 +38,10 @@ pub use capabilities::{CostTerms, Curvature, CurvatureKind, GaussNewton};
 pub use constraints::{interval_violation, Constraints, LinearConstraints};
 pub use dense_matrix::DenseMatrix;
 pub use error::CoreError;
+pub use jacobian_pattern::JacobianPattern;
 pub use mode_loop::{ModeLoop, ModeLoopReport, ModeLoopSettings, ModeLoopStop};
 pub use modes::DiscreteModes;
+pub use nonlinear_constraints::NonlinearConstraints;
 pub use problem::Problem;
 pub use report::SolveReport;
 pub use settings::{positive, SolverSettings};

@@ -1,6 +1,6 @@
 //! The required problem trait: a nonlinear program in a decision vector µ ∈ Rᵐ.
 
-use crate::{Constraints, CostTerms, Curvature, GaussNewton, StageStructure};
+use crate::{Constraints, CostTerms, Curvature, GaussNewton, NonlinearConstraints, StageStructure};
 
 /// A nonlinear program `min f(µ)` subject to [`Constraints`], with an analytic gradient.
 ///
@@ -10,8 +10,8 @@ use crate::{Constraints, CostTerms, Curvature, GaussNewton, StageStructure};
 /// is set through `&mut self` by the problem's own methods.
 ///
 /// Optional capabilities are discovered at run time: [`Problem::gauss_newton`],
-/// [`Problem::curvature`], [`Problem::cost_terms`] and [`Problem::stage_structure`] return `None`
-/// unless the problem offers them.
+/// [`Problem::curvature`], [`Problem::cost_terms`], [`Problem::stage_structure`] and
+/// [`Problem::nonlinear_constraints`] return `None` unless the problem offers them.
 ///
 /// # Allocation
 /// `cost` and `cost_gradient` must not allocate; `workspace` is where allocation happens.
@@ -84,6 +84,13 @@ pub trait Problem {
 
     /// The stage structure of an optimal control problem, if the problem offers it.
     fn stage_structure(&self) -> Option<&dyn StageStructure<Workspace = Self::Workspace>> {
+        None
+    }
+
+    /// Nonlinear constraints `l ≤ g(µ) ≤ u`, on top of [`Problem::constraints`].
+    fn nonlinear_constraints(
+        &self,
+    ) -> Option<&dyn NonlinearConstraints<Workspace = Self::Workspace>> {
         None
     }
 }

@@ -1,5 +1,6 @@
 //! The solver interface.
 
+use crate::constraints::check_interval;
 use crate::{CoreError, Problem, SolveReport, SolverSettings};
 
 /// A solver for [`Problem`]s: `solve(problem, warm start, settings) → report`.
@@ -20,8 +21,10 @@ pub trait Solver {
     /// Solves `problem` from the warm start in `mu`, writing the result back into `mu`.
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`] when `mu` does not have [`Problem::dimension`] entries;
-    /// [`CoreError::InvalidSetting`] for invalid settings.
+    /// [`CoreError::DimensionMismatch`] when `mu` does not have [`Problem::dimension`] entries
+    /// (or the nonlinear constraints' sides or Jacobian pattern not one per row);
+    /// [`CoreError::InvalidSetting`] for invalid settings; [`CoreError::NonFinite`] or
+    /// [`CoreError::EmptyInterval`] for a nonlinear row's sides (a NaN, `l > u`).
     fn solve<P: Problem>(
         &mut self,
         problem: &P,
@@ -62,6 +65,37 @@ pub fn check_solve_arguments<P: Problem>(
             index,
             value: mu[index],
         });
+    }
+    if let Some(nonlinear) = problem.nonlinear_constraints() {
+        let rows = nonlinear.constraint_count();
+        check_interval(
+            "nonlinear constraints",
+            nonlinear.lower(),
+            nonlinear.upper(),
+            rows,
+        )?;
+        if let Some(pattern) = nonlinear.jacobian_pattern() {
+            for (what, expected, found) in [
+                (
+                    "nonlinear constraint Jacobian pattern rows",
+                    rows,
+                    pattern.rows(),
+                ),
+                (
+                    "nonlinear constraint Jacobian pattern columns",
+                    dimension,
+                    pattern.cols(),
+                ),
+            ] {
+                if expected != found {
+                    return Err(CoreError::DimensionMismatch {
+                        what,
+                        expected,
+                        found,
+                    });
+                }
+            }
+        }
     }
     Ok(())
 }
