@@ -9,6 +9,11 @@
 //!
 //! Inequalities `g(x) ≥ 0` become rows `l ≤ A x ≤ u` of [`mpc_core::LinearConstraints`].
 //!
+//! [`nonlinear()`] holds the problems with nonlinear constraints, offered through
+//! [`Problem::nonlinear_constraints`] as rows `l ≤ g(x) ≤ u` (with their Jacobian and, for the
+//! Hessian of the Lagrangian, their curvature); their bounds and linear rows stay in
+//! [`Problem::constraints`]. [`all()`] keeps to bounds and linear rows.
+//!
 //! Some problems also carry their exact Hessian and, where the cost is a sum of squares, its
 //! Gauss-Newton residuals; [`HsProblem::offering`] chooses which of them the solvers see
 //! ([`Offer`]), so one problem runs with every curvature source. [`curvature`] adds HS-style
@@ -28,16 +33,35 @@
 //!         assert!((f - case.optimum_value()).abs() <= 1e-6 * case.optimum_value().abs().max(1.0));
 //!     }
 //! }
-//! assert!(hock_schittkowski::by_name("HS71").is_none(), "nonlinear constraints are not included");
+//! assert!(
+//!     hock_schittkowski::all().iter().all(|case| case.nonlinear_constraints().is_none()),
+//!     "all() keeps to bounds and linear constraints"
+//! );
+//! assert!(hock_schittkowski::all().iter().all(|case| case.name() != "HS71"));
+//!
+//! // The problems of the nonlinear part, most with rows `l ≤ g(x) ≤ u`: the published solution
+//! // is feasible.
+//! for case in hock_schittkowski::nonlinear() {
+//!     let Some(point) = case.optimum_point() else { continue };
+//!     assert!(case.constraints().max_violation(point) <= 1e-8, "{}", case.name());
+//!     if let Some(rows) = case.nonlinear_constraints() {
+//!         let mut values = vec![0.0; rows.constraint_count()];
+//!         rows.values(&mut (), point, &mut values);
+//!         assert!(rows.max_violation(&values) <= 1e-8, "{}", case.name());
+//!     }
+//! }
+//! assert_eq!(hock_schittkowski::by_name("HS71").unwrap().number(), 71);
 //! ```
 
 mod bounds;
 pub mod curvature;
 mod linear_equalities;
 mod linear_inequalities;
+mod nonlinear;
 
 use mpc_core::{
-    Constraints, Curvature, CurvatureKind, DenseMatrix, GaussNewton, LinearConstraints, Problem,
+    Constraints, Curvature, CurvatureKind, DenseMatrix, GaussNewton, LinearConstraints,
+    NonlinearConstraints, Problem,
 };
 
 /// The cost `f(x)` of a test problem.
@@ -48,6 +72,22 @@ type GradientFn = fn(&[f64], &mut [f64]);
 type HessianFn = fn(&[f64], &mut DenseMatrix);
 /// The residuals `r(x)` and their Jacobian `∂r/∂x` of a cost `½‖r‖² + c`.
 type ResidualFn = fn(&[f64], &mut [f64], &mut DenseMatrix);
+/// The values `g(x)` of the nonlinear rows, written into the second argument.
+type ValuesFn = fn(&[f64], &mut [f64]);
+/// The Jacobian `∂g/∂x` of the nonlinear rows, written into the (zeroed) second argument.
+type JacobianFn = fn(&[f64], &mut DenseMatrix);
+/// `Σᵢ wᵢ ∇²gᵢ(x)` for the weights `w` (second argument), added (both triangles) to the third.
+type WeightedHessianFn = fn(&[f64], &[f64], &mut DenseMatrix);
+
+/// The nonlinear rows `lower ≤ g(x) ≤ upper` of a problem.
+#[derive(Debug, Clone)]
+struct Nonlinear {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    values: ValuesFn,
+    jacobian: JacobianFn,
+    hessian: Option<WeightedHessianFn>,
+}
 
 /// The Gauss-Newton form `f = ½‖r‖² + offset` of a sum-of-squares cost.
 #[derive(Debug, Clone, Copy)]
@@ -81,6 +121,7 @@ pub struct HsProblem {
     gradient: GradientFn,
     hessian: Option<HessianFn>,
     residuals: Option<Residuals>,
+    nonlinear: Option<Nonlinear>,
     offer: Offer,
 }
 
@@ -98,6 +139,7 @@ impl HsProblem {
             gradient,
             hessian: None,
             residuals: None,
+            nonlinear: None,
             offer: Offer::Gradient,
         }
     }
@@ -149,6 +191,43 @@ impl HsProblem {
         self
     }
 
+    /// Adds the nonlinear rows `lower ≤ g(x) ≤ upper` (`lower = upper` for an equality, an infinite
+    /// side free) with their values and Jacobian.
+    fn nonlinear(
+        mut self,
+        lower: &[f64],
+        upper: &[f64],
+        values: ValuesFn,
+        jacobian: JacobianFn,
+    ) -> Self {
+        assert_eq!(
+            lower.len(),
+            upper.len(),
+            "one lower and one upper side per row"
+        );
+        assert!(
+            lower.iter().zip(upper).all(|(l, u)| l <= u),
+            "Hock–Schittkowski rows are consistent"
+        );
+        self.nonlinear = Some(Nonlinear {
+            lower: lower.to_vec(),
+            upper: upper.to_vec(),
+            values,
+            jacobian,
+            hessian: None,
+        });
+        self
+    }
+
+    /// Adds the curvature of the nonlinear rows: `Σᵢ wᵢ ∇²gᵢ(x)`, added to a matrix.
+    fn constraint_hessian(mut self, hessian: WeightedHessianFn) -> Self {
+        self.nonlinear
+            .as_mut()
+            .expect("the nonlinear rows come before their curvature")
+            .hessian = Some(hessian);
+        self
+    }
+
     /// Sets the published optimum.
     fn optimum(mut self, value: f64, point: Option<&[f64]>) -> Self {
         self.optimum_value = value;
@@ -171,7 +250,8 @@ impl HsProblem {
         &self.start
     }
 
-    /// The published optimal objective value `f(x*)`.
+    /// The published optimal objective value `f(x*)` (where [`nonlinear()`]'s problems refine
+    /// the printed digits, or depart from them as HS47 does, the problem's documentation says so).
     pub fn optimum_value(&self) -> f64 {
         self.optimum_value
     }
@@ -181,11 +261,18 @@ impl HsProblem {
         self.optimum_point.as_deref()
     }
 
+    /// Whether the problem has nonlinear rows (offered by [`Problem::nonlinear_constraints`]).
+    pub fn has_nonlinear_constraints(&self) -> bool {
+        self.nonlinear.is_some()
+    }
+
     /// The capabilities this problem can offer: always [`Offer::Gradient`], then
-    /// [`Offer::ExactHessian`] and [`Offer::GaussNewton`] where it has them.
+    /// [`Offer::ExactHessian`] (when it has the cost's Hessian and, with nonlinear rows, theirs)
+    /// and [`Offer::GaussNewton`] where it has them.
     pub fn offers(&self) -> Vec<Offer> {
         let mut offers = vec![Offer::Gradient];
-        if self.hessian.is_some() {
+        let rows_curvature = self.nonlinear.as_ref().is_none_or(|n| n.hessian.is_some());
+        if self.hessian.is_some() && rows_curvature {
             offers.push(Offer::ExactHessian);
         }
         if self.residuals.is_some() {
@@ -248,6 +335,88 @@ impl Problem for HsProblem {
 
     fn gauss_newton(&self) -> Option<&dyn GaussNewton<Workspace = ()>> {
         (self.offer == Offer::GaussNewton && self.residuals.is_some()).then_some(self as _)
+    }
+
+    fn nonlinear_constraints(&self) -> Option<&dyn NonlinearConstraints<Workspace = ()>> {
+        self.nonlinear.is_some().then_some(self as _)
+    }
+}
+
+impl NonlinearConstraints for HsProblem {
+    type Workspace = ();
+
+    fn constraint_count(&self) -> usize {
+        self.nonlinear.as_ref().map_or(0, |n| n.lower.len())
+    }
+
+    fn lower(&self) -> &[f64] {
+        self.nonlinear.as_ref().map_or(&[], |n| &n.lower)
+    }
+
+    fn upper(&self) -> &[f64] {
+        self.nonlinear.as_ref().map_or(&[], |n| &n.upper)
+    }
+
+    /// The values; NaN for arguments of the wrong size.
+    fn values(&self, _: &mut (), mu: &[f64], values: &mut [f64]) {
+        match &self.nonlinear {
+            Some(rows) if mu.len() == self.dimension() && values.len() == rows.lower.len() => {
+                (rows.values)(mu, values);
+            }
+            _ => values.fill(f64::NAN),
+        }
+    }
+
+    /// The values and the Jacobian; NaN for arguments of the wrong size.
+    fn values_jacobian(
+        &self,
+        workspace: &mut (),
+        mu: &[f64],
+        values: &mut [f64],
+        jacobian: &mut DenseMatrix,
+    ) {
+        let count = self.constraint_count();
+        match &self.nonlinear {
+            Some(rows)
+                if mu.len() == self.dimension()
+                    && values.len() == count
+                    && jacobian.rows() == count
+                    && jacobian.cols() == self.dimension() =>
+            {
+                self.values(workspace, mu, values);
+                jacobian.fill_zero();
+                (rows.jacobian)(mu, jacobian);
+            }
+            _ => {
+                values.fill(f64::NAN);
+                jacobian.as_mut_slice().fill(f64::NAN);
+            }
+        }
+    }
+
+    /// Adds `Σᵢ wᵢ ∇²gᵢ(µ)` where the problem has it (NaN everywhere for arguments of the wrong
+    /// size); `false`, adding nothing, where it has not.
+    fn add_weighted_hessian(
+        &self,
+        _: &mut (),
+        mu: &[f64],
+        weights: &[f64],
+        hessian: &mut DenseMatrix,
+    ) -> bool {
+        let m = self.dimension();
+        let Some(evaluate) = self.nonlinear.as_ref().and_then(|n| n.hessian) else {
+            return false;
+        };
+        if mu.len() == m
+            && weights.len() == self.constraint_count()
+            && hessian.rows() == m
+            && hessian.cols() == m
+        {
+            evaluate(mu, weights, hessian);
+        } else {
+            hessian.as_mut_slice().fill(f64::NAN);
+        }
+        true
     }
 }
 
@@ -319,7 +488,8 @@ fn set_symmetric(h: &mut DenseMatrix, i: usize, j: usize, value: f64) {
     h.set(j, i, value);
 }
 
-/// Every problem of the module, in the collection's order.
+/// Every problem of the module with bounds and linear constraints only, in the collection's order
+/// (the problems with nonlinear constraints are [`nonlinear()`]).
 pub fn all() -> Vec<HsProblem> {
     let mut problems = bounds::problems();
     problems.extend(linear_inequalities::problems());
@@ -328,10 +498,26 @@ pub fn all() -> Vec<HsProblem> {
     problems
 }
 
-/// The problem called `name` (e.g. `"HS21"`), if the module has it.
-pub fn by_name(name: &str) -> Option<HsProblem> {
-    all().into_iter().find(|p| p.name() == name)
+/// The problems with nonlinear constraints (and possibly bounds and linear rows), in the
+/// collection's order: HS6 to HS80, each with its constraints' Jacobian and curvature; with them
+/// HS9, whose only constraint is linear but whose cost is trigonometric (it belongs to the same
+/// part of the collection and is not in [`all()`]).
+pub fn nonlinear() -> Vec<HsProblem> {
+    let mut problems = nonlinear::problems();
+    problems.sort_by_key(HsProblem::number);
+    problems
 }
 
+/// The problem called `name` (e.g. `"HS21"` or `"HS71"`), from [`all()`] or [`nonlinear()`], if
+/// the module has it.
+pub fn by_name(name: &str) -> Option<HsProblem> {
+    all()
+        .into_iter()
+        .chain(nonlinear())
+        .find(|p| p.name() == name)
+}
+
+#[cfg(test)]
+mod nonlinear_tests;
 #[cfg(test)]
 mod tests;
