@@ -6,7 +6,7 @@
 set -euo pipefail
 
 out=book/src/generated
-cargo build --release
+cargo build --release --features panoc
 # Wherever cargo puts its builds (CARGO_TARGET_DIR, a configured target-dir, or ./target).
 target_dir=$(cargo metadata --format-version 1 --no-deps |
   python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
@@ -29,6 +29,7 @@ cmd() {
   rustc --version
 } >"$out/machine.txt"
 
+"$ppfc" simulate --print-config >book/src/default-config.toml
 "$ppfc" simulate --out ppfc-out | sed -n '/^Table I /,$p' >"$out/default-run.txt"
 cp ppfc-out/summary.json "$out/default-summary.json"
 
@@ -56,6 +57,17 @@ done
     python3 book/src/scripts/lateral_error.py "twisted-h$h"
   done
 } >"$out/twisted-lateral.txt"
+
+for h in 4 6 8 12; do
+  "$ppfc" simulate --config book/src/scripts/ideal-plant.toml --horizon "$h" --quiet --out "ideal-h$h" >/dev/null
+done
+{
+  for h in 4 6 8 12; do
+    echo "\$ python3 book/src/scripts/lateral_error.py ideal-h$h"
+    python3 book/src/scripts/lateral_error.py "ideal-h$h"
+    python3 -c 'import json, sys; s = json.load(open(sys.argv[1])); print("outcome:", s["outcome"], "after", s["cycles"], "cycles")' "ideal-h$h/summary.json"
+  done
+} >"$out/short-horizon-lateral.txt"
 
 "$ppfc" bench --horizons 8 --states 20 >"$out/bench-h8.txt" 2>&1
 
