@@ -1,12 +1,13 @@
 //! Constraints in the one general form `lo ≤ µ ≤ hi`, `l ≤ A µ + c ≤ u`.
 
-use crate::{CoreError, DenseMatrix};
+use crate::{CoreError, DenseMatrix, JacobianPattern};
 
 /// Linear two-sided constraints `l ≤ A µ + c ≤ u`.
 ///
-/// `A` is fixed during a solve; the offset `c` may change between solves (in the PPFC it is the free
-/// response of the prediction (2) from the measured state). Rows with `l = u` are equalities; an
-/// infinite `l` or `u` leaves that side free.
+/// `A` is fixed during a solve; the offset `c`, the sides and (for a set built with a structural
+/// pattern, [`LinearConstraints::with_pattern`]) the values of `A` may change between solves (in
+/// the PPFC the offset is the free response of the prediction (2) from the measured state). Rows
+/// with `l = u` are equalities; an infinite `l` or `u` leaves that side free.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearConstraints {
     matrix: DenseMatrix,
@@ -62,6 +63,102 @@ impl LinearConstraints {
             lower,
             upper,
         })
+    }
+
+    /// Builds `l ≤ A µ + c ≤ u` whose `A` may later change its values within `pattern`
+    /// ([`LinearConstraints::set_matrix`]): the structural nonzeros are those of `pattern` (an
+    /// entry of the pattern may be zero now and nonzero later), not the current nonzeros of `A`.
+    ///
+    /// # Errors
+    /// As [`LinearConstraints::new`]; [`CoreError::DimensionMismatch`] when `pattern` is not of
+    /// the size of `A`; [`CoreError::InvalidSetting`] for a nonzero of `A` outside `pattern`.
+    ///
+    /// # Example
+    /// ```
+    /// use mpc_core::{DenseMatrix, JacobianPattern, LinearConstraints};
+    /// // A corridor row re-linearised around each warm start: µ₀ + a µ₁ ≤ 1, with a changing.
+    /// let pattern = JacobianPattern::new(2, vec![vec![0, 1]])?;
+    /// let a = DenseMatrix::from_rows(&[&[1.0, 0.0]], 2)?;
+    /// let mut row = LinearConstraints::with_pattern(a, &pattern, vec![0.0], vec![f64::NEG_INFINITY], vec![1.0])?;
+    /// row.set_matrix(&DenseMatrix::from_rows(&[&[1.0, 2.0]], 2)?)?;
+    /// assert_eq!(row.row_value(0, &[1.0, 1.0]), 3.0);
+    /// assert!(row.set_matrix(&DenseMatrix::zeros(2, 2)).is_err());
+    /// # Ok::<(), mpc_core::CoreError>(())
+    /// ```
+    pub fn with_pattern(
+        matrix: DenseMatrix,
+        pattern: &JacobianPattern,
+        offset: Vec<f64>,
+        lower: Vec<f64>,
+        upper: Vec<f64>,
+    ) -> Result<Self, CoreError> {
+        let mut built = Self::new(matrix, offset, lower, upper)?;
+        check_len(
+            "linear constraint pattern rows",
+            built.rows(),
+            pattern.rows(),
+        )?;
+        check_len(
+            "linear constraint pattern columns",
+            built.matrix.cols(),
+            pattern.cols(),
+        )?;
+        built.row_starts.clear();
+        built.row_columns.clear();
+        built.row_values.clear();
+        for row in 0..pattern.rows() {
+            built.row_starts.push(built.row_columns.len());
+            built.row_columns.extend_from_slice(pattern.row(row));
+            built.row_values.resize(built.row_columns.len(), 0.0);
+        }
+        built.row_starts.push(built.row_columns.len());
+        let matrix = built.matrix.clone();
+        built.set_matrix(&matrix)?;
+        Ok(built)
+    }
+
+    /// Replaces the values of `A` (no allocation). Every nonzero must lie in the structural
+    /// pattern: the nonzeros `A` was built with ([`LinearConstraints::new`]) or the pattern given
+    /// to [`LinearConstraints::with_pattern`].
+    ///
+    /// # Errors
+    /// [`CoreError::DimensionMismatch`] for a matrix of another size, [`CoreError::NonFinite`]
+    /// for a non-finite entry, [`CoreError::InvalidSetting`] naming the first nonzero outside the
+    /// pattern; `A` is then unchanged.
+    pub fn set_matrix(&mut self, matrix: &DenseMatrix) -> Result<(), CoreError> {
+        check_len("linear constraint matrix rows", self.rows(), matrix.rows())?;
+        check_len(
+            "linear constraint matrix columns",
+            self.matrix.cols(),
+            matrix.cols(),
+        )?;
+        check_finite("linear constraint matrix", matrix.as_slice())?;
+        for row in 0..self.rows() {
+            let columns = &self.row_columns[self.row_starts[row]..self.row_starts[row + 1]];
+            let mut next = columns.iter().peekable();
+            for col in 0..matrix.cols() {
+                if next.peek() == Some(&&col) {
+                    next.next();
+                } else if matrix.get(row, col) != 0.0 {
+                    return Err(CoreError::InvalidSetting {
+                        field: "linear constraint matrix",
+                        reason: format!(
+                            "entry ({row}, {col}) = {} lies outside the row's structural pattern",
+                            matrix.get(row, col)
+                        ),
+                    });
+                }
+            }
+        }
+        self.matrix
+            .as_mut_slice()
+            .copy_from_slice(matrix.as_slice());
+        for row in 0..self.rows() {
+            for entry in self.row_starts[row]..self.row_starts[row + 1] {
+                self.row_values[entry] = matrix.get(row, self.row_columns[entry]);
+            }
+        }
+        Ok(())
     }
 
     /// Number of rows of `A`.

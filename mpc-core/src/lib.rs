@@ -19,6 +19,7 @@
 #![warn(missing_docs)]
 
 mod capabilities;
+mod constraint_row;
 mod constraints;
 mod dense_matrix;
 mod error;
@@ -35,6 +36,7 @@ mod status;
 mod term_selection;
 
 pub use capabilities::{CostTerms, Curvature, CurvatureKind, GaussNewton};
+pub use constraint_row::{ConstraintKind, ConstraintRow};
 pub use constraints::{interval_violation, Constraints, LinearConstraints};
 pub use dense_matrix::DenseMatrix;
 pub use error::CoreError;

@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use crate::SolveStatus;
+use crate::{ConstraintRow, SolveStatus};
 
 /// The report of one solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -14,8 +14,11 @@ pub struct SolveReport {
     /// First-order optimality residual at the returned iterate (∞-norm of the projected gradient
     /// or of the Lagrangian gradient, as the solver documents).
     pub optimality: f64,
-    /// Largest constraint violation at the returned iterate.
+    /// Largest constraint violation at the returned iterate (bounds, linear and nonlinear rows).
     pub max_violation: f64,
+    /// The most violated constraint at the returned iterate, when the violation exceeds the
+    /// solve's `constraint_tolerance` (solvers that do not track rows leave it `None`).
+    pub worst_constraint: Option<ConstraintRow>,
     /// Major iterations taken.
     pub iterations: usize,
     /// Cost-only evaluations.
@@ -34,6 +37,7 @@ impl SolveReport {
             cost: f64::NAN,
             optimality: f64::INFINITY,
             max_violation: f64::INFINITY,
+            worst_constraint: None,
             iterations: 0,
             cost_evaluations: 0,
             gradient_evaluations: 0,

@@ -15,6 +15,10 @@ pub enum SolveStatus {
     TimeLimit,
     /// The start could not be made feasible (the constraint set looks empty).
     InfeasibleStart,
+    /// The iterates stopped at a point that locally minimises the constraint violation without
+    /// satisfying the constraints (the nonlinear constraints look inconsistent near it);
+    /// [`crate::SolveReport::worst_constraint`] names the most violated row.
+    LocallyInfeasible,
     /// A non-finite cost or gradient, or a failed factorization, stopped the solver.
     NumericalFailure,
 }
@@ -45,6 +49,7 @@ impl fmt::Display for SolveStatus {
             SolveStatus::IterationLimit => "iteration limit",
             SolveStatus::TimeLimit => "time limit",
             SolveStatus::InfeasibleStart => "infeasible start",
+            SolveStatus::LocallyInfeasible => "locally infeasible",
             SolveStatus::NumericalFailure => "numerical failure",
         };
         f.write_str(text)
