@@ -446,6 +446,22 @@ impl ClarabelQp {
         }
     }
 
+    /// The last solve's multipliers `y` of the linear rows of the set it was given, in the sign
+    /// convention `∇f + B d = Σ_rows y_r a_r + (bound terms)` (`y_r > 0` when the lower side
+    /// holds the row, `< 0` for the upper side); `out` has one entry per row, zero for rows not
+    /// in the QP.
+    pub(crate) fn row_multipliers(&self, out: &mut [f64]) {
+        out.fill(0.0);
+        for (row, z) in self.layout.iter().zip(self.multipliers()) {
+            if row.index >= self.n {
+                out[row.index - self.n] += match row.side {
+                    Side::Upper => -z,
+                    Side::Lower => *z,
+                };
+            }
+        }
+    }
+
     /// `‖z‖∞` of the last solve's multipliers.
     pub(crate) fn multiplier_norm(&self) -> f64 {
         self.multipliers().iter().fold(0.0, |m, z| m.max(z.abs()))

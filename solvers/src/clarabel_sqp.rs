@@ -12,6 +12,8 @@ use crate::clarabel_qp::{subproblem_settings, ClarabelOutcome, ClarabelQp};
 use crate::curvature_model::CurvatureModel;
 use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
 use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
+use crate::merit_sqp::{MeritRules, MeritSqp};
+use crate::subproblem::ClarabelSubproblem;
 use crate::vectors::{all_finite, dot, norm_inf};
 use crate::{ClarabelSqpSettings, CurvatureSource};
 
@@ -104,6 +106,8 @@ pub struct ClarabelSqp {
     work: Vec<f64>,
     row_values: Vec<f64>,
     source: Option<CurvatureSource>,
+    /// The SQP for problems with nonlinear constraints.
+    nonlinear: Box<MeritSqp<ClarabelSubproblem>>,
 }
 
 impl Default for ClarabelSqp {
@@ -140,6 +144,10 @@ impl ClarabelSqp {
             work: Vec::new(),
             row_values: Vec::new(),
             source: None,
+            nonlinear: Box::new(MeritSqp::new(
+                ClarabelSubproblem::new(subproblem_settings(1e-10, 100)),
+                ClarabelSubproblem::new(subproblem_settings(1e-10, 100)),
+            )),
         }
     }
 
@@ -171,6 +179,24 @@ impl ClarabelSqp {
     /// The curvature source of the last solve (`None` before the first solve).
     pub fn curvature_source(&self) -> Option<CurvatureSource> {
         self.source
+    }
+
+    /// The multipliers of the nonlinear constraints at the iterate the last solve returned, as
+    /// [`crate::PgSqp::nonlinear_multipliers`] (empty when the problem has none).
+    pub fn nonlinear_multipliers(&self) -> &[f64] {
+        self.nonlinear.nonlinear_multipliers()
+    }
+
+    /// The multipliers of the linear rows at the iterate the last solve of a problem with
+    /// nonlinear constraints returned, in the same convention as the nonlinear ones.
+    pub fn linear_multipliers(&self) -> &[f64] {
+        self.nonlinear.linear_multipliers()
+    }
+
+    /// Iterations of the last solve whose step came from the elastic QP, as
+    /// [`crate::PgSqp::elastic_steps`].
+    pub fn elastic_steps(&self) -> usize {
+        self.nonlinear.elastic_steps()
     }
 
     /// How many times a Clarabel solver has been constructed (data updates reuse it while the
@@ -256,6 +282,31 @@ impl Solver for ClarabelSqp {
         settings: &SolverSettings,
     ) -> Result<SolveReport, CoreError> {
         check_solve_arguments(problem, mu, settings)?;
+        if problem.nonlinear_constraints().is_some() {
+            let qp_settings = subproblem_settings(
+                self.settings.qp_tolerance.min(0.1 * settings.tolerance),
+                self.settings.max_qp_iterations,
+            );
+            let (qp, elastic) = self.nonlinear.subproblems_mut();
+            qp.set_settings(qp_settings.clone());
+            elastic.set_settings(qp_settings);
+            let rules = MeritRules {
+                line_search: self.settings.line_search,
+                curvature: self.settings.curvature,
+                penalty_factor: self.settings.penalty_factor,
+            };
+            let report = self.nonlinear.solve(
+                problem,
+                workspace,
+                mu,
+                settings,
+                &rules,
+                1e-12,
+                self.settings.max_projection_iterations,
+            );
+            self.source = self.nonlinear.curvature_source();
+            return report;
+        }
         let start = Instant::now();
         let set = problem.constraints();
         let n = problem.dimension();

@@ -315,6 +315,12 @@ impl CurvatureModel {
         }
     }
 
+    /// Sizes the reduced-Hessian buffers for `rows` linear rows instead of the problem's own
+    /// (the linearised set of a problem with nonlinear constraints has more).
+    pub(crate) fn set_linear_rows(&mut self, rows: usize) {
+        self.active_set.resize(self.n, rows);
+    }
+
     /// The source chosen by the last [`CurvatureModel::prepare`].
     pub(crate) fn source(&self) -> CurvatureSource {
         self.source
@@ -395,6 +401,12 @@ impl CurvatureModel {
         } else {
             self.matrix.as_slice()
         }
+    }
+
+    /// The curvature matrix `B` to add to (the constraints' curvature, for the Hessian of the
+    /// Lagrangian), for the sources that evaluate it (not BFGS).
+    pub(crate) fn matrix_mut(&mut self) -> &mut DenseMatrix {
+        &mut self.matrix
     }
 
     /// The matrix factored by the last successful [`CurvatureModel::factor`], before its shift:

@@ -265,6 +265,16 @@ impl DualActiveSetQp {
 
     /// The active-set loop from the unconstrained minimiser in `x`.
     fn run(&mut self, hessian: QpHessian<'_>) -> Result<(), QpError> {
+        // A row without nonzeros constrains nothing, but one whose interval excludes 0 (a
+        // linearisation whose gradient vanishes, say) cannot be satisfied by any x.
+        let zero_row_excludes_origin = (0..self.rows).any(|row| {
+            let (lower, upper) = (self.row_lower[row], self.row_upper[row]);
+            let tolerance = self.feasibility_tolerance * (1.0 + lower.abs().min(upper.abs()));
+            self.row_norms[row] == 0.0 && (lower > tolerance || upper < -tolerance)
+        });
+        if zero_row_excludes_origin {
+            return Err(QpError::Infeasible);
+        }
         self.active.clear();
         self.status.fill(NOT_ACTIVE);
         self.iterations = 0;
@@ -531,6 +541,25 @@ impl DualActiveSetQp {
         for i in position..q - 1 {
             self.multipliers[i] = self.multipliers[i + 1];
         }
+    }
+
+    /// The last solve's multipliers `y` of the linear rows, in the sign convention
+    /// `g + H x = Σ_rows y_r c_r + (bound terms)` (`y_r > 0` when the lower side is active,
+    /// `< 0` for the upper side, zero when inactive); `out` has one entry per row.
+    pub(crate) fn row_multipliers(&self, out: &mut [f64]) {
+        out.fill(0.0);
+        for (position, active) in self.active.iter().enumerate() {
+            if active.index >= self.n {
+                out[active.index - self.n] = self.multipliers[position] * active.sign;
+            }
+        }
+    }
+
+    /// `‖λ‖∞` of the last solve's multipliers (0 when nothing is active).
+    pub(crate) fn multiplier_norm(&self) -> f64 {
+        self.multipliers[..self.active.len()]
+            .iter()
+            .fold(0.0, |m, l| m.max(l.abs()))
     }
 
     /// First-order residual at `x = 0` of the problem whose gradient is `gradient`, with the

@@ -1,6 +1,6 @@
 //! A problem wrapper whose gradient is a finite difference of the wrapped problem's cost.
 
-use mpc_core::{Constraints, CoreError, DiscreteModes, Problem};
+use mpc_core::{Constraints, CoreError, DenseMatrix, DiscreteModes, NonlinearConstraints, Problem};
 
 use crate::difference_stencil::{Formula, Stencil};
 
@@ -46,7 +46,10 @@ impl FiniteDifferenceScheme {
 ///
 /// # Capabilities
 /// It forwards [`Problem::constraints`] and, when the wrapped problem has them, [`DiscreteModes`]
-/// (so mode loops drive a wrapped problem as they drive the original). It offers no Gauss-Newton
+/// (so mode loops drive a wrapped problem as they drive the original). When the wrapped problem
+/// has [`NonlinearConstraints`], so does the wrapper: their values are the wrapped problem's and
+/// their Jacobian is the same difference quotient of those values, column by column (the wrapped
+/// problem's Jacobian and constraint curvature are never used). It offers no Gauss-Newton
 /// residuals, curvature or cost terms — solvers fall back to quasi-Newton (BFGS) curvature, the
 /// finite-difference baseline of the paper.
 ///
@@ -100,6 +103,8 @@ pub struct FiniteDifference<P> {
 pub struct FiniteDifferenceWorkspace<W> {
     inner: W,
     perturbed: Vec<f64>,
+    /// The nonlinear constraints' values at a perturbed point.
+    perturbed_values: Vec<f64>,
 }
 
 impl<W> FiniteDifferenceWorkspace<W> {
@@ -173,9 +178,14 @@ impl<P: Problem> Problem for FiniteDifference<P> {
     }
 
     fn workspace(&self) -> Self::Workspace {
+        let rows = self
+            .inner
+            .nonlinear_constraints()
+            .map_or(0, |c| c.constraint_count());
         FiniteDifferenceWorkspace {
             inner: self.inner.workspace(),
             perturbed: vec![0.0; self.inner.dimension()],
+            perturbed_values: vec![0.0; rows],
         }
     }
 
@@ -193,14 +203,13 @@ impl<P: Problem> Problem for FiniteDifference<P> {
         mu: &[f64],
         gradient: &mut [f64],
     ) -> f64 {
-        let FiniteDifferenceWorkspace { inner, perturbed } = workspace;
+        let FiniteDifferenceWorkspace {
+            inner, perturbed, ..
+        } = workspace;
         let cost = self.inner.cost(inner, mu);
         perturbed.clear();
         perturbed.extend_from_slice(mu);
-        let formula = match self.scheme {
-            FiniteDifferenceScheme::Forward => Formula::Forward,
-            FiniteDifferenceScheme::Central => Formula::Central,
-        };
+        let formula = self.formula();
         let constraints = self.inner.constraints();
         let bounds = constraints.lower().iter().zip(constraints.upper());
         for (i, (g, (lower, upper))) in gradient.iter_mut().zip(bounds).enumerate() {
@@ -224,6 +233,107 @@ impl<P: Problem> Problem for FiniteDifference<P> {
             };
         }
         cost
+    }
+
+    fn nonlinear_constraints(
+        &self,
+    ) -> Option<&dyn NonlinearConstraints<Workspace = Self::Workspace>> {
+        self.inner.nonlinear_constraints().map(|_| self as _)
+    }
+}
+
+impl<P> FiniteDifference<P> {
+    fn formula(&self) -> Formula {
+        match self.scheme {
+            FiniteDifferenceScheme::Forward => Formula::Forward,
+            FiniteDifferenceScheme::Central => Formula::Central,
+        }
+    }
+}
+
+impl<P: Problem> NonlinearConstraints for FiniteDifference<P> {
+    type Workspace = FiniteDifferenceWorkspace<P::Workspace>;
+
+    fn constraint_count(&self) -> usize {
+        self.inner
+            .nonlinear_constraints()
+            .map_or(0, |c| c.constraint_count())
+    }
+
+    fn lower(&self) -> &[f64] {
+        self.inner
+            .nonlinear_constraints()
+            .map_or(&[], |c| c.lower())
+    }
+
+    fn upper(&self) -> &[f64] {
+        self.inner
+            .nonlinear_constraints()
+            .map_or(&[], |c| c.upper())
+    }
+
+    fn row_name(&self, row: usize) -> Option<&str> {
+        self.inner.nonlinear_constraints()?.row_name(row)
+    }
+
+    fn values(&self, workspace: &mut Self::Workspace, mu: &[f64], values: &mut [f64]) {
+        if let Some(constraints) = self.inner.nonlinear_constraints() {
+            constraints.values(&mut workspace.inner, mu, values);
+        }
+    }
+
+    /// The values of the wrapped constraints and the difference quotient of them along each
+    /// component of µ, with the stencils (and bounds handling) of the gradient.
+    fn values_jacobian(
+        &self,
+        workspace: &mut Self::Workspace,
+        mu: &[f64],
+        values: &mut [f64],
+        jacobian: &mut DenseMatrix,
+    ) {
+        let Some(constraints) = self.inner.nonlinear_constraints() else {
+            return;
+        };
+        let FiniteDifferenceWorkspace {
+            inner,
+            perturbed,
+            perturbed_values,
+        } = workspace;
+        constraints.values(inner, mu, values);
+        perturbed.clear();
+        perturbed.extend_from_slice(mu);
+        let bounds = self.inner.constraints();
+        for (i, &x) in mu.iter().enumerate() {
+            let step = self.step * x.abs().max(1.0);
+            let stencil = Stencil::new(
+                self.formula(),
+                x,
+                bounds.lower()[i],
+                bounds.upper()[i],
+                step,
+                true,
+            );
+            let column = jacobian.column_mut(i);
+            let Some(stencil) = stencil else {
+                column.fill(0.0);
+                continue;
+            };
+            for (c, v) in column.iter_mut().zip(values.iter()) {
+                *c = if stencil.centre_weight() == 0.0 {
+                    0.0
+                } else {
+                    stencil.centre_weight() * v
+                };
+            }
+            for (point, weight) in stencil.nodes() {
+                perturbed[i] = point;
+                constraints.values(inner, perturbed, perturbed_values);
+                for (c, v) in column.iter_mut().zip(perturbed_values.iter()) {
+                    *c += weight * v;
+                }
+            }
+            perturbed[i] = x;
+        }
     }
 }
 

@@ -79,6 +79,7 @@ mod check_support;
 #[cfg(test)]
 mod check_test_problem;
 mod comparison;
+mod constraint_check;
 mod curvature_check;
 mod difference_stencil;
 mod finite_difference;
@@ -86,6 +87,7 @@ mod gauss_newton_check;
 mod gradient_check;
 
 pub use comparison::{ComponentError, Discrepancy, EntryError};
+pub use constraint_check::{check_constraint_jacobian, ConstraintCheckReport};
 pub use curvature_check::{check_curvature, CurvatureCheckReport};
 pub use finite_difference::{FiniteDifference, FiniteDifferenceScheme, FiniteDifferenceWorkspace};
 pub use gauss_newton_check::{check_gauss_newton, GaussNewtonCheckReport};
@@ -105,11 +107,14 @@ mod clarabel_sqp_settings;
 mod curvature_model;
 mod dual_active_set_qp;
 mod line_search;
+mod linearized_constraints;
+mod merit_sqp;
 mod pg_sqp;
 mod pg_sqp_settings;
 mod riccati;
 mod solver_kind;
 mod stage_step;
+mod subproblem;
 #[cfg(test)]
 mod test_problems;
 mod vectors;

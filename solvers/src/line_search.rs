@@ -149,11 +149,24 @@ pub(crate) fn backtrack(
     settings: &LineSearchSettings,
     value: f64,
     slope: f64,
+    trial: impl FnMut(f64) -> f64,
+) -> LineSearchOutcome {
+    backtrack_within(settings, value, slope, 0.0, trial)
+}
+
+/// [`backtrack`] with `extra` (`≥ 0`, in the units of `φ`) added to the rounding allowance: the
+/// noise a merit function carries from an inexact subproblem (an interior-point QP's constraint
+/// values are only accurate to its tolerance).
+pub(crate) fn backtrack_within(
+    settings: &LineSearchSettings,
+    value: f64,
+    slope: f64,
+    extra: f64,
     mut trial: impl FnMut(f64) -> f64,
 ) -> LineSearchOutcome {
     let mut step = 1.0;
     let mut any_finite = false;
-    let allowance = noise_allowance(settings, value);
+    let allowance = noise_allowance(settings, value) + extra;
     for _ in 0..settings.max_trials {
         let trial_value = trial(step);
         if trial_value.is_finite() {

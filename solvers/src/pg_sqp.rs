@@ -11,7 +11,9 @@ use mpc_core::{
 use crate::curvature_model::CurvatureModel;
 use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
 use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
+use crate::merit_sqp::{MeritRules, MeritSqp};
 use crate::stage_step::{step_is_feasible, StageStep};
+use crate::subproblem::DualSubproblem;
 use crate::vectors::{all_finite, dot, norm_inf};
 use crate::{CurvatureChoice, CurvatureSource, PgSqpSettings};
 
@@ -118,6 +120,8 @@ pub struct PgSqp {
     /// Whether the next direction reuses the Riccati factors.
     reuse_factors: bool,
     reused_factorisations: usize,
+    /// The SQP for problems with nonlinear constraints.
+    nonlinear: Box<MeritSqp<DualSubproblem>>,
 }
 
 impl Default for PgSqp {
@@ -151,6 +155,10 @@ impl PgSqp {
             riccati_direction: false,
             reuse_factors: false,
             reused_factorisations: 0,
+            nonlinear: Box::new(MeritSqp::new(
+                DualSubproblem::new(1e-12, 1000),
+                DualSubproblem::new(1e-12, 1000),
+            )),
         }
     }
 
@@ -183,6 +191,33 @@ impl PgSqp {
     /// before evaluating the problem).
     pub fn curvature_source(&self) -> Option<CurvatureSource> {
         self.source
+    }
+
+    /// The multipliers of the nonlinear constraints at the iterate the last solve returned (from
+    /// its last QP; empty when the problem has none), in the convention `∇f = Σ yᵢ∇gᵢ + …` of
+    /// the Lagrangian `f − yᵀg`: `yᵢ > 0` where the lower side `lᵢ` holds, `yᵢ < 0` where the
+    /// upper side does, `0` for an inactive row.
+    pub fn nonlinear_multipliers(&self) -> &[f64] {
+        self.nonlinear.nonlinear_multipliers()
+    }
+
+    /// The multipliers of the linear rows at the iterate the last solve of a problem with
+    /// nonlinear constraints returned, in the same convention as the nonlinear ones.
+    pub fn linear_multipliers(&self) -> &[f64] {
+        self.nonlinear.linear_multipliers()
+    }
+
+    /// Iterations of the last solve (of a problem with nonlinear constraints) whose linearised
+    /// constraints were inconsistent, so that the step came from the elastic QP (feasibility
+    /// restoration).
+    pub fn elastic_steps(&self) -> usize {
+        self.nonlinear.elastic_steps()
+    }
+
+    /// Second-order corrections taken in the last solve (of a problem with nonlinear
+    /// constraints).
+    pub fn second_order_corrections(&self) -> usize {
+        self.nonlinear.corrections()
     }
 
     /// Whether the last solve had its Riccati steps on (the problem's stage structure); the
@@ -359,6 +394,31 @@ impl Solver for PgSqp {
         settings: &SolverSettings,
     ) -> Result<SolveReport, CoreError> {
         check_solve_arguments(problem, mu, settings)?;
+        if problem.nonlinear_constraints().is_some() {
+            let (qp, elastic) = self.nonlinear.subproblems_mut();
+            for subproblem in [qp, elastic] {
+                subproblem.configure(
+                    self.settings.qp_feasibility_tolerance,
+                    self.settings.max_qp_iterations,
+                );
+            }
+            let rules = MeritRules {
+                line_search: self.settings.line_search,
+                curvature: self.settings.curvature,
+                penalty_factor: self.settings.penalty_factor,
+            };
+            let report = self.nonlinear.solve(
+                problem,
+                workspace,
+                mu,
+                settings,
+                &rules,
+                self.settings.qp_feasibility_tolerance,
+                self.settings.max_qp_iterations,
+            );
+            self.source = self.nonlinear.curvature_source();
+            return report;
+        }
         let start = Instant::now();
         let set = problem.constraints();
         let n = problem.dimension();

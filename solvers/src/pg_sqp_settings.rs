@@ -42,6 +42,15 @@ pub struct PgSqpSettings {
     /// reuse off. Unitless, in `[0, 1)`. Default `0.1`.
     #[serde(default = "factor_reuse_default")]
     pub factor_reuse: f64,
+    /// `ρ > 0` in the penalty update `ν ← max(ν, ρ · ‖y‖∞)` of the ℓ1 merit `f + ν · ‖violation‖₁`
+    /// used for problems with nonlinear constraints (`y` the QP multipliers; `ρ > 1` makes the
+    /// merit exact). Unitless. Default `2`.
+    #[serde(default = "penalty_factor_default")]
+    pub penalty_factor: f64,
+}
+
+fn penalty_factor_default() -> f64 {
+    2.0
 }
 
 fn stage_structure_default() -> bool {
@@ -61,6 +70,7 @@ impl Default for PgSqpSettings {
             qp_feasibility_tolerance: 1e-12,
             stage_structure: true,
             factor_reuse: factor_reuse_default(),
+            penalty_factor: penalty_factor_default(),
         }
     }
 }
@@ -102,6 +112,12 @@ impl PgSqpSettings {
         self
     }
 
+    /// Sets [`PgSqpSettings::penalty_factor`].
+    pub fn with_penalty_factor(mut self, penalty_factor: f64) -> Self {
+        self.penalty_factor = penalty_factor;
+        self
+    }
+
     /// Checks every field.
     ///
     /// # Errors
@@ -121,6 +137,7 @@ impl PgSqpSettings {
                 reason: format!("must be in [0, 1), got {}", self.factor_reuse),
             });
         }
+        positive("penalty_factor", self.penalty_factor)?;
         positive("qp_feasibility_tolerance", self.qp_feasibility_tolerance)
     }
 }

@@ -4,7 +4,8 @@
 //! A case draws a random problem instance and point from its seed (for problems with
 //! [`DiscreteModes`], also a random mode assignment, see [`random_modes`]), then runs
 //! [`check_point`]: [`check_gradient`] with its per-term checks, and [`check_gauss_newton`] /
-//! [`check_curvature`] where the problem offers those capabilities. A failure is a message
+//! [`check_curvature`] / [`check_constraint_jacobian`] where the problem offers those
+//! capabilities. A failure is a message
 //! naming the case, the sample (seed), the point, and — through the checkers' reports — the
 //! faulty term and component.
 //!
@@ -35,7 +36,10 @@
 //! implement [`GradientCase`] directly and call [`check_point`].
 
 use mpc_core::{Constraints, DiscreteModes, Problem};
-use mpc_solvers::{check_curvature, check_gauss_newton, check_gradient, GradientCheckOptions};
+use mpc_solvers::{
+    check_constraint_jacobian, check_curvature, check_gauss_newton, check_gradient,
+    GradientCheckOptions,
+};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -103,7 +107,7 @@ impl<P: Problem> GradientCase for ProblemCase<P> {
 }
 
 /// Runs every check `problem` offers at `mu`: the gradient (with its cost terms), the
-/// Gauss-Newton residuals and the curvature.
+/// Gauss-Newton residuals, the curvature and the nonlinear constraints' Jacobian.
 ///
 /// # Errors
 /// The reports of the failing checks (each names its term and component), or the checker's
@@ -126,6 +130,11 @@ pub fn check_point<P: Problem>(
     }
     let curvature = check_curvature(problem, workspace, mu, options).map_err(|e| e.to_string())?;
     if let Some(report) = curvature.filter(|r| !r.passed) {
+        failures.push(report.to_string());
+    }
+    let constraints =
+        check_constraint_jacobian(problem, workspace, mu, options).map_err(|e| e.to_string())?;
+    if let Some(report) = constraints.filter(|r| !r.passed) {
         failures.push(report.to_string());
     }
     if failures.is_empty() {
@@ -207,11 +216,15 @@ fn rosenbrock_case(
     })
 }
 
-/// Every registered case: all Hock–Schittkowski problems and Rosenbrock variants (the robot and
-/// tutorial problems are added here by their authors, one line each).
+/// Every registered case: all Hock–Schittkowski problems (with and without nonlinear
+/// constraints) and Rosenbrock variants (the robot and tutorial problems are added here by their
+/// authors, one line each).
 pub fn registry() -> Vec<Box<dyn GradientCase>> {
     let mut cases: Vec<Box<dyn GradientCase>> = Vec::new();
-    for problem in hock_schittkowski::all() {
+    for problem in hock_schittkowski::all()
+        .into_iter()
+        .chain(hock_schittkowski::nonlinear())
+    {
         cases.push(Box::new(hock_schittkowski_case(problem)));
     }
     cases.push(Box::new(rosenbrock_case(
