@@ -1,7 +1,8 @@
 //! Criterion benchmarks of the PPFC's OCP on states recorded along the default scenario's closed
 //! loop: cost, cost + gradient (analytic, central finite differences), cost + gradient +
 //! Gauss-Newton curvature (what the SQP solvers evaluate per iteration) and one full OCP solve
-//! (Algorithm 2 included) for every solver, horizon and gradient.
+//! (Algorithm 2 included) for every solver, horizon and gradient; and the full solve at h_p = 8
+//! with the tool-tilt cone on (α_max = 1°, a nonlinear row per stage) for every solver.
 //!
 //! Each benchmark cycles through the recorded states, one state per iteration. Run with
 //! `cargo bench -p mpc-benches` (filter with e.g. `-- solve/pg-sqp`); nothing is asserted.
@@ -14,15 +15,29 @@ use criterion::{criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Cr
 use mpc_benches::{Fixture, HorizonStates};
 use mpc_core::{Curvature, DenseMatrix, DiscreteModes, ModeLoop, Problem};
 use mpc_solvers::{FiniteDifference, FiniteDifferenceScheme};
-use ppfc::bench::{BenchSolver, GradientKind};
+use ppfc::bench::{BenchOptions, BenchSolver, GradientKind};
 
 const HORIZONS: [usize; 4] = [4, 8, 16, 32];
 const STATES: usize = 16;
+/// Horizon and half-angle α_max (degrees) of the tool-tilt-cone case.
+const TILT_CONE_HORIZON: usize = 8;
+const TILT_CONE_DEG: f64 = 1.0;
 
 fn fixture() -> Fixture {
     match Fixture::new(&HORIZONS, STATES) {
         Ok(fixture) => fixture,
         Err(error) => panic!("cannot record the benchmark states: {error}"),
+    }
+}
+
+fn tilt_cone_fixture() -> Fixture {
+    let options = BenchOptions {
+        tilt_cone_deg: Some(TILT_CONE_DEG),
+        ..BenchOptions::default()
+    };
+    match Fixture::with_options(&options, &[TILT_CONE_HORIZON], STATES) {
+        Ok(fixture) => fixture,
+        Err(error) => panic!("cannot record the tilt-cone benchmark states: {error}"),
     }
 }
 
@@ -185,10 +200,36 @@ fn solves(c: &mut Criterion, fixture: &Fixture) {
     group.finish();
 }
 
+/// Full solves with the tool-tilt cone on (a nonlinear row per stage), analytic gradients.
+fn tilt_cone_solves(c: &mut Criterion, fixture: &Fixture) {
+    let mut group = c.benchmark_group("solve-tilt-cone");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(3));
+    for states in &fixture.horizons {
+        for &solver in BenchSolver::ALL {
+            let id = BenchmarkId::new(
+                format!("{solver}/{}", GradientKind::Analytic),
+                states.horizon,
+            );
+            bench_solves(
+                &mut group,
+                id,
+                states.problems.clone(),
+                states,
+                solver,
+                fixture,
+            );
+        }
+    }
+    group.finish();
+}
+
 fn benches(c: &mut Criterion) {
     let fixture = fixture();
     evaluations(c, &fixture);
     solves(c, &fixture);
+    tilt_cone_solves(c, &tilt_cone_fixture());
 }
 
 criterion_group!(ppfc_ocp, benches);

@@ -36,7 +36,20 @@ impl Fixture {
     /// [`BenchError::InvalidOption`] for no horizon, [`BenchError::TooFewCycles`] for a recording
     /// of fewer than two cycles; what a recording returns.
     pub fn new(horizons: &[usize], states: usize) -> Result<Self, BenchError> {
-        let options = BenchOptions::default();
+        Self::with_options(&BenchOptions::default(), horizons, states)
+    }
+
+    /// As [`Fixture::new`] on the scenario `options` describe (its `--config`, `--seed` and
+    /// `--tilt-cone-deg`; its horizons and state count are not used).
+    ///
+    /// # Errors
+    /// As [`Fixture::new`], and an invalid option or scenario.
+    pub fn with_options(
+        options: &BenchOptions,
+        horizons: &[usize],
+        states: usize,
+    ) -> Result<Self, BenchError> {
+        options.validate()?;
         let mut settings = None;
         let mut prepared = Vec::with_capacity(horizons.len());
         for &horizon in horizons {

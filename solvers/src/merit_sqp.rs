@@ -384,17 +384,23 @@ impl<Q: SubproblemQp> MeritSqp<Q> {
                     break SolveStatus::LocallyInfeasible;
                 }
             }
+            // The penalty must also make the step a descent direction of the merit when it
+            // predicts less violation (Nocedal & Wright (18.36)):
+            // ν ≥ (∇fᵀd + ½dᵀBd) / ((1 − ρ)(V − V_lin)) with ρ = 0.1.
+            // (The elastic QP minimises the merit's model at its own penalty already.)
+            let predicted_reduction = current - linearized_violation;
+            if predicted_reduction > 0.0 && report.optimality.is_finite() {
+                let model = dot(&self.gradient, &self.step) + 0.5 * self.curvature_along_step();
+                penalty = penalty
+                    .max(model / (0.9 * predicted_reduction))
+                    .min(MAX_PENALTY.max(penalty));
+            }
             let merit = cost + penalty * current;
-            let slope =
-                dot(&self.gradient, &self.step) - penalty * (current - linearized_violation);
+            let slope = dot(&self.gradient, &self.step) - penalty * predicted_reduction;
             // The merit's noise from an inexact QP: each row's value may be off by its accuracy.
-            let qp_noise = penalty * (p + r) as f64 * self.qp.row_accuracy();
+            let qp_noise = penalty * p as f64 * self.qp.row_accuracy();
             if slope.is_nan() || slope > noise_allowance(&rules.line_search, merit) + qp_noise {
-                break if feasible {
-                    SolveStatus::Stalled
-                } else {
-                    SolveStatus::LocallyInfeasible
-                };
+                break SolveStatus::Stalled;
             }
             let full = self.merit_at(problem, nonlinear, workspace, mu, 1.0, penalty);
             report.cost_evaluations += 1;
@@ -468,6 +474,19 @@ impl<Q: SubproblemQp> MeritSqp<Q> {
             status => status,
         };
         Ok(self.finish(report, set, nonlinear, mu, cost, settings, start))
+    }
+
+    /// `dᵀ(B + δI)d` of the current step with the factored curvature model.
+    fn curvature_along_step(&self) -> f64 {
+        let n = self.step.len();
+        let matrix = self.curvature.factored_matrix();
+        let quadratic: f64 = (0..n)
+            .map(|col| {
+                let column = &matrix[col * n..(col + 1) * n];
+                self.step[col] * dot(column, &self.step)
+            })
+            .sum();
+        quadratic + self.curvature.shift() * dot(&self.step, &self.step)
     }
 
     /// `‖Σᵢ sᵢ ∇gᵢ‖∞` over the violated nonlinear rows (`sᵢ = −1` below `lᵢ`, `+1` above `uᵢ`):

@@ -71,6 +71,7 @@ mod soak;
 mod stop_rule;
 mod surface_contact;
 mod surface_shift;
+mod tilt_cone;
 mod workspace;
 
 pub mod bench;
@@ -105,7 +106,7 @@ pub use problem::{check_joint_count, PpfcProblem, MAX_JOINTS, MAX_VARIABLES};
 pub use reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
 pub use report::{
     events_csv, log_csv, paper, table_one, table_two, IterationBudget, RegistrationSummary, RmsMax,
-    RmsStdMax, Summary,
+    RmsStdMax, Summary, TiltCone,
 };
 pub use robot_chain::RobotChain;
 pub use rotation::rotate;

@@ -46,6 +46,12 @@ pub struct PpfcParameters {
     /// Whether to bound u = q̈ by the robot's acceleration limits (an extension of (14) the Panda
     /// needs). Default `true`.
     pub acceleration_limits: bool,
+    /// Half-angle α_max of the tool-tilt cone (degrees): when set, the OCP gains the nonlinear
+    /// constraint `n_iᵀ n_{d,t,i} ≥ cos α_max` at every predicted step i (the tool axis within
+    /// α_max of the desired normal (7) at the predicted position), an extension of (14). Default
+    /// none (off: the paper's OCP). Valid: (0, 90] degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tilt_cone_deg: Option<f64>,
 }
 
 impl Default for PpfcParameters {
@@ -63,6 +69,7 @@ impl Default for PpfcParameters {
             end_ramp_length: 3.0e-3,
             end_ramp_min_fraction: 0.1,
             acceleration_limits: true,
+            tilt_cone_deg: None,
         }
     }
 }
@@ -116,6 +123,14 @@ impl PpfcParameters {
             "m",
             setting(SECTION, "end_ramp_length"),
         )?;
+        if let Some(angle) = self.tilt_cone_deg {
+            if !(angle > 0.0 && angle <= 90.0) {
+                return Err(setting(SECTION, "tilt_cone_deg")(format!(
+                    "must be in (0, 90] degrees, got {}",
+                    shown(angle)
+                )));
+            }
+        }
         if !(self.end_ramp_min_fraction > 0.0 && self.end_ramp_min_fraction <= 1.0) {
             return Err(setting(SECTION, "end_ramp_min_fraction")(format!(
                 "must be in (0, 1], got {}",

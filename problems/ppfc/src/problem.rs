@@ -4,8 +4,8 @@ use std::sync::Arc;
 
 use mpc_core::{
     Constraints, CoreError, CostTerms, Curvature, CurvatureKind, DenseMatrix, DiscreteModes,
-    GaussNewton, LinearConstraints, Problem, StageLayout, StageModel, StageStructure,
-    TermSelection,
+    GaussNewton, LinearConstraints, NonlinearConstraints, Problem, StageLayout, StageModel,
+    StageStructure, TermSelection,
 };
 use mpc_kinematics::{Chain, JointLimits, KinematicsWorkspace};
 use nalgebra::Vector3;
@@ -52,6 +52,12 @@ pub struct PpfcProblem {
     desired_speeds: Vec<f64>,
     state_offset: Vec<f64>,
     measurement: KinematicsWorkspace,
+    /// Sides of the tilt-cone rows (`cos α_max` and `+∞`, one per stage), empty when the cone
+    /// is off.
+    pub(crate) tilt_lower: Vec<f64>,
+    pub(crate) tilt_upper: Vec<f64>,
+    /// Names of the tilt-cone rows ("tilt cone, step i").
+    pub(crate) tilt_names: Vec<String>,
 }
 
 impl PpfcProblem {
@@ -127,6 +133,15 @@ impl PpfcProblem {
             desired_speeds: vec![parameters.desired_speed; hp],
             state_offset,
             measurement,
+            tilt_lower: parameters
+                .tilt_cone_deg
+                .map_or(Vec::new(), |a| vec![a.to_radians().cos(); hp]),
+            tilt_upper: parameters
+                .tilt_cone_deg
+                .map_or(Vec::new(), |_| vec![f64::INFINITY; hp]),
+            tilt_names: parameters.tilt_cone_deg.map_or(Vec::new(), |_| {
+                (1..=hp).map(|i| format!("tilt cone, step {i}")).collect()
+            }),
         };
         let (q0, qdot0, u0) = (
             problem.q0.clone(),
@@ -504,6 +519,71 @@ impl PpfcProblem {
         Some(cost)
     }
 
+    /// The tilt-cone values `n_iᵀ n_{d,t,i}` of every predicted stage i (the cosine of the angle
+    /// between the predicted tool axis and the desired normal (7) at the predicted position, with
+    /// the frozen modes) into `values`, and with `jacobian` their derivatives with respect to µ:
+    /// `∂(nᵀn_{d,t})/∂q_i` column l is `nᵀ ∂n_{d,t}/∂q_l + n_{d,t}ᵀ ∂n/∂q_l` as in (18)
+    /// (`∂n_{d,t}/∂q = c_k (r_k × n_{d,t}) e_kᵀ J_p`, `∂n/∂q_l = j_{r,l} × n`), taken through the
+    /// prediction (2). A stage whose kinematics cannot be evaluated gets NaN. No allocation.
+    pub(crate) fn tilt_rows(
+        &self,
+        ws: &mut PpfcWorkspace,
+        mu: &[f64],
+        values: &mut [f64],
+        mut jacobian: Option<&mut DenseMatrix>,
+    ) {
+        let (n, hp) = (self.dof(), self.horizon());
+        self.prediction
+            .states(&self.q0, &self.qdot0, mu, &mut ws.q, &mut ws.qdot);
+        for (s, value) in values.iter_mut().enumerate().take(hp) {
+            let stage = s * n..(s + 1) * n;
+            if self
+                .chain
+                .update(&ws.q[stage.clone()], &mut ws.kinematics)
+                .is_err()
+            {
+                *value = f64::NAN;
+                if let Some(j) = jacobian.as_deref_mut() {
+                    for col in 0..j.cols() {
+                        j.set(s, col, f64::NAN);
+                    }
+                }
+                continue;
+            }
+            let kin = &ws.kinematics;
+            let axis = kin.tool_axis();
+            let segment = self.path.segment(self.modes[s]);
+            let lambda = segment.direction.dot(&(*kin.position() - segment.start));
+            let desired_normal = segment.interpolated_normal(lambda);
+            *value = axis.dot(&desired_normal);
+            let Some(j) = jacobian.as_deref_mut() else {
+                continue;
+            };
+            let normal_rate = segment.axis.cross(&desired_normal) * segment.angle_rate;
+            let axis_cross_desired = axis.cross(&desired_normal);
+            let (jp, jr) = (
+                kin.linear_jacobian_columns(),
+                kin.angular_jacobian_columns(),
+            );
+            ws.tilt_state_gradient.fill(0.0);
+            for l in 0..n {
+                let along = segment.direction.dot(&jp[l]);
+                ws.tilt_state_gradient[stage.start + l] =
+                    axis.dot(&normal_rate) * along + jr[l].dot(&axis_cross_desired);
+            }
+            ws.tilt_row.fill(0.0);
+            ws.state_gradient_qdot.fill(0.0);
+            self.prediction.add_state_gradient(
+                &ws.tilt_state_gradient,
+                &ws.state_gradient_qdot,
+                &mut ws.tilt_row,
+            );
+            for (col, entry) in ws.tilt_row.iter().enumerate() {
+                j.set(s, col, *entry);
+            }
+        }
+    }
+
     /// Adds the nonlinear stages' Gauss-Newton blocks Σᵢ Zᵢᵀ Zᵢ to `hessian`, where Zᵢ is the
     /// Jacobian of stage i's nonlinear residuals with respect to µ: block j ≤ i is
     /// α_ij G_i + ∆t K_i with α_ij = ∆t² (i − j + ½), G_i, K_i the residual Jacobians with respect
@@ -645,6 +725,12 @@ impl Problem for PpfcProblem {
 
     fn cost_terms(&self) -> Option<&dyn CostTerms<Workspace = PpfcWorkspace>> {
         Some(self)
+    }
+
+    fn nonlinear_constraints(
+        &self,
+    ) -> Option<&dyn NonlinearConstraints<Workspace = PpfcWorkspace>> {
+        (!self.tilt_lower.is_empty()).then_some(self as _)
     }
 
     fn stage_structure(&self) -> Option<&dyn StageStructure<Workspace = PpfcWorkspace>> {

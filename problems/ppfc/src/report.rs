@@ -121,6 +121,22 @@ pub struct Summary {
     pub time_limit_ms: Option<f64>,
     /// Wall time of the whole run (s).
     pub wall_time_s: f64,
+    /// The tool-tilt cone of the OCP (`[controller] tilt_cone_deg`) and whether the executed
+    /// tool axis stayed within it; `null` when the cone is off.
+    pub tilt_cone: Option<TiltCone>,
+}
+
+/// The tool-tilt cone of a run: its half-angle and the largest angle between the executed tool
+/// axis and the desired normal (Table II's angular error), in degrees.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TiltCone {
+    /// α_max (degrees).
+    pub limit_deg: f64,
+    /// The largest angle between the measured tool axis and the desired normal n_{d,t} at the
+    /// measured position over the run (degrees).
+    pub max_tilt_deg: f64,
+    /// Whether `max_tilt_deg ≤ limit_deg`.
+    pub within: bool,
 }
 
 /// The iteration caps that bound every solve of a run.
@@ -186,6 +202,14 @@ impl Summary {
             },
             time_limit_ms: config.solver.time_limit_ms,
             wall_time_s: outcome.wall_time,
+            tilt_cone: config.controller.tilt_cone_deg.map(|limit_deg| {
+                let max_tilt_deg = metrics.angle_error.max.to_degrees();
+                TiltCone {
+                    limit_deg,
+                    max_tilt_deg,
+                    within: max_tilt_deg <= limit_deg,
+                }
+            }),
         }
     }
 
@@ -340,6 +364,15 @@ pub fn table_two(summary: &Summary) -> String {
             |ms| format!("{ms} ms per solve")
         )
     );
+    if let Some(cone) = summary.tilt_cone {
+        let _ = writeln!(
+            out,
+            "  tool-tilt cone {:.3}°: largest tilt {:.3}°, {}",
+            cone.limit_deg,
+            cone.max_tilt_deg,
+            if cone.within { "within" } else { "EXCEEDED" }
+        );
+    }
     if let Some(reason) = summary.stop_reason {
         let _ = writeln!(
             out,

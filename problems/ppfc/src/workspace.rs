@@ -29,6 +29,10 @@ pub struct PpfcWorkspace {
     pub(crate) residual_jacobian_qdot: Vec<f64>,
     /// Nonlinear residual values per stage (5).
     pub(crate) residual_values: Vec<f64>,
+    /// ∂(n_iᵀ n_{d,t,i})/∂q_i of the tilt-cone rows, stage-major, and one row of their Jacobian
+    /// with respect to µ.
+    pub(crate) tilt_state_gradient: Vec<f64>,
+    pub(crate) tilt_row: Vec<f64>,
     /// Suffix sums of the stage Gauss-Newton blocks (six n × n matrices), then the two n × n
     /// combinations every block of a row of blocks is made of.
     pub(crate) suffix_sums: Vec<f64>,
@@ -47,6 +51,8 @@ impl PpfcWorkspace {
             residual_jacobian_qdot: vec![0.0; stage * NONLINEAR_ROWS],
             residual_values: vec![0.0; horizon * NONLINEAR_ROWS],
             suffix_sums: vec![0.0; 8 * dof * dof],
+            tilt_state_gradient: vec![0.0; stage],
+            tilt_row: vec![0.0; stage],
         }
     }
 

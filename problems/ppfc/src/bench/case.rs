@@ -22,6 +22,7 @@ pub struct HorizonCase {
     states: Vec<usize>,
     warm_starts: Vec<Vec<f64>>,
     modes: Vec<usize>,
+    cone_values: Vec<f64>,
 }
 
 impl HorizonCase {
@@ -51,6 +52,7 @@ impl HorizonCase {
         Ok(Self {
             evaluator: problem.clone(),
             modes: vec![0; problem.horizon()],
+            cone_values: Vec::new(),
             workspace: problem.workspace(),
             problem,
             states: states.to_vec(),
@@ -160,7 +162,9 @@ impl HorizonCase {
         Ok(self.evaluator.cost(&mut self.workspace, mu))
     }
 
-    /// The constraint violation of `mu` (bounds and state limits of state `i`).
+    /// The constraint violation of `mu` at state `i`: bounds, state limits and, when the
+    /// tool-tilt cone is on, its rows under the segment indices Algorithm 1 assigns to `mu` (as
+    /// [`HorizonCase::cost_at`]).
     ///
     /// # Errors
     /// As [`HorizonCase::set_state`].
@@ -171,6 +175,18 @@ impl HorizonCase {
         mu: &[f64],
     ) -> Result<f64, BenchError> {
         recording.set_state(&mut self.evaluator, self.states[i])?;
-        Ok(self.evaluator.constraints().max_violation(mu))
+        let linear = self.evaluator.constraints().max_violation(mu);
+        if self.evaluator.nonlinear_constraints().is_none() {
+            return Ok(linear);
+        }
+        self.evaluator
+            .modes_for(&mut self.workspace, mu, &mut self.modes);
+        self.evaluator.set_modes(&self.modes)?;
+        let Some(cone) = self.evaluator.nonlinear_constraints() else {
+            return Ok(linear);
+        };
+        self.cone_values.resize(cone.constraint_count(), 0.0);
+        cone.values(&mut self.workspace, mu, &mut self.cone_values);
+        Ok(linear.max(cone.max_violation(&self.cone_values)))
     }
 }

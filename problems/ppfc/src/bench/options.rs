@@ -56,6 +56,11 @@ pub struct BenchOptions {
     /// (0, 10,000] ms.
     #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
     pub time_limit_ms: f64,
+    /// Switch the OCP's tool-tilt cone on with this half-angle α_max (degrees), whatever the
+    /// scenario says ([`PpfcParameters::tilt_cone_deg`]): the closed loop is recorded and every
+    /// state solved with the nonlinear constraint. Valid: (0, 90]°.
+    #[arg(long, allow_negative_numbers = true)]
+    pub tilt_cone_deg: Option<f64>,
 }
 
 impl Default for BenchOptions {
@@ -70,6 +75,7 @@ impl Default for BenchOptions {
             seed: None,
             cycles: None,
             time_limit_ms: 1000.0,
+            tilt_cone_deg: None,
         }
     }
 }
@@ -114,11 +120,18 @@ impl BenchOptions {
         if !(self.time_limit_ms > 0.0 && self.time_limit_ms <= MAX_TIME_LIMIT_MS) {
             return invalid("time-limit-ms", "must be in (0, 10000] ms");
         }
+        if self
+            .tilt_cone_deg
+            .is_some_and(|angle| !(angle > 0.0 && angle <= 90.0))
+        {
+            return invalid("tilt-cone-deg", "must be in (0, 90] degrees");
+        }
         Ok(())
     }
 
     /// The scenario the states are recorded from: the `--config` file or the default scenario,
-    /// with `--seed` applied to the plant, the sensor and the calibration error.
+    /// with `--seed` applied to the plant, the sensor and the calibration error, and
+    /// `--tilt-cone-deg` to the controller.
     ///
     /// # Errors
     /// [`crate::PpfcError::InvalidParameter`] for an unreadable or invalid file.
@@ -131,6 +144,9 @@ impl BenchOptions {
             config.plant.seed = seed;
             config.sensor.seed = seed;
             config.calibration.seed = seed;
+        }
+        if self.tilt_cone_deg.is_some() {
+            config.controller.tilt_cone_deg = self.tilt_cone_deg;
         }
         Ok(config)
     }
@@ -223,5 +239,32 @@ mod tests {
             ..BenchOptions::default()
         };
         assert!(bad.validate().unwrap_err().to_string().contains("horizons"));
+    }
+
+    #[test]
+    fn the_tilt_cone_option_reaches_the_scenario_and_is_checked() {
+        let parsed = Command::try_parse_from(["bench", "--tilt-cone-deg", "2.5"])
+            .unwrap()
+            .options;
+        assert_eq!(
+            parsed.scenario_at(8).unwrap().controller.tilt_cone_deg,
+            Some(2.5)
+        );
+        assert_eq!(
+            BenchOptions::default()
+                .scenario()
+                .unwrap()
+                .controller
+                .tilt_cone_deg,
+            None
+        );
+        for angle in [0.0, -1.0, 91.0, f64::NAN] {
+            let bad = BenchOptions {
+                tilt_cone_deg: Some(angle),
+                ..BenchOptions::default()
+            };
+            let error = bad.validate().unwrap_err().to_string();
+            assert!(error.contains("tilt-cone-deg"), "{angle}: {error}");
+        }
     }
 }

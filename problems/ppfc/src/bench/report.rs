@@ -25,7 +25,8 @@ pub struct BenchRecord {
     /// Mean relative gap of the cost (shifted by k_a·h_p) to the best cost any configuration of
     /// the run found on the same state ([`crate::bench::mean_cost_gaps`]).
     pub cost_gap: f64,
-    /// Largest constraint violation over the states (rad, rad/s, rad/s²).
+    /// Largest constraint violation over the states (rad, rad/s, rad/s²; the tilt-cone rows in
+    /// cosine units).
     pub max_violation: f64,
     /// Solves whose returned inner solve converged. Shown in the table; not part of the JSON,
     /// whose shape is fixed.

@@ -43,8 +43,14 @@ pub fn run_bench(
             (false, Some(reason)) => format!("path not completed: stopped by {}", reason.name()),
             (false, None) => "path not completed".to_owned(),
         };
+        let cone = recording
+            .parameters()
+            .tilt_cone_deg
+            .map_or(String::new(), |angle| {
+                format!(", tool-tilt cone α_max = {angle}°")
+            });
         progress(&format!(
-            "h_p {horizon}: recorded {cycles} cycles ({ending}); benchmarking {} states",
+            "h_p {horizon}: recorded {cycles} cycles ({ending}{cone}); benchmarking {} states",
             states.len()
         ));
         let (settings, loop_settings) = options.solver_settings(&recording);
