@@ -12,6 +12,7 @@ use crate::clarabel_qp::{subproblem_settings, ClarabelOutcome, ClarabelQp};
 use crate::curvature_model::CurvatureModel;
 use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
 use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
+use crate::linearized_constraints::worst_row;
 use crate::merit_sqp::{MeritRules, MeritSqp};
 use crate::subproblem::ClarabelSubproblem;
 use crate::vectors::{all_finite, dot, norm_inf};
@@ -484,6 +485,7 @@ impl Solver for ClarabelSqp {
         report.status = match exit {
             Exit::InfeasibleStart => {
                 mu.copy_from_slice(&self.warm_start);
+                report.worst_constraint = worst_row::<P::Workspace>(set, None, mu, &[]);
                 SolveStatus::InfeasibleStart
             }
             Exit::Status(status)

@@ -11,6 +11,7 @@ use mpc_core::{
 use crate::curvature_model::CurvatureModel;
 use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
 use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
+use crate::linearized_constraints::worst_row;
 use crate::merit_sqp::{MeritRules, MeritSqp};
 use crate::stage_step::{step_is_feasible, StageStep};
 use crate::subproblem::DualSubproblem;
@@ -442,6 +443,7 @@ impl Solver for PgSqp {
         if self.qp.project(set, &mut self.trial).is_err() {
             report.status = SolveStatus::InfeasibleStart;
             report.max_violation = set.max_violation(mu);
+            report.worst_constraint = worst_row::<P::Workspace>(set, None, mu, &[]);
             report.elapsed = start.elapsed();
             return Ok(report);
         }

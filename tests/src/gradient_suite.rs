@@ -35,7 +35,7 @@
 //! before returning it. A problem that needs more than a closure (e.g. its own sample kinds) can
 //! implement [`GradientCase`] directly and call [`check_point`].
 
-use mpc_core::{Constraints, DiscreteModes, Problem};
+use mpc_core::{ConstraintKind, Constraints, DiscreteModes, Problem, SoftRow, Softened};
 use mpc_solvers::{
     check_constraint_jacobian, check_curvature, check_gauss_newton, check_gradient,
     GradientCheckOptions,
@@ -241,7 +241,49 @@ pub fn registry() -> Vec<Box<dyn GradientCase>> {
     )));
     cases.push(Box::new(crate::ppfc_gradient_case::PpfcGradientCase));
     cases.push(Box::new(reach_case()));
+    cases.push(Box::new(softened_case()));
     cases
+}
+
+/// [`Softened`] Hock–Schittkowski problems with nonlinear constraints: per sample a problem of
+/// the collection (its exact Hessian when offered), each nonlinear or linear row and each bound
+/// with a finite side soft with probability ½ under random ℓ1 and quadratic weights, and a point
+/// whose slacks are drawn in [0, 2].
+fn softened_case() -> ProblemCase<Softened<hock_schittkowski::HsProblem>> {
+    ProblemCase::new("softened Hock–Schittkowski rows", |rng| {
+        let collection = hock_schittkowski::nonlinear();
+        let case = &collection[rng.random_range(0..collection.len())];
+        let problem = case
+            .offering(hock_schittkowski::Offer::ExactHessian)
+            .unwrap_or_else(|| case.clone());
+        let set = problem.constraints();
+        let finite_bound = |i: usize| set.lower()[i].is_finite() || set.upper()[i].is_finite();
+        let candidates: Vec<(ConstraintKind, usize)> = (0..problem.dimension())
+            .filter(|&i| finite_bound(i))
+            .map(|i| (ConstraintKind::Bound, i))
+            .chain((0..set.linear_rows()).map(|j| (ConstraintKind::Linear, j)))
+            .chain(
+                (0..problem
+                    .nonlinear_constraints()
+                    .map_or(0, |g| g.constraint_count()))
+                    .map(|j| (ConstraintKind::Nonlinear, j)),
+            )
+            .collect();
+        let mut soft = Vec::new();
+        for (kind, index) in candidates {
+            if rng.random_bool(0.5) {
+                let l1_weight = rng.random_range(0.0..10.0);
+                soft.push(
+                    SoftRow::new(kind, index, l1_weight).with_quadratic(rng.random_range(0.1..5.0)),
+                );
+            }
+        }
+        let mu = sample_in_bounds(problem.constraints(), problem.start(), 1.0, 0.05, rng);
+        let softened = Softened::new(problem, soft).map_err(|e| e.to_string())?;
+        let mut z = mu;
+        z.extend((0..softened.soft_rows().len()).map(|_| rng.random_range(0.0..2.0)));
+        Ok((softened, z))
+    })
 }
 
 /// The tutorial problem `mpc-reach`: random arms (1–4 links), horizons, goals, states, points and

@@ -1,5 +1,6 @@
 //! Cross-crate test suites of the framework.
 
+pub mod corridor;
 pub mod gradient_suite;
 pub mod hock_schittkowski;
 pub mod ppfc_cases;
