@@ -14,6 +14,7 @@ use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
 use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
 use crate::linearized_constraints::worst_row;
 use crate::merit_sqp::{MeritRules, MeritSqp};
+use crate::multiplier_estimate::{MultiplierEstimate, Multipliers, DEFAULT_ACTIVITY_TOLERANCE};
 use crate::subproblem::ClarabelSubproblem;
 use crate::vectors::{all_finite, dot, norm_inf};
 use crate::{ClarabelSqpSettings, CurvatureSource};
@@ -109,6 +110,8 @@ pub struct ClarabelSqp {
     source: Option<CurvatureSource>,
     /// The SQP for problems with nonlinear constraints.
     nonlinear: Box<MeritSqp<ClarabelSubproblem>>,
+    /// The multiplier estimate of [`Self::multipliers`] (boxed: it is rarely used).
+    multiplier_estimate: Box<MultiplierEstimate>,
 }
 
 impl Default for ClarabelSqp {
@@ -149,6 +152,7 @@ impl ClarabelSqp {
                 ClarabelSubproblem::new(subproblem_settings(1e-10, 100)),
                 ClarabelSubproblem::new(subproblem_settings(1e-10, 100)),
             )),
+            multiplier_estimate: Box::new(MultiplierEstimate::new()),
         }
     }
 
@@ -180,6 +184,24 @@ impl ClarabelSqp {
     /// The curvature source of the last solve (`None` before the first solve).
     pub fn curvature_source(&self) -> Option<CurvatureSource> {
         self.source
+    }
+
+    /// The Lagrange multipliers of every bound, linear row and nonlinear row at `mu` (the point
+    /// the last solve returned), estimated on the constraints active there, with the KKT
+    /// residual computed from them ([`MultiplierEstimate`], activity tolerance
+    /// [`crate::DEFAULT_ACTIVITY_TOLERANCE`]); in the convention `∇f = Σ yᵢ∇cᵢ` (`yᵢ > 0` at a
+    /// lower side, `< 0` at an upper side). Allocates on first use; not for a hot path.
+    ///
+    /// # Errors
+    /// As [`MultiplierEstimate::at`].
+    pub fn multipliers<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &[f64],
+    ) -> Result<&Multipliers, CoreError> {
+        self.multiplier_estimate
+            .at(problem, workspace, mu, DEFAULT_ACTIVITY_TOLERANCE)
     }
 
     /// The multipliers of the nonlinear constraints at the iterate the last solve returned, as

@@ -13,6 +13,7 @@ use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
 use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
 use crate::linearized_constraints::worst_row;
 use crate::merit_sqp::{MeritRules, MeritSqp};
+use crate::multiplier_estimate::{MultiplierEstimate, Multipliers, DEFAULT_ACTIVITY_TOLERANCE};
 use crate::stage_step::{step_is_feasible, StageStep};
 use crate::subproblem::DualSubproblem;
 use crate::vectors::{all_finite, dot, norm_inf};
@@ -123,6 +124,8 @@ pub struct PgSqp {
     reused_factorisations: usize,
     /// The SQP for problems with nonlinear constraints.
     nonlinear: Box<MeritSqp<DualSubproblem>>,
+    /// The multiplier estimate of [`Self::multipliers`] (boxed: it is rarely used).
+    multiplier_estimate: Box<MultiplierEstimate>,
 }
 
 impl Default for PgSqp {
@@ -160,6 +163,7 @@ impl PgSqp {
                 DualSubproblem::new(1e-12, 1000),
                 DualSubproblem::new(1e-12, 1000),
             )),
+            multiplier_estimate: Box::new(MultiplierEstimate::new()),
         }
     }
 
@@ -206,6 +210,24 @@ impl PgSqp {
     /// nonlinear constraints returned, in the same convention as the nonlinear ones.
     pub fn linear_multipliers(&self) -> &[f64] {
         self.nonlinear.linear_multipliers()
+    }
+
+    /// The Lagrange multipliers of every bound, linear row and nonlinear row at `mu` (the point
+    /// the last solve returned), estimated on the constraints active there, with the KKT
+    /// residual computed from them ([`MultiplierEstimate`], activity tolerance
+    /// [`crate::DEFAULT_ACTIVITY_TOLERANCE`]); in the convention `∇f = Σ yᵢ∇cᵢ` (`yᵢ > 0` at a
+    /// lower side, `< 0` at an upper side). Allocates on first use; not for a hot path.
+    ///
+    /// # Errors
+    /// As [`MultiplierEstimate::at`].
+    pub fn multipliers<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &[f64],
+    ) -> Result<&Multipliers, CoreError> {
+        self.multiplier_estimate
+            .at(problem, workspace, mu, DEFAULT_ACTIVITY_TOLERANCE)
     }
 
     /// Iterations of the last solve (of a problem with nonlinear constraints) whose linearised
