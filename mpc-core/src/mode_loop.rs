@@ -148,6 +148,7 @@ pub struct ModeLoop {
     previous_mu: Vec<f64>,
     best_mu: Vec<f64>,
     best_modes: Vec<usize>,
+    nonlinear_values: Vec<f64>,
 }
 
 impl ModeLoop {
@@ -260,11 +261,18 @@ impl ModeLoop {
             best
         } else {
             // No usable solve at all: hand back the warm start with the failing status, and
-            // report the cost and violation of what is handed back.
+            // report the cost and violation (bounds, linear and nonlinear rows) of what is
+            // handed back.
             mu.copy_from_slice(&self.best_mu);
+            let mut max_violation = problem.constraints().max_violation(mu);
+            if let Some(rows) = problem.nonlinear_constraints() {
+                self.nonlinear_values.resize(rows.constraint_count(), 0.0);
+                rows.values(workspace, mu, &mut self.nonlinear_values);
+                max_violation = max_violation.max(rows.max_violation(&self.nonlinear_values));
+            }
             SolveReport {
                 cost: problem.cost(workspace, mu),
-                max_violation: problem.constraints().max_violation(mu),
+                max_violation,
                 ..last
             }
         };
@@ -283,13 +291,15 @@ impl ModeLoop {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Constraints, Problem};
+    use crate::{Constraints, DenseMatrix, NonlinearConstraints, Problem};
 
     /// f(µ) = (µ − targets[k])² for frozen mode k; the mode of µ is ⌊µ⌋ clamped to the targets.
     struct Piecewise {
         constraints: Constraints,
         targets: Vec<f64>,
         mode: [usize; 1],
+        /// Sides of the optional nonlinear row `µ² ≤ c` (empty: no row).
+        ceiling: (Vec<f64>, Vec<f64>),
     }
 
     impl Piecewise {
@@ -298,7 +308,33 @@ mod tests {
                 constraints: Constraints::unconstrained(1),
                 targets: targets.to_vec(),
                 mode: [0],
+                ceiling: (Vec::new(), Vec::new()),
             }
+        }
+
+        fn with_ceiling(mut self, c: f64) -> Self {
+            self.ceiling = (vec![f64::NEG_INFINITY], vec![c]);
+            self
+        }
+    }
+
+    impl NonlinearConstraints for Piecewise {
+        type Workspace = ();
+        fn constraint_count(&self) -> usize {
+            self.ceiling.0.len()
+        }
+        fn lower(&self) -> &[f64] {
+            &self.ceiling.0
+        }
+        fn upper(&self) -> &[f64] {
+            &self.ceiling.1
+        }
+        fn values(&self, _: &mut (), mu: &[f64], values: &mut [f64]) {
+            values[0] = mu[0] * mu[0];
+        }
+        fn values_jacobian(&self, ws: &mut (), mu: &[f64], v: &mut [f64], j: &mut DenseMatrix) {
+            self.values(ws, mu, v);
+            j.set(0, 0, 2.0 * mu[0]);
         }
     }
 
@@ -317,6 +353,9 @@ mod tests {
         fn cost_gradient(&self, ws: &mut (), mu: &[f64], g: &mut [f64]) -> f64 {
             g[0] = 2.0 * (mu[0] - self.targets[self.mode[0]]);
             self.cost(ws, mu)
+        }
+        fn nonlinear_constraints(&self) -> Option<&dyn NonlinearConstraints<Workspace = ()>> {
+            (!self.ceiling.0.is_empty()).then_some(self as _)
         }
     }
 
@@ -471,6 +510,30 @@ mod tests {
         assert_eq!(mu, [0.25]);
         // The cost reported is the warm start's, under the modes it was last frozen at.
         assert_eq!(report.solve.cost, (0.25f64 - 1.5).powi(2));
+    }
+
+    #[test]
+    fn the_warm_start_handed_back_reports_its_nonlinear_violation() {
+        // µ = 3 breaks the row µ² ≤ 1 by 8; no bound or linear row is violated.
+        let mut problem = Piecewise::new(&[1.5, 2.5]).with_ceiling(1.0);
+        let mut mu = [3.0];
+        let mut solver = Newton {
+            status: SolveStatus::NumericalFailure,
+            solves: 0,
+        };
+        let report = ModeLoop::new()
+            .run(
+                &mut problem,
+                &mut (),
+                &mut solver,
+                &mut mu,
+                &SolverSettings::default(),
+                &ModeLoopSettings::default(),
+            )
+            .unwrap();
+        assert_eq!(report.stop, ModeLoopStop::SolverFailed);
+        assert_eq!(mu, [3.0]);
+        assert_eq!(report.solve.max_violation, 8.0);
     }
 
     #[test]
