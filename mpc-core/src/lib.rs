@@ -27,6 +27,7 @@ mod jacobian_pattern;
 mod mode_loop;
 mod modes;
 mod nonlinear_constraints;
+pub mod ocp;
 mod problem;
 mod report;
 mod settings;

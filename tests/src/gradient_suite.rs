@@ -242,7 +242,27 @@ pub fn registry() -> Vec<Box<dyn GradientCase>> {
     cases.push(Box::new(crate::ppfc_gradient_case::PpfcGradientCase));
     cases.push(Box::new(reach_case()));
     cases.push(Box::new(softened_case()));
+    cases.push(Box::new(unicycle_case()));
     cases
+}
+
+/// The OCP layer's unicycle example (`mpc-unicycle`): random horizons, times on the reference,
+/// initial states and inputs within the bounds.
+fn unicycle_case() -> ProblemCase<mpc_core::ocp::ShootingProblem<mpc_unicycle::Unicycle>> {
+    ProblemCase::new("unicycle (OCP layer, RK4, obstacle)", |rng| {
+        let mut model = mpc_unicycle::Unicycle::new(rng.random_range(1..=12), 0.1)
+            .map_err(|e| e.to_string())?;
+        model.set_time(rng.random_range(0.0..20.0));
+        let x0 = [
+            rng.random_range(-1.5..1.5),
+            rng.random_range(-1.5..1.5),
+            rng.random_range(-4.0..4.0),
+        ];
+        let problem = model.shooting(&x0).map_err(|e| e.to_string())?;
+        let centre = vec![0.0; problem.dimension()];
+        let mu = sample_in_bounds(problem.constraints(), &centre, 2.0, 0.0, rng);
+        Ok((problem, mu))
+    })
 }
 
 /// [`Softened`] Hock–Schittkowski problems with nonlinear constraints: per sample a problem of

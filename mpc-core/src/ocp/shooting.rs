@@ -1,0 +1,530 @@
+//! An [`OcpModel`] as a nonlinear program over its input sequence (single shooting).
+
+use crate::constraints::check_interval;
+use crate::ocp::matrix_product::multiply_slices;
+use crate::ocp::{OcpDimensions, OcpModel, ShootingWorkspace, StageJacobians};
+use crate::{Constraints, CoreError, DenseMatrix, GaussNewton, NonlinearConstraints, Problem};
+
+/// The [`OcpModel`] `M` under single shooting: the decision is µ = [u_0; …; u_{N−1}], the
+/// states are rolled out from the measured x_0, and the framework builds
+///
+/// - the cost `Σ ½‖r_k‖² + ½‖r_N‖²` and its gradient by the adjoint recursion
+///   `λ_N = R_Nᵀ r_N`, `∇_{u_k} f = R_{u,k}ᵀ r_k + B_kᵀ λ_{k+1}`,
+///   `λ_k = R_{x,k}ᵀ r_k + A_kᵀ λ_{k+1}` — O(N · (nx² + nx · nu));
+/// - the Gauss-Newton residuals and their Jacobian ([`GaussNewton`]) through the input
+///   sensitivities `Φ_{k,j} = ∂x_k/∂u_j` (`Φ_{j+1,j} = B_j`, `Φ_{k+1,j} = A_k Φ_{k,j}`);
+/// - the input bounds as bounds on µ, and the path constraints and state bounds as
+///   [`NonlinearConstraints`] rows (stage by stage: the path rows of stage k, k = 0 … N−1, then
+///   the bounded state entries of x_k, k = 1 … N), with their Jacobian.
+///
+/// The predicted states of the last evaluation are in [`ShootingWorkspace::states`].
+#[derive(Debug, Clone)]
+pub struct ShootingProblem<M> {
+    model: M,
+    dimensions: OcpDimensions,
+    initial_state: Vec<f64>,
+    constraints: Constraints,
+    bounded_states: Vec<usize>,
+    row_lower: Vec<f64>,
+    row_upper: Vec<f64>,
+    row_names: Vec<String>,
+}
+
+impl<M: OcpModel> ShootingProblem<M> {
+    /// The shooting problem of `model` from the measured state `initial_state`.
+    ///
+    /// # Errors
+    /// [`CoreError::DimensionMismatch`] for an initial state, bounds or path sides of the wrong
+    /// size; [`CoreError::NonFinite`] for a non-finite initial state; [`CoreError::EmptyInterval`]
+    /// for a lower side above an upper one; [`CoreError::InvalidSetting`] for a zero horizon.
+    pub fn new(model: M, initial_state: &[f64]) -> Result<Self, CoreError> {
+        let dimensions = model.dimensions();
+        let OcpDimensions {
+            horizon: n,
+            state: nx,
+            input: nu,
+            path_constraints: nh,
+            ..
+        } = dimensions;
+        if n == 0 || nx == 0 || nu == 0 {
+            return Err(CoreError::InvalidSetting {
+                field: "OCP dimensions",
+                reason: format!("horizon, state and input must be positive, got {dimensions:?}"),
+            });
+        }
+        let (input_lower, input_upper) = model.input_bounds();
+        check_interval("input bounds", input_lower, input_upper, nu)?;
+        let constraints = Constraints::with_bounds(input_lower.repeat(n), input_upper.repeat(n))?;
+        let (path_lower, path_upper) = model.path_bounds();
+        check_interval("path constraint sides", path_lower, path_upper, nh)?;
+        let (state_lower, state_upper) = model.state_bounds();
+        let bounded_states: Vec<usize> = if state_lower.is_empty() && state_upper.is_empty() {
+            Vec::new()
+        } else {
+            check_interval("state bounds", state_lower, state_upper, nx)?;
+            (0..nx)
+                .filter(|&i| state_lower[i].is_finite() || state_upper[i].is_finite())
+                .collect()
+        };
+        let mut row_lower = Vec::new();
+        let mut row_upper = Vec::new();
+        let mut row_names = Vec::new();
+        for k in 0..n {
+            row_lower.extend_from_slice(path_lower);
+            row_upper.extend_from_slice(path_upper);
+            row_names.extend((0..nh).map(|j| format!("path constraint {j}, stage {k}")));
+        }
+        for k in 1..=n {
+            for &i in &bounded_states {
+                row_lower.push(state_lower[i]);
+                row_upper.push(state_upper[i]);
+                row_names.push(format!("state {i} bound, stage {k}"));
+            }
+        }
+        let mut problem = Self {
+            model,
+            dimensions,
+            initial_state: vec![0.0; nx],
+            constraints,
+            bounded_states,
+            row_lower,
+            row_upper,
+            row_names,
+        };
+        problem.set_initial_state(initial_state)?;
+        Ok(problem)
+    }
+
+    /// The model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The model, to change its data between solves (a reference, an obstacle). Its dimensions
+    /// and bounds must not change.
+    pub fn model_mut(&mut self) -> &mut M {
+        &mut self.model
+    }
+
+    /// The sizes.
+    pub fn dimensions(&self) -> OcpDimensions {
+        self.dimensions
+    }
+
+    /// The measured state x_0.
+    pub fn initial_state(&self) -> &[f64] {
+        &self.initial_state
+    }
+
+    /// Sets the measured state x_0 (no allocation).
+    ///
+    /// # Errors
+    /// [`CoreError::DimensionMismatch`] for a wrong length, [`CoreError::NonFinite`] for a
+    /// non-finite entry.
+    pub fn set_initial_state(&mut self, state: &[f64]) -> Result<(), CoreError> {
+        if state.len() != self.dimensions.state {
+            return Err(CoreError::DimensionMismatch {
+                what: "initial state",
+                expected: self.dimensions.state,
+                found: state.len(),
+            });
+        }
+        if let Some(index) = state.iter().position(|v| !v.is_finite()) {
+            return Err(CoreError::NonFinite {
+                what: "initial state",
+                index,
+                value: state[index],
+            });
+        }
+        self.initial_state.copy_from_slice(state);
+        Ok(())
+    }
+
+    /// Rolls the states out from x_0 under the inputs `mu` into the workspace (and the dynamics
+    /// Jacobians when `jacobians`); [`ShootingWorkspace::states`] then holds x_0 … x_N.
+    pub fn rollout(
+        &self,
+        workspace: &mut ShootingWorkspace<M::Workspace>,
+        mu: &[f64],
+        jacobians: bool,
+    ) {
+        let (nx, nu) = (self.dimensions.state, self.dimensions.input);
+        workspace.states[..nx].copy_from_slice(&self.initial_state);
+        for k in 0..self.dimensions.horizon {
+            let (done, next) = workspace.states.split_at_mut((k + 1) * nx);
+            let jacobians = jacobians.then(|| StageJacobians {
+                state: &mut workspace.dynamics_state[k],
+                input: &mut workspace.dynamics_input[k],
+            });
+            self.model.dynamics(
+                &mut workspace.model,
+                k,
+                &done[k * nx..],
+                &mu[k * nu..(k + 1) * nu],
+                &mut next[..nx],
+                jacobians,
+            );
+        }
+    }
+
+    /// Evaluates every stage's residuals (and their Jacobians) at the rolled-out states; returns
+    /// the cost.
+    fn residuals_at_states(
+        &self,
+        workspace: &mut ShootingWorkspace<M::Workspace>,
+        mu: &[f64],
+        jacobians: bool,
+    ) -> f64 {
+        let OcpDimensions {
+            horizon: n,
+            state: nx,
+            input: nu,
+            stage_residuals: nr,
+            terminal_residuals: nt,
+            ..
+        } = self.dimensions;
+        let ws = workspace;
+        for k in 0..n {
+            let jacobians = jacobians.then(|| StageJacobians {
+                state: &mut ws.residuals_state[k],
+                input: &mut ws.residuals_input[k],
+            });
+            self.model.stage_residuals(
+                &mut ws.model,
+                k,
+                &ws.states[k * nx..(k + 1) * nx],
+                &mu[k * nu..(k + 1) * nu],
+                &mut ws.residuals[k * nr..(k + 1) * nr],
+                jacobians,
+            );
+        }
+        if nt > 0 {
+            self.model.terminal_residuals(
+                &mut ws.model,
+                &ws.states[n * nx..],
+                &mut ws.terminal,
+                jacobians.then_some(&mut ws.terminal_state),
+            );
+        }
+        let squares = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+        0.5 * (squares(&ws.residuals) + squares(&ws.terminal))
+    }
+
+    /// Fills the sensitivities `Φ_{k,j}` from the dynamics Jacobians of the last rollout.
+    fn sensitivities(&self, workspace: &mut ShootingWorkspace<M::Workspace>) {
+        let OcpDimensions {
+            horizon: n,
+            state: nx,
+            input: nu,
+            ..
+        } = self.dimensions;
+        let block = nx * nu;
+        let ws = workspace;
+        for k in 1..=n {
+            let row = (k - 1) * n;
+            let b = ws.dynamics_input[k - 1].as_slice();
+            ws.sensitivities[(row + k - 1) * block..(row + k) * block].copy_from_slice(b);
+            if k >= 2 {
+                let previous = (k - 2) * n;
+                for j in 0..k - 1 {
+                    let (earlier, later) = ws.sensitivities.split_at_mut(row * block);
+                    multiply_slices(
+                        &ws.dynamics_state[k - 1],
+                        &earlier[(previous + j) * block..(previous + j + 1) * block],
+                        nu,
+                        &mut later[j * block..(j + 1) * block],
+                    );
+                }
+            }
+        }
+    }
+
+    /// `Φ_{k,j}` (nx × nu, column-major) for 1 ≤ k ≤ N, j < k.
+    fn sensitivity<'w>(
+        &self,
+        workspace: &'w ShootingWorkspace<M::Workspace>,
+        k: usize,
+        j: usize,
+    ) -> &'w [f64] {
+        let block = self.dimensions.state * self.dimensions.input;
+        let index = (k - 1) * self.dimensions.horizon + j;
+        &workspace.sensitivities[index * block..(index + 1) * block]
+    }
+
+    /// Writes `∂(rows)/∂u_j = G Φ_{k,j}` of a row block with state Jacobian `g` (rows × nx)
+    /// into `target` (a rows-high block of a column-major matrix with `stride` rows, starting at
+    /// `row`, columns of u_j), using `block` as scratch.
+    #[allow(clippy::too_many_arguments)]
+    fn write_chained(
+        &self,
+        g: &DenseMatrix,
+        sensitivity: &[f64],
+        target: &mut DenseMatrix,
+        row: usize,
+        j: usize,
+        block: &mut [f64],
+    ) {
+        let (rows, nu) = (g.rows(), self.dimensions.input);
+        let block = &mut block[..rows * nu];
+        multiply_slices(g, sensitivity, nu, block);
+        for c in 0..nu {
+            let column = target.column_mut(j * nu + c);
+            column[row..row + rows].copy_from_slice(&block[c * rows..(c + 1) * rows]);
+        }
+    }
+}
+
+impl<M: OcpModel> Problem for ShootingProblem<M> {
+    type Workspace = ShootingWorkspace<M::Workspace>;
+
+    fn dimension(&self) -> usize {
+        self.dimensions.horizon * self.dimensions.input
+    }
+
+    fn workspace(&self) -> Self::Workspace {
+        ShootingWorkspace::new(self.dimensions, self.model.workspace())
+    }
+
+    fn constraints(&self) -> &Constraints {
+        &self.constraints
+    }
+
+    fn cost(&self, workspace: &mut Self::Workspace, mu: &[f64]) -> f64 {
+        self.rollout(workspace, mu, false);
+        self.residuals_at_states(workspace, mu, false)
+    }
+
+    fn cost_gradient(
+        &self,
+        workspace: &mut Self::Workspace,
+        mu: &[f64],
+        gradient: &mut [f64],
+    ) -> f64 {
+        let OcpDimensions {
+            horizon: n,
+            input: nu,
+            stage_residuals: nr,
+            terminal_residuals: nt,
+            ..
+        } = self.dimensions;
+        self.rollout(workspace, mu, true);
+        let cost = self.residuals_at_states(workspace, mu, true);
+        let ws = workspace;
+        if nt > 0 {
+            ws.terminal_state
+                .mul_transpose_vec(&ws.terminal, &mut ws.adjoint);
+        } else {
+            ws.adjoint.fill(0.0);
+        }
+        for k in (0..n).rev() {
+            let r = &ws.residuals[k * nr..(k + 1) * nr];
+            let g = &mut gradient[k * nu..(k + 1) * nu];
+            ws.residuals_input[k].mul_transpose_vec(r, g);
+            ws.dynamics_input[k].mul_transpose_vec(&ws.adjoint, &mut ws.input_scratch);
+            for (gi, bi) in g.iter_mut().zip(&ws.input_scratch) {
+                *gi += bi;
+            }
+            ws.residuals_state[k].mul_transpose_vec(r, &mut ws.adjoint_next);
+            ws.dynamics_state[k].mul_transpose_vec(&ws.adjoint, &mut ws.state_scratch);
+            for (a, (rx, ax)) in ws
+                .adjoint
+                .iter_mut()
+                .zip(ws.adjoint_next.iter().zip(&ws.state_scratch))
+            {
+                *a = rx + ax;
+            }
+        }
+        cost
+    }
+
+    fn gauss_newton(&self) -> Option<&dyn GaussNewton<Workspace = Self::Workspace>> {
+        Some(self)
+    }
+
+    fn nonlinear_constraints(
+        &self,
+    ) -> Option<&dyn NonlinearConstraints<Workspace = Self::Workspace>> {
+        (!self.row_lower.is_empty()).then_some(self as _)
+    }
+}
+
+impl<M: OcpModel> GaussNewton for ShootingProblem<M> {
+    type Workspace = ShootingWorkspace<M::Workspace>;
+
+    fn residual_count(&self) -> usize {
+        self.dimensions.horizon * self.dimensions.stage_residuals
+            + self.dimensions.terminal_residuals
+    }
+
+    fn cost_offset(&self) -> f64 {
+        0.0
+    }
+
+    fn residuals(
+        &self,
+        workspace: &mut Self::Workspace,
+        mu: &[f64],
+        residuals: &mut [f64],
+        jacobian: &mut DenseMatrix,
+    ) {
+        let OcpDimensions {
+            horizon: n,
+            input: nu,
+            stage_residuals: nr,
+            terminal_residuals: nt,
+            ..
+        } = self.dimensions;
+        self.rollout(workspace, mu, true);
+        self.residuals_at_states(workspace, mu, true);
+        self.sensitivities(workspace);
+        let ws = workspace;
+        residuals[..n * nr].copy_from_slice(&ws.residuals);
+        residuals[n * nr..].copy_from_slice(&ws.terminal);
+        jacobian.fill_zero();
+        let mut block = std::mem::take(&mut ws.block);
+        for k in 0..n {
+            let row = k * nr;
+            for c in 0..nu {
+                jacobian.column_mut(k * nu + c)[row..row + nr]
+                    .copy_from_slice(ws.residuals_input[k].column(c));
+            }
+            for j in 0..k {
+                self.write_chained(
+                    &ws.residuals_state[k],
+                    self.sensitivity(ws, k, j),
+                    jacobian,
+                    row,
+                    j,
+                    &mut block,
+                );
+            }
+        }
+        if nt > 0 {
+            for j in 0..n {
+                self.write_chained(
+                    &ws.terminal_state,
+                    self.sensitivity(ws, n, j),
+                    jacobian,
+                    n * nr,
+                    j,
+                    &mut block,
+                );
+            }
+        }
+        ws.block = block;
+    }
+}
+
+impl<M: OcpModel> ShootingProblem<M> {
+    /// Writes every row's value (and, with `jacobian`, its Jacobian) at the rolled-out states.
+    fn rows(
+        &self,
+        workspace: &mut ShootingWorkspace<M::Workspace>,
+        mu: &[f64],
+        values: &mut [f64],
+        mut jacobian: Option<&mut DenseMatrix>,
+    ) {
+        let OcpDimensions {
+            horizon: n,
+            state: nx,
+            input: nu,
+            path_constraints: nh,
+            ..
+        } = self.dimensions;
+        let with_jacobian = jacobian.is_some();
+        self.rollout(workspace, mu, with_jacobian);
+        if with_jacobian {
+            self.sensitivities(workspace);
+        }
+        if let Some(j) = jacobian.as_deref_mut() {
+            j.fill_zero();
+        }
+        let ws = workspace;
+        let mut block = std::mem::take(&mut ws.block);
+        for k in 0..n {
+            let jacobians = with_jacobian.then_some(StageJacobians {
+                state: &mut ws.path_state,
+                input: &mut ws.path_input,
+            });
+            if nh == 0 {
+                break;
+            }
+            self.model.path_constraints(
+                &mut ws.model,
+                k,
+                &ws.states[k * nx..(k + 1) * nx],
+                &mu[k * nu..(k + 1) * nu],
+                &mut ws.path,
+                jacobians,
+            );
+            let row = k * nh;
+            values[row..row + nh].copy_from_slice(&ws.path);
+            if let Some(jacobian) = jacobian.as_deref_mut() {
+                for c in 0..nu {
+                    jacobian.column_mut(k * nu + c)[row..row + nh]
+                        .copy_from_slice(ws.path_input.column(c));
+                }
+                for j in 0..k {
+                    self.write_chained(
+                        &ws.path_state,
+                        self.sensitivity(ws, k, j),
+                        jacobian,
+                        row,
+                        j,
+                        &mut block,
+                    );
+                }
+            }
+        }
+        let nb = self.bounded_states.len();
+        for k in 1..=n {
+            for (t, &i) in self.bounded_states.iter().enumerate() {
+                let row = n * nh + (k - 1) * nb + t;
+                values[row] = ws.states[k * nx + i];
+                if let Some(jacobian) = jacobian.as_deref_mut() {
+                    for j in 0..k {
+                        let sensitivity = self.sensitivity(ws, k, j);
+                        for c in 0..nu {
+                            jacobian.set(row, j * nu + c, sensitivity[c * nx + i]);
+                        }
+                    }
+                }
+            }
+        }
+        ws.block = block;
+    }
+}
+
+impl<M: OcpModel> NonlinearConstraints for ShootingProblem<M> {
+    type Workspace = ShootingWorkspace<M::Workspace>;
+
+    fn constraint_count(&self) -> usize {
+        self.row_lower.len()
+    }
+
+    fn lower(&self) -> &[f64] {
+        &self.row_lower
+    }
+
+    fn upper(&self) -> &[f64] {
+        &self.row_upper
+    }
+
+    fn row_name(&self, row: usize) -> Option<&str> {
+        self.row_names.get(row).map(String::as_str)
+    }
+
+    fn values(&self, workspace: &mut Self::Workspace, mu: &[f64], values: &mut [f64]) {
+        self.rows(workspace, mu, values, None);
+    }
+
+    fn values_jacobian(
+        &self,
+        workspace: &mut Self::Workspace,
+        mu: &[f64],
+        values: &mut [f64],
+        jacobian: &mut DenseMatrix,
+    ) {
+        self.rows(workspace, mu, values, Some(jacobian));
+    }
+}

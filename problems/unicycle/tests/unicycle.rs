@@ -1,0 +1,142 @@
+//! The unicycle on the OCP layer: derivatives of the assembled problem against finite
+//! differences, both solvers at the same optimum, and a closed loop that goes around the
+//! obstacle.
+
+use mpc_core::ocp::{Rk4, ShootingProblem};
+use mpc_core::{Problem, Solver, SolverSettings};
+use mpc_solvers::{
+    check_constraint_jacobian, check_gauss_newton, check_gradient, ClarabelSqp,
+    GradientCheckOptions, PgSqp,
+};
+use mpc_unicycle::{Kinematics, Unicycle};
+
+const HORIZON: usize = 30;
+const STEP: f64 = 0.1;
+
+fn problem() -> ShootingProblem<Unicycle> {
+    Unicycle::new(HORIZON, STEP)
+        .and_then(|u| u.shooting(&[1.0, 0.0, std::f64::consts::FRAC_PI_2]))
+        .expect("valid OCP")
+}
+
+/// Deterministic inputs within the bounds, varied per stage.
+fn inputs(seed: f64) -> Vec<f64> {
+    (0..HORIZON)
+        .flat_map(|k| {
+            let t = k as f64 + seed;
+            [0.75 + 0.5 * (0.7 * t).sin(), 1.5 * (0.3 * t + seed).cos()]
+        })
+        .collect()
+}
+
+#[test]
+fn unicycle_derivatives_match_finite_differences() {
+    let problem = problem();
+    let mut workspace = problem.workspace();
+    let options = GradientCheckOptions::default();
+    for seed in [0.0, 0.37, 1.9] {
+        let mu = inputs(seed);
+        let gradient = check_gradient(&problem, &mut workspace, &mu, &options).unwrap();
+        assert!(gradient.passed, "{gradient}");
+        let gauss_newton = check_gauss_newton(&problem, &mut workspace, &mu, &options)
+            .unwrap()
+            .expect("offers Gauss-Newton residuals");
+        assert!(gauss_newton.passed, "{gauss_newton}");
+        let rows = check_constraint_jacobian(&problem, &mut workspace, &mu, &options)
+            .unwrap()
+            .expect("has the obstacle rows");
+        assert!(rows.passed, "{rows}");
+    }
+}
+
+#[test]
+fn unicycle_solvers_reach_the_same_optimum() {
+    // From the circle's point at t = 1.5 s, heading along it: the horizon's reference runs
+    // through the obstacle, so the optimum has an active obstacle row.
+    let mut problem = problem();
+    problem.model_mut().set_time(1.5);
+    let [px, py] = problem.model().reference_at(1.5);
+    problem
+        .set_initial_state(&[px, py, 0.75 + std::f64::consts::FRAC_PI_2])
+        .unwrap();
+    let settings = SolverSettings::default()
+        .with_tolerance(1e-8)
+        .with_max_iterations(200);
+    let start: Vec<f64> = (0..HORIZON).flat_map(|_| [0.5, 0.5]).collect();
+    let mut pg_mu = start.clone();
+    let pg = PgSqp::new()
+        .solve(&problem, &mut problem.workspace(), &mut pg_mu, &settings)
+        .unwrap();
+    let mut clarabel_mu = start;
+    let clarabel = ClarabelSqp::new()
+        .solve(
+            &problem,
+            &mut problem.workspace(),
+            &mut clarabel_mu,
+            &settings,
+        )
+        .unwrap();
+    assert!(pg.status.is_converged(), "{pg:?}");
+    assert!(clarabel.status.is_converged(), "{clarabel:?}");
+    assert!(pg.max_violation <= 1e-8 && clarabel.max_violation <= 1e-8);
+    let gap = pg_mu
+        .iter()
+        .zip(&clarabel_mu)
+        .fold(0.0_f64, |g, (a, b)| g.max((a - b).abs()));
+    assert!(gap < 1e-6, "the optima differ by {gap}");
+    assert!((pg.cost - clarabel.cost).abs() <= 1e-8 * pg.cost.max(1.0));
+    let rows = problem.nonlinear_constraints().expect("obstacle rows");
+    let mut values = vec![0.0; rows.constraint_count()];
+    rows.values(&mut problem.workspace(), &pg_mu, &mut values);
+    let (_, radius) = problem.model().obstacle();
+    let active = values.iter().filter(|&&h| h < radius * radius + 1e-6).count();
+    assert!(active > 0, "the obstacle binds: {values:?}");
+}
+
+#[test]
+fn unicycle_closed_loop_goes_around_the_obstacle() {
+    // 12 s of the circle (the obstacle sits a quarter turn ahead, at t ≈ 3.1 s): the plant is
+    // the same RK4 kinematics; the first input of each solve is applied.
+    let mut problem = problem();
+    let mut workspace = problem.workspace();
+    let mut plant = Rk4::new(3, 2, STEP).unwrap();
+    let settings = SolverSettings::default().with_max_iterations(100);
+    let mut solver = PgSqp::new();
+    let mut state = problem.initial_state().to_vec();
+    let mut mu: Vec<f64> = (0..HORIZON).flat_map(|_| [0.5, 0.5]).collect();
+    let (centre, radius) = problem.model().obstacle();
+    let mut closest = f64::INFINITY;
+    let cycles = 120;
+    for cycle in 0..cycles {
+        let t = cycle as f64 * STEP;
+        problem.model_mut().set_time(t);
+        problem.set_initial_state(&state).unwrap();
+        let report = solver
+            .solve(&problem, &mut workspace, &mut mu, &settings)
+            .unwrap();
+        assert!(report.status.is_usable(), "cycle {cycle}: {report:?}");
+        assert!(report.max_violation <= 1e-6, "cycle {cycle}: {report:?}");
+        let mut next = [0.0; 3];
+        plant.step(&Kinematics, &state, &mu[..2], &mut next, None);
+        state.copy_from_slice(&next);
+        closest =
+            closest.min(((state[0] - centre[0]).powi(2) + (state[1] - centre[1]).powi(2)).sqrt());
+        mu.rotate_left(2);
+        let last = mu.len() - 2;
+        mu.copy_within(last - 2..last, last);
+    }
+    assert!(
+        closest >= radius - 1e-6,
+        "came within {closest} m of the obstacle's centre"
+    );
+    assert!(
+        closest < radius + 0.05,
+        "the detour hugs the obstacle: {closest} m"
+    );
+    let goal = problem.model().reference_at(cycles as f64 * STEP);
+    let error = ((state[0] - goal[0]).powi(2) + (state[1] - goal[1]).powi(2)).sqrt();
+    assert!(
+        error < 0.05,
+        "back on the circle after the obstacle: {error} m off"
+    );
+}
