@@ -4,7 +4,7 @@ use crate::constraints::check_len;
 use crate::{
     interval_violation, ConstraintKind, Constraints, CoreError, Curvature, CurvatureKind,
     DenseMatrix, DiscreteModes, JacobianPattern, LinearConstraints, NonlinearConstraints, Problem,
-    SoftRow,
+    Shift, SoftRow,
 };
 
 /// The problem `P` with the rows of [`SoftRow`]s made soft: any solver sees the decision vector
@@ -691,5 +691,18 @@ impl<P: DiscreteModes> DiscreteModes for Softened<P> {
     fn modes_for(&self, workspace: &mut Self::Workspace, z: &[f64], modes: &mut [usize]) {
         self.inner
             .modes_for(&mut workspace.inner, self.variables(z), modes);
+    }
+}
+
+/// The wrapped problem's input comes first in `z`; a shift moves µ as the wrapped problem does
+/// and keeps the slacks (a solver restores any row they no longer cover).
+impl<P: Shift> Shift for Softened<P> {
+    fn input_dimension(&self) -> usize {
+        self.inner.input_dimension()
+    }
+
+    fn shift(&self, z: &mut [f64]) {
+        let m = self.inner.dimension();
+        self.inner.shift(&mut z[..m]);
     }
 }

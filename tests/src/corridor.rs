@@ -3,7 +3,7 @@
 //! start outside the corridor cannot satisfy (the soft-constraint tests' problem).
 
 use mpc_core::{
-    Constraints, DenseMatrix, GaussNewton, LinearConstraints, Problem, SoftRow, Softened,
+    Constraints, DenseMatrix, GaussNewton, LinearConstraints, Problem, Shift, SoftRow, Softened,
 };
 
 /// A double integrator (position, velocity) driven by its acceleration over `N` steps of `DT`
@@ -135,5 +135,12 @@ impl GaussNewton for Corridor {
             residuals[N + j] = INPUT_WEIGHT.sqrt() * mu[j];
             jacobian.set(N + j, j, INPUT_WEIGHT.sqrt());
         }
+    }
+}
+
+/// µ is the acceleration sequence: the runner applies a_0.
+impl Shift for Corridor {
+    fn input_dimension(&self) -> usize {
+        1
     }
 }

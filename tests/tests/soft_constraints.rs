@@ -5,12 +5,12 @@
 //! differences, and the declaration errors.
 
 use mpc_core::{
-    ConstraintKind, ConstraintRow, Constraints, Problem, SoftRow, Softened, SolveStatus, Solver,
-    SolverSettings,
+    ConstraintKind, ConstraintRow, Constraints, Problem, RecedingHorizon, SoftRow, Softened,
+    SolveStatus, Solver, SolverSettings,
 };
 use mpc_solvers::{
     check_constraint_jacobian, check_curvature, check_gradient, AnySolver, GradientCheckOptions,
-    SolverKind,
+    PgSqp, SolverKind,
 };
 use mpc_tests::corridor::{Corridor, CORRIDOR, DT, N};
 use mpc_tests::hock_schittkowski::{self, Offer};
@@ -248,6 +248,45 @@ fn a_controller_outside_its_corridor_moves_back_into_it() {
             "{kind}: ends at {state:?}, tracking 0"
         );
     }
+}
+
+#[test]
+fn the_runner_falls_back_on_the_hard_corridor_and_runs_the_soft_one() {
+    // The same start under the receding-horizon runner: the hard problem's every solve is
+    // InfeasibleStart, so every cycle falls back to the shifted previous inputs (zero); the
+    // softened problem is solved every cycle and the state returns into the corridor.
+    let advance = |state: [f64; 2], a: f64| {
+        [
+            state[0] + DT * state[1] + 0.5 * DT * DT * a,
+            state[1] + DT * a,
+        ]
+    };
+    let mut hard = Corridor::new([2.0, 0.5]);
+    let mut runner = RecedingHorizon::new(PgSqp::new(), settings());
+    let mut state = [2.0, 0.5];
+    for _ in 0..5 {
+        hard.set_state(state);
+        let cycle = runner.step(&hard, &mut ()).unwrap();
+        assert!(
+            cycle.fell_back && cycle.status == SolveStatus::InfeasibleStart,
+            "{cycle:?}"
+        );
+        assert_eq!(runner.input(), [0.0]);
+        state = advance(state, runner.input()[0]);
+    }
+    assert_eq!(runner.statistics().fallbacks, 5);
+
+    let mut soft = Corridor::softened([2.0, 0.5]);
+    let mut workspace = soft.workspace();
+    let mut runner = RecedingHorizon::new(PgSqp::new(), settings());
+    let mut state = [2.0, 0.5];
+    for cycle in 0..60 {
+        soft.update(|corridor| corridor.set_state(state)).unwrap();
+        let report = runner.step(&soft, &mut workspace).unwrap();
+        assert!(!report.fell_back, "cycle {cycle}: {report:?}");
+        state = advance(state, runner.input()[0]);
+    }
+    assert!(state[0] <= CORRIDOR, "back in the corridor: {state:?}");
 }
 
 #[test]

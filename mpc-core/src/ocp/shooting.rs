@@ -3,7 +3,9 @@
 use crate::constraints::check_interval;
 use crate::ocp::matrix_product::multiply_slices;
 use crate::ocp::{OcpDimensions, OcpModel, ShootingWorkspace, StageJacobians};
-use crate::{Constraints, CoreError, DenseMatrix, GaussNewton, NonlinearConstraints, Problem};
+use crate::{
+    Constraints, CoreError, DenseMatrix, GaussNewton, NonlinearConstraints, Problem, Shift,
+};
 
 /// The [`OcpModel`] `M` under single shooting: the decision is µ = [u_0; …; u_{N−1}], the
 /// states are rolled out from the measured x_0, and the framework builds
@@ -526,5 +528,13 @@ impl<M: OcpModel> NonlinearConstraints for ShootingProblem<M> {
         jacobian: &mut DenseMatrix,
     ) {
         self.rows(workspace, mu, values, Some(jacobian));
+    }
+}
+
+/// µ is the input sequence: the runner applies u_0 and shifts by one stage (the last input
+/// repeated).
+impl<M: OcpModel> Shift for ShootingProblem<M> {
+    fn input_dimension(&self) -> usize {
+        self.dimensions.input
     }
 }

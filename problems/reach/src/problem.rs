@@ -3,7 +3,7 @@
 
 use mpc_core::{
     Constraints, CoreError, CostTerms, DenseMatrix, DiscreteModes, GaussNewton, LinearConstraints,
-    Problem,
+    Problem, Shift,
 };
 
 use crate::arm::{end_effector, end_effector_jacobian, nearest_goal};
@@ -465,6 +465,18 @@ impl GaussNewton for ReachProblem {
                 }
             }
         }
+    }
+}
+
+/// The runner applies `u₁` (one acceleration per joint) and shifts as
+/// [`ReachProblem::shift_warm_start`] does.
+impl Shift for ReachProblem {
+    fn input_dimension(&self) -> usize {
+        self.joints()
+    }
+
+    fn shift(&self, mu: &mut [f64]) {
+        self.shift_warm_start(mu);
     }
 }
 

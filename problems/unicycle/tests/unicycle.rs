@@ -3,7 +3,7 @@
 //! obstacle.
 
 use mpc_core::ocp::{Rk4, ShootingProblem};
-use mpc_core::{Problem, Solver, SolverSettings};
+use mpc_core::{Problem, RecedingHorizon, Solver, SolverSettings};
 use mpc_solvers::{
     check_constraint_jacobian, check_gauss_newton, check_gradient, ClarabelSqp,
     GradientCheckOptions, PgSqp,
@@ -89,42 +89,41 @@ fn unicycle_solvers_reach_the_same_optimum() {
     let mut values = vec![0.0; rows.constraint_count()];
     rows.values(&mut problem.workspace(), &pg_mu, &mut values);
     let (_, radius) = problem.model().obstacle();
-    let active = values.iter().filter(|&&h| h < radius * radius + 1e-6).count();
+    let active = values
+        .iter()
+        .filter(|&&h| h < radius * radius + 1e-6)
+        .count();
     assert!(active > 0, "the obstacle binds: {values:?}");
 }
 
 #[test]
 fn unicycle_closed_loop_goes_around_the_obstacle() {
-    // 12 s of the circle (the obstacle sits a quarter turn ahead, at t ≈ 3.1 s): the plant is
-    // the same RK4 kinematics; the first input of each solve is applied.
+    // 12 s of the circle (the obstacle sits a quarter turn ahead, at t ≈ 3.1 s) under the
+    // receding-horizon runner: the plant is the same RK4 kinematics; the first input of each
+    // solve is applied.
     let mut problem = problem();
     let mut workspace = problem.workspace();
     let mut plant = Rk4::new(3, 2, STEP).unwrap();
     let settings = SolverSettings::default().with_max_iterations(100);
-    let mut solver = PgSqp::new();
+    let mut runner = RecedingHorizon::new(PgSqp::new(), settings);
+    runner.set_warm_start(&(0..HORIZON).flat_map(|_| [0.5, 0.5]).collect::<Vec<_>>());
     let mut state = problem.initial_state().to_vec();
-    let mut mu: Vec<f64> = (0..HORIZON).flat_map(|_| [0.5, 0.5]).collect();
     let (centre, radius) = problem.model().obstacle();
     let mut closest = f64::INFINITY;
     let cycles = 120;
     for cycle in 0..cycles {
-        let t = cycle as f64 * STEP;
-        problem.model_mut().set_time(t);
+        problem.model_mut().set_time(cycle as f64 * STEP);
         problem.set_initial_state(&state).unwrap();
-        let report = solver
-            .solve(&problem, &mut workspace, &mut mu, &settings)
-            .unwrap();
-        assert!(report.status.is_usable(), "cycle {cycle}: {report:?}");
+        let report = runner.step(&problem, &mut workspace).unwrap();
+        assert!(!report.fell_back, "cycle {cycle}: {report:?}");
         assert!(report.max_violation <= 1e-6, "cycle {cycle}: {report:?}");
         let mut next = [0.0; 3];
-        plant.step(&Kinematics, &state, &mu[..2], &mut next, None);
+        plant.step(&Kinematics, &state, runner.input(), &mut next, None);
         state.copy_from_slice(&next);
-        closest =
-            closest.min(((state[0] - centre[0]).powi(2) + (state[1] - centre[1]).powi(2)).sqrt());
-        mu.rotate_left(2);
-        let last = mu.len() - 2;
-        mu.copy_within(last - 2..last, last);
+        let distance = ((state[0] - centre[0]).powi(2) + (state[1] - centre[1]).powi(2)).sqrt();
+        closest = closest.min(distance);
     }
+    assert_eq!(runner.statistics().cycles, cycles);
     assert!(
         closest >= radius - 1e-6,
         "came within {closest} m of the obstacle's centre"

@@ -1,0 +1,60 @@
+//! What one receding-horizon cycle did, and the totals over a run.
+
+use std::time::Duration;
+
+use crate::SolveStatus;
+
+/// One control cycle of a [`crate::RecedingHorizon`] runner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CycleReport {
+    /// How the solve ended.
+    pub status: SolveStatus,
+    /// Whether the solve was not applied (not usable, not finite, or violating the constraints
+    /// beyond the settings' `constraint_tolerance`) and the shifted previous solution was used.
+    pub fell_back: bool,
+    /// Wall time of the solve (mode loop included).
+    pub solve_time: Duration,
+    /// Solver iterations (summed over the mode loop's passes).
+    pub iterations: usize,
+    /// Cost of the applied solution as the solve reported it (NaN after a fallback).
+    pub cost: f64,
+    /// Constraint violation the solve reported.
+    pub max_violation: f64,
+}
+
+/// Totals over the cycles of a [`crate::RecedingHorizon`] run.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RunStatistics {
+    /// Cycles run.
+    pub cycles: usize,
+    /// Cycles whose solve converged.
+    pub converged: usize,
+    /// Cycles that fell back to the shifted previous solution.
+    pub fallbacks: usize,
+    /// Solver iterations over all cycles.
+    pub iterations: usize,
+    /// Total solve wall time.
+    pub total_solve_time: Duration,
+    /// Longest solve.
+    pub max_solve_time: Duration,
+}
+
+impl RunStatistics {
+    /// Adds a cycle.
+    pub fn record(&mut self, cycle: &CycleReport) {
+        self.cycles += 1;
+        self.converged += usize::from(cycle.status.is_converged());
+        self.fallbacks += usize::from(cycle.fell_back);
+        self.iterations += cycle.iterations;
+        self.total_solve_time += cycle.solve_time;
+        self.max_solve_time = self.max_solve_time.max(cycle.solve_time);
+    }
+
+    /// Mean solve wall time (zero before the first cycle).
+    pub fn mean_solve_time(&self) -> Duration {
+        match u32::try_from(self.cycles) {
+            Ok(0) | Err(_) => Duration::ZERO,
+            Ok(cycles) => self.total_solve_time / cycles,
+        }
+    }
+}

@@ -1,0 +1,217 @@
+//! The generic receding-horizon loop every MPC user writes again.
+
+use std::time::Instant;
+
+use crate::{
+    CoreError, CycleReport, DiscreteModes, ModeLoop, ModeLoopSettings, RunStatistics, Shift,
+    SolveReport, Solver, SolverSettings,
+};
+
+/// Runs a solver once per control cycle: the previous solution shifted by one cycle is the warm
+/// start ([`Shift`]), the solve runs within the settings' time budget (through the mode loop,
+/// the paper's Algorithm 2, for a problem with [`DiscreteModes`]), and a solve that cannot be
+/// applied — not usable, not finite, or violating the constraints beyond the settings'
+/// `constraint_tolerance` (as the solve reports it, and the bounds and linear rows checked
+/// again) — is replaced by the shifted previous solution, projected onto the
+/// bounds. [`RecedingHorizon::input`] is then the input to apply; each cycle's [`CycleReport`]
+/// is returned and totalled in [`RunStatistics`].
+///
+/// The caller sets the measured state (and any changing data) on the problem before each
+/// [`RecedingHorizon::step`]. No allocation after the first cycle.
+///
+/// # Example
+/// ```
+/// use mpc_core::{Constraints, Problem, RecedingHorizon, Shift, SolveReport, SolveStatus, Solver, SolverSettings, CoreError};
+/// /// Two inputs that should equal a target; the runner applies the first.
+/// struct Track { constraints: Constraints, target: f64 }
+/// impl Problem for Track {
+///     type Workspace = ();
+///     fn dimension(&self) -> usize { 2 }
+///     fn workspace(&self) {}
+///     fn constraints(&self) -> &Constraints { &self.constraints }
+///     fn cost(&self, _: &mut (), mu: &[f64]) -> f64 { mu.iter().map(|u| 0.5 * (u - self.target).powi(2)).sum() }
+///     fn cost_gradient(&self, w: &mut (), mu: &[f64], g: &mut [f64]) -> f64 {
+///         for (g, u) in g.iter_mut().zip(mu) { *g = u - self.target; }
+///         self.cost(w, mu)
+///     }
+/// }
+/// impl Shift for Track { fn input_dimension(&self) -> usize { 1 } }
+/// # struct Exact;
+/// # impl Solver for Exact {
+/// #     fn name(&self) -> &'static str { "exact" }
+/// #     fn solve<P: Problem>(&mut self, p: &P, w: &mut P::Workspace, mu: &mut [f64], _: &SolverSettings) -> Result<SolveReport, CoreError> {
+/// #         let mut g = vec![0.0; mu.len()];
+/// #         p.cost_gradient(w, mu, &mut g);
+/// #         for (m, g) in mu.iter_mut().zip(&g) { *m -= g; }
+/// #         let mut r = SolveReport::new(SolveStatus::Converged);
+/// #         r.cost = p.cost(w, mu); r.max_violation = 0.0;
+/// #         Ok(r)
+/// #     }
+/// # }
+/// let mut problem = Track { constraints: Constraints::with_bounds(vec![-1.0; 2], vec![1.0; 2])?, target: 0.5 };
+/// let mut runner = RecedingHorizon::new(Exact, SolverSettings::default());
+/// let cycle = runner.step(&problem, &mut ())?;
+/// assert!(!cycle.fell_back && runner.input() == [0.5]);
+/// problem.target = 3.0; // beyond the bound: the exact step leaves the box, so it is not applied
+/// let cycle = runner.step(&problem, &mut ())?;
+/// assert!(cycle.fell_back && runner.input() == [0.5]);
+/// assert_eq!(runner.statistics().fallbacks, 1);
+/// # Ok::<(), mpc_core::CoreError>(())
+/// ```
+#[derive(Debug)]
+pub struct RecedingHorizon<S> {
+    solver: S,
+    settings: SolverSettings,
+    loop_settings: ModeLoopSettings,
+    mode_loop: ModeLoop,
+    solution: Vec<f64>,
+    warm_start: Vec<f64>,
+    started: bool,
+    input_len: usize,
+    statistics: RunStatistics,
+}
+
+impl<S: Solver> RecedingHorizon<S> {
+    /// A runner solving with `solver` under `settings` (its `time_limit` is the per-cycle
+    /// budget), with the default mode-loop settings.
+    pub fn new(solver: S, settings: SolverSettings) -> Self {
+        Self {
+            solver,
+            settings,
+            loop_settings: ModeLoopSettings::default(),
+            mode_loop: ModeLoop::new(),
+            solution: Vec::new(),
+            warm_start: Vec::new(),
+            started: false,
+            input_len: 0,
+            statistics: RunStatistics::default(),
+        }
+    }
+
+    /// The same runner with the mode-loop settings of [`RecedingHorizon::step_with_modes`].
+    pub fn with_mode_loop(mut self, loop_settings: ModeLoopSettings) -> Self {
+        self.loop_settings = loop_settings;
+        self
+    }
+
+    /// The solver, e.g. to read its multipliers or change its settings.
+    pub fn solver_mut(&mut self) -> &mut S {
+        &mut self.solver
+    }
+
+    /// Sets the warm start of the next cycle (instead of the shifted solution; e.g. before the
+    /// first cycle, whose default is zero projected onto the bounds).
+    pub fn set_warm_start(&mut self, mu: &[f64]) {
+        self.solution.clear();
+        self.solution.extend_from_slice(mu);
+        self.started = false;
+    }
+
+    /// The applied solution of the last cycle (µ).
+    pub fn solution(&self) -> &[f64] {
+        &self.solution
+    }
+
+    /// The input to apply: the head of the last cycle's solution (empty before the first cycle).
+    pub fn input(&self) -> &[f64] {
+        &self.solution[..self.input_len.min(self.solution.len())]
+    }
+
+    /// Totals over the cycles so far.
+    pub fn statistics(&self) -> &RunStatistics {
+        &self.statistics
+    }
+
+    /// One cycle of a problem without modes.
+    ///
+    /// # Errors
+    /// Set-up mistakes the solver reports (a warm start of the wrong size, invalid settings).
+    pub fn step<P: Shift>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+    ) -> Result<CycleReport, CoreError> {
+        self.prepare(problem);
+        let start = Instant::now();
+        let report = self
+            .solver
+            .solve(problem, workspace, &mut self.solution, &self.settings)?;
+        let iterations = report.iterations;
+        Ok(self.finish(problem, report, iterations, start))
+    }
+
+    /// One cycle of a problem with discrete modes, through the mode loop.
+    ///
+    /// # Errors
+    /// As [`RecedingHorizon::step`], and the mode loop's set-up errors.
+    pub fn step_with_modes<P: Shift + DiscreteModes>(
+        &mut self,
+        problem: &mut P,
+        workspace: &mut P::Workspace,
+    ) -> Result<CycleReport, CoreError> {
+        self.prepare(problem);
+        let start = Instant::now();
+        let report = self.mode_loop.run(
+            problem,
+            workspace,
+            &mut self.solver,
+            &mut self.solution,
+            &self.settings,
+            &self.loop_settings,
+        )?;
+        let iterations = report.total_iterations;
+        Ok(self.finish(problem, report.solve, iterations, start))
+    }
+
+    /// Shifts the last solution into the warm start (or sizes the first one) and keeps a copy
+    /// for the fallback.
+    fn prepare<P: Shift>(&mut self, problem: &P) {
+        let m = problem.dimension();
+        if self.solution.len() != m {
+            self.solution.clear();
+            self.solution.resize(m, 0.0);
+            self.started = false;
+        }
+        if self.started {
+            problem.shift(&mut self.solution);
+        }
+        problem
+            .constraints()
+            .project_onto_bounds(&mut self.solution);
+        self.warm_start.clear();
+        self.warm_start.extend_from_slice(&self.solution);
+        self.input_len = problem.input_dimension();
+        self.started = true;
+    }
+
+    fn finish<P: Shift>(
+        &mut self,
+        problem: &P,
+        report: SolveReport,
+        iterations: usize,
+        start: Instant,
+    ) -> CycleReport {
+        let solve_time = start.elapsed();
+        let tolerance = self.settings.constraint_tolerance;
+        let applicable = report.status.is_usable()
+            && report.max_violation <= tolerance
+            && self.solution.iter().all(|v| v.is_finite())
+            && problem.constraints().max_violation(&self.solution) <= tolerance;
+        if !applicable {
+            self.solution.copy_from_slice(&self.warm_start);
+            problem
+                .constraints()
+                .project_onto_bounds(&mut self.solution);
+        }
+        let cycle = CycleReport {
+            status: report.status,
+            fell_back: !applicable,
+            solve_time,
+            iterations,
+            cost: if applicable { report.cost } else { f64::NAN },
+            max_violation: report.max_violation,
+        };
+        self.statistics.record(&cycle);
+        cycle
+    }
+}
