@@ -243,7 +243,27 @@ pub fn registry() -> Vec<Box<dyn GradientCase>> {
     cases.push(Box::new(reach_case()));
     cases.push(Box::new(softened_case()));
     cases.push(Box::new(unicycle_case()));
+    cases.push(Box::new(cart_pole_case()));
     cases
+}
+
+/// The OCP layer's cart-pole example (`mpc-cart-pole`): random horizons, initial states and
+/// forces within the bound.
+fn cart_pole_case() -> ProblemCase<mpc_core::ocp::ShootingProblem<mpc_cart_pole::CartPole>> {
+    ProblemCase::new("cart-pole (OCP layer, RK4, cart bound)", |rng| {
+        let model = mpc_cart_pole::CartPole::new(rng.random_range(1..=15), 0.05)
+            .map_err(|e| e.to_string())?;
+        let x0 = [
+            rng.random_range(-0.9..0.9),
+            rng.random_range(-4.0..4.0),
+            rng.random_range(-2.0..2.0),
+            rng.random_range(-5.0..5.0),
+        ];
+        let problem = model.shooting(&x0).map_err(|e| e.to_string())?;
+        let centre = vec![0.0; problem.dimension()];
+        let mu = sample_in_bounds(problem.constraints(), &centre, 10.0, 0.0, rng);
+        Ok((problem, mu))
+    })
 }
 
 /// The OCP layer's unicycle example (`mpc-unicycle`): random horizons, times on the reference,
