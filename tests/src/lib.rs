@@ -10,6 +10,9 @@ pub mod rosenbrock;
 /// The book (`book/src/`): every Rust block of its chapters runs as a doctest of this crate.
 #[cfg(doctest)]
 mod book {
+    #[doc = include_str!("../../book/src/mpc-in-100-lines.md")]
+    pub struct MpcIn100Lines;
+
     #[doc = include_str!("../../book/src/define-a-problem.md")]
     pub struct DefineAProblem;
 
