@@ -1,0 +1,180 @@
+//! Criterion benchmarks of the OCP layer's examples (`mpc-unicycle`, `mpc-cart-pole`) by solver
+//! × horizon: one analytic cost + gradient evaluation of the assembled problem, and one full
+//! solve from the warm start a receding-horizon controller had, on states recorded along a
+//! closed loop run at that horizon with PG-SQP (the plant is the model's own RK4 map).
+//!
+//! Run with `cargo bench -p mpc-benches --bench ocp_examples`; nothing is asserted.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use mpc_cart_pole::CartPole;
+use mpc_core::ocp::{OcpModel, ShootingProblem};
+use mpc_core::{Problem, RecedingHorizon, Solver, SolverSettings};
+use mpc_solvers::{AnySolver, PgSqp, SolverKind};
+use mpc_unicycle::Unicycle;
+
+/// Closed-loop cycles recorded per horizon, and every how many cycles a state is kept.
+const CYCLES: usize = 60;
+const EVERY: usize = 6;
+
+/// One recorded state: the measured x_0 (and the time, for the unicycle's reference) and the
+/// controller's warm start.
+struct Recorded {
+    state: Vec<f64>,
+    time: f64,
+    warm_start: Vec<f64>,
+}
+
+/// Runs the closed loop of `problem` for [`CYCLES`] cycles, `set` applying the time and the
+/// measured state, `advance` the plant; records every [`EVERY`]th cycle's state and warm start.
+fn record<M: OcpModel>(
+    problem: &mut ShootingProblem<M>,
+    step: f64,
+    set_time: impl Fn(&mut ShootingProblem<M>, f64),
+    advance: impl Fn(&[f64], &[f64]) -> Vec<f64>,
+) -> Vec<Recorded> {
+    let mut workspace = problem.workspace();
+    let mut runner = RecedingHorizon::new(PgSqp::new(), SolverSettings::default());
+    let mut state = problem.initial_state().to_vec();
+    let mut recorded = Vec::new();
+    for cycle in 0..CYCLES {
+        let time = cycle as f64 * step;
+        set_time(problem, time);
+        if let Err(error) = problem.set_initial_state(&state) {
+            panic!("the closed loop left the valid states: {error}");
+        }
+        let mut warm_start = runner.solution().to_vec();
+        if cycle > 0 {
+            mpc_core::Shift::shift(problem, &mut warm_start);
+        }
+        if let Err(error) = runner.step(problem, &mut workspace) {
+            panic!("cannot run the closed loop: {error}");
+        }
+        if cycle > 0 && cycle % EVERY == 0 {
+            recorded.push(Recorded {
+                state: state.clone(),
+                time,
+                warm_start,
+            });
+        }
+        state = advance(&state, runner.input());
+    }
+    recorded
+}
+
+fn unicycle(horizon: usize) -> (ShootingProblem<Unicycle>, Vec<Recorded>) {
+    let build = || {
+        Unicycle::new(horizon, 0.1)
+            .and_then(|u| u.shooting(&[1.0, 0.0, std::f64::consts::FRAC_PI_2]))
+    };
+    let mut problem = match build() {
+        Ok(problem) => problem,
+        Err(error) => panic!("cannot build the unicycle: {error}"),
+    };
+    let rk4 = problem.model().workspace();
+    let plant_step = move |x: &[f64], u: &[f64]| {
+        let mut next = vec![0.0; 3];
+        rk4.clone()
+            .step(&mpc_unicycle::Kinematics, x, u, &mut next, None);
+        next
+    };
+    let recorded = record(
+        &mut problem,
+        0.1,
+        |p, t| p.model_mut().set_time(t),
+        plant_step,
+    );
+    (problem, recorded)
+}
+
+fn cart_pole(horizon: usize) -> (ShootingProblem<CartPole>, Vec<Recorded>) {
+    let mut problem = match CartPole::new(horizon, 0.05).and_then(|c| c.shooting(&[0.0; 4])) {
+        Ok(problem) => problem,
+        Err(error) => panic!("cannot build the cart-pole: {error}"),
+    };
+    let rk4 = problem.model().workspace();
+    let plant_step = move |x: &[f64], u: &[f64]| {
+        let mut next = vec![0.0; 4];
+        rk4.clone()
+            .step(&mpc_cart_pole::CartPoleDynamics, x, u, &mut next, None);
+        next
+    };
+    let recorded = record(&mut problem, 0.05, |_, _| {}, plant_step);
+    (problem, recorded)
+}
+
+/// Registers the evaluation and solve benchmarks of `name` at `horizon`.
+fn bench_example<M: OcpModel>(
+    c: &mut Criterion,
+    name: &str,
+    horizon: usize,
+    mut problem: ShootingProblem<M>,
+    recorded: &[Recorded],
+    set_time: impl Fn(&mut ShootingProblem<M>, f64),
+) {
+    let mut workspace = problem.workspace();
+    let mut gradient = vec![0.0; problem.dimension()];
+    let mut group = c.benchmark_group(format!("{name}/eval"));
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(1));
+    group.bench_function(BenchmarkId::new("cost-gradient", horizon), |b| {
+        b.iter(|| {
+            black_box(problem.cost_gradient(
+                &mut workspace,
+                black_box(&recorded[0].warm_start),
+                &mut gradient,
+            ))
+        })
+    });
+    group.finish();
+
+    let mut group = c.benchmark_group(format!("{name}/solve"));
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(2));
+    for kind in [SolverKind::PgSqp, SolverKind::ClarabelSqp] {
+        group.bench_function(BenchmarkId::new(kind.to_string(), horizon), |b| {
+            b.iter_custom(|iterations| {
+                let mut solver = AnySolver::new(kind);
+                let mut total = Duration::ZERO;
+                for k in 0..iterations {
+                    let state = &recorded[k as usize % recorded.len()];
+                    set_time(&mut problem, state.time);
+                    if let Err(error) = problem.set_initial_state(&state.state) {
+                        panic!("recorded state rejected: {error}");
+                    }
+                    let mut mu = state.warm_start.clone();
+                    let start = Instant::now();
+                    let report = solver.solve(
+                        &problem,
+                        &mut workspace,
+                        &mut mu,
+                        &SolverSettings::default(),
+                    );
+                    total += start.elapsed();
+                    black_box(report.ok());
+                }
+                total
+            })
+        });
+    }
+    group.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    for horizon in [10, 30, 50] {
+        let (problem, recorded) = unicycle(horizon);
+        bench_example(c, "unicycle", horizon, problem, &recorded, |p, t| {
+            p.model_mut().set_time(t)
+        });
+    }
+    for horizon in [20, 40] {
+        let (problem, recorded) = cart_pole(horizon);
+        bench_example(c, "cart-pole", horizon, problem, &recorded, |_, _| {});
+    }
+}
+
+criterion_group!(ocp_examples, benches);
+criterion_main!(ocp_examples);
