@@ -1,17 +1,23 @@
-//! Criterion benchmarks of the OCP layer's examples (`mpc-unicycle`, `mpc-cart-pole`) by solver
-//! × horizon: one analytic cost + gradient evaluation of the assembled problem, and one full
-//! solve from the warm start a receding-horizon controller had, on states recorded along a
-//! closed loop run at that horizon with PG-SQP (the plant is the model's own RK4 map).
+//! Criterion benchmarks of the OCP layer: the reach problem hand-written and on the layer (one
+//! cost + gradient, one mode-loop solve with PG-SQP, h_p 10 and 30), and the layer's examples
+//! (`mpc-unicycle`, `mpc-cart-pole`) by solver × horizon: one analytic cost + gradient evaluation
+//! of the assembled problem, and one full solve from the warm start a receding-horizon controller
+//! had, on states recorded along a closed loop run at that horizon with PG-SQP (the plant is the
+//! model's own RK4 map).
 //!
 //! Run with `cargo bench -p mpc-benches --bench ocp_examples`; nothing is asserted.
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::measurement::WallTime;
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion};
 use mpc_cart_pole::CartPole;
 use mpc_core::ocp::{OcpModel, ShootingProblem};
-use mpc_core::{Problem, RecedingHorizon, Solver, SolverSettings};
+use mpc_core::{
+    DiscreteModes, ModeLoop, ModeLoopSettings, Problem, RecedingHorizon, Solver, SolverSettings,
+};
+use mpc_reach::{Limits, ReachConfig, ReachOcp, Weights};
 use mpc_solvers::{AnySolver, PgSqp, SolverKind};
 use mpc_unicycle::Unicycle;
 
@@ -163,7 +169,102 @@ fn bench_example<M: OcpModel>(
     group.finish();
 }
 
+/// The reach problem at horizon `horizon`, hand-written and on the OCP layer, from the same
+/// state: one cost + gradient each, and one mode-loop solve with PG-SQP from zero inputs.
+fn reach(c: &mut Criterion, horizon: usize) {
+    let config = || {
+        ReachConfig::new(vec![0.5, 0.4, 0.3], vec![[0.75, 0.8], [-0.8, 0.6]])
+            .with_horizon(horizon)
+            .with_dt(0.05)
+            .with_weights(Weights {
+                goal: 10.0,
+                velocity: 0.05,
+                input: 0.001,
+            })
+            .with_limits(Limits::uniform(3, [-2.8, 2.8], 3.0, 8.0))
+    };
+    let (q, qd) = ([0.2, 0.6, 0.3], [2.5, 0.5, 0.0]);
+    let mut hand = match config().build() {
+        Ok(problem) => problem,
+        Err(error) => panic!("cannot build reach: {error}"),
+    };
+    if let Err(error) = hand.set_state(&q, &qd) {
+        panic!("cannot set the reach state: {error}");
+    }
+    let layer = match ReachOcp::new(config()).map(|m| m.shooting(&q, &qd)) {
+        Ok(Ok(problem)) => problem,
+        Ok(Err(error)) => panic!("cannot build reach on the layer: {error}"),
+        Err(error) => panic!("cannot build reach on the layer: {error}"),
+    };
+    let mu: Vec<f64> = (0..hand.dimension())
+        .map(|i| (0.7 * i as f64).sin())
+        .collect();
+    let mut group = c.benchmark_group("reach/eval");
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(1));
+    bench_evaluation(&mut group, "hand-written", horizon, &hand, &mu);
+    bench_evaluation(&mut group, "layer", horizon, &layer, &mu);
+    group.finish();
+    let mut group = c.benchmark_group("reach/solve-pg-sqp");
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(2));
+    bench_mode_loop(&mut group, "hand-written", horizon, hand);
+    bench_mode_loop(&mut group, "layer", horizon, layer);
+    group.finish();
+}
+
+fn bench_evaluation<P: Problem>(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    name: &str,
+    horizon: usize,
+    problem: &P,
+    mu: &[f64],
+) {
+    let mut workspace = problem.workspace();
+    let mut gradient = vec![0.0; mu.len()];
+    group.bench_function(BenchmarkId::new(name, horizon), |b| {
+        b.iter(|| black_box(problem.cost_gradient(&mut workspace, black_box(mu), &mut gradient)))
+    });
+}
+
+fn bench_mode_loop<P: DiscreteModes>(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    name: &str,
+    horizon: usize,
+    mut problem: P,
+) {
+    let mut workspace = problem.workspace();
+    let initial_modes = problem.modes().to_vec();
+    let mut solver = PgSqp::new();
+    let mut mode_loop = ModeLoop::new();
+    let mut mu = vec![0.0; problem.dimension()];
+    group.bench_function(BenchmarkId::new(name, horizon), |b| {
+        b.iter(|| {
+            mu.fill(0.0);
+            if let Err(error) = problem.set_modes(&initial_modes) {
+                panic!("cannot reset the modes: {error}");
+            }
+            black_box(
+                mode_loop
+                    .run(
+                        &mut problem,
+                        &mut workspace,
+                        &mut solver,
+                        &mut mu,
+                        &SolverSettings::default(),
+                        &ModeLoopSettings::default(),
+                    )
+                    .ok(),
+            )
+        })
+    });
+}
+
 fn benches(c: &mut Criterion) {
+    for horizon in [10, 30] {
+        reach(c, horizon);
+    }
     for horizon in [10, 30, 50] {
         let (problem, recorded) = unicycle(horizon);
         bench_example(c, "unicycle", horizon, problem, &recorded, |p, t| {

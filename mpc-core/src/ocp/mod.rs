@@ -11,9 +11,11 @@ mod ocp_model;
 mod rk4;
 mod shooting;
 mod shooting_workspace;
+mod stage_modes;
 
 pub use continuous_dynamics::ContinuousDynamics;
 pub use ocp_model::{OcpDimensions, OcpModel, StageJacobians};
 pub use rk4::Rk4;
 pub use shooting::ShootingProblem;
 pub use shooting_workspace::ShootingWorkspace;
+pub use stage_modes::StageModes;

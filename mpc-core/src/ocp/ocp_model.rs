@@ -110,8 +110,17 @@ pub trait OcpModel {
     fn input_bounds(&self) -> (&[f64], &[f64]);
 
     /// The state bounds `(x_lo, x_hi)` on x_1 … x_N (nx entries each, `±∞` frees a side), or
-    /// empty slices for none. Under single shooting they are nonlinear rows in the inputs.
+    /// empty slices for none. Under single shooting they are rows in the inputs: nonlinear rows,
+    /// or linear rows when [`OcpModel::linear_dynamics`] holds.
     fn state_bounds(&self) -> (&[f64], &[f64]) {
         (&[], &[])
+    }
+
+    /// Whether the dynamics are affine with constant Jacobians, `f_k(x, u) = A_k x + B_k u + c_k`
+    /// (default `false`). Then the state bounds become linear rows `l ≤ Φ µ + c(x_0) ≤ u` whose
+    /// matrix is built once and whose offset follows the measured state, as a hand-written
+    /// problem would state them; a model that claims it wrongly gets wrong rows.
+    fn linear_dynamics(&self) -> bool {
+        false
     }
 }

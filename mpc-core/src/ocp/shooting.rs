@@ -2,9 +2,10 @@
 
 use crate::constraints::check_interval;
 use crate::ocp::matrix_product::multiply_slices;
-use crate::ocp::{OcpDimensions, OcpModel, ShootingWorkspace, StageJacobians};
+use crate::ocp::{OcpDimensions, OcpModel, ShootingWorkspace, StageJacobians, StageModes};
 use crate::{
-    Constraints, CoreError, DenseMatrix, GaussNewton, NonlinearConstraints, Problem, Shift,
+    Constraints, CoreError, DenseMatrix, DiscreteModes, GaussNewton, LinearConstraints,
+    NonlinearConstraints, Problem, Shift,
 };
 
 /// The [`OcpModel`] `M` under single shooting: the decision is µ = [u_0; …; u_{N−1}], the
@@ -17,7 +18,9 @@ use crate::{
 ///   sensitivities `Φ_{k,j} = ∂x_k/∂u_j` (`Φ_{j+1,j} = B_j`, `Φ_{k+1,j} = A_k Φ_{k,j}`);
 /// - the input bounds as bounds on µ, and the path constraints and state bounds as
 ///   [`NonlinearConstraints`] rows (stage by stage: the path rows of stage k, k = 0 … N−1, then
-///   the bounded state entries of x_k, k = 1 … N), with their Jacobian.
+///   the bounded state entries of x_k, k = 1 … N), with their Jacobian — except for a model with
+///   [`OcpModel::linear_dynamics`], whose state bounds are linear rows (the bounded entries of
+///   x_k, k = 1 … N, in that order) with a constant matrix and an offset that follows x_0.
 ///
 /// The predicted states of the last evaluation are in [`ShootingWorkspace::states`].
 #[derive(Debug, Clone)]
@@ -27,9 +30,23 @@ pub struct ShootingProblem<M> {
     initial_state: Vec<f64>,
     constraints: Constraints,
     bounded_states: Vec<usize>,
+    /// With [`OcpModel::linear_dynamics`]: the free response of the state rows as a map of x_0.
+    linear_states: Option<FreeResponse>,
     row_lower: Vec<f64>,
     row_upper: Vec<f64>,
     row_names: Vec<String>,
+}
+
+/// The states under zero inputs of affine dynamics, `x_k(0) = Ψ_k x_0 + d_k`, so the offsets of
+/// linear state rows follow a new x_0 without evaluating the model.
+#[derive(Debug, Clone)]
+struct FreeResponse {
+    /// `Ψ_k` (nx × nx) for k = 1 … N.
+    transition: Vec<DenseMatrix>,
+    /// `d_k` (nx) for k = 1 … N.
+    drift: Vec<f64>,
+    /// The offsets of the state rows, rebuilt by `set_initial_state`.
+    offsets: Vec<f64>,
 }
 
 impl<M: OcpModel> ShootingProblem<M> {
@@ -76,11 +93,15 @@ impl<M: OcpModel> ShootingProblem<M> {
             row_upper.extend_from_slice(path_upper);
             row_names.extend((0..nh).map(|j| format!("path constraint {j}, stage {k}")));
         }
-        for k in 1..=n {
-            for &i in &bounded_states {
-                row_lower.push(state_lower[i]);
-                row_upper.push(state_upper[i]);
-                row_names.push(format!("state {i} bound, stage {k}"));
+        let linear_states = model.linear_dynamics() && !bounded_states.is_empty();
+        let state_sides = (state_lower.to_vec(), state_upper.to_vec());
+        if !linear_states {
+            for k in 1..=n {
+                for &i in &bounded_states {
+                    row_lower.push(state_lower[i]);
+                    row_upper.push(state_upper[i]);
+                    row_names.push(format!("state {i} bound, stage {k}"));
+                }
             }
         }
         let mut problem = Self {
@@ -89,12 +110,74 @@ impl<M: OcpModel> ShootingProblem<M> {
             initial_state: vec![0.0; nx],
             constraints,
             bounded_states,
+            linear_states: None,
             row_lower,
             row_upper,
             row_names,
         };
+        if linear_states {
+            problem.build_linear_state_rows(&state_sides.0, &state_sides.1)?;
+        }
         problem.set_initial_state(initial_state)?;
         Ok(problem)
+    }
+
+    /// With affine dynamics: the state rows `l ≤ Φ µ + x_k(0) ≤ u` as linear rows (`Φ` from one
+    /// rollout with Jacobians, constant), and the free response map for their offsets.
+    fn build_linear_state_rows(
+        &mut self,
+        state_lower: &[f64],
+        state_upper: &[f64],
+    ) -> Result<(), CoreError> {
+        let OcpDimensions {
+            horizon: n,
+            state: nx,
+            input: nu,
+            ..
+        } = self.dimensions;
+        let mut workspace = ShootingWorkspace::new(self.dimensions, self.model.workspace());
+        // x_0 is still zero here: the rollout gives the drift d_k.
+        self.rollout(&mut workspace, &vec![0.0; n * nu], true);
+        self.sensitivities(&mut workspace);
+        let nb = self.bounded_states.len();
+        let mut matrix = DenseMatrix::zeros(n * nb, n * nu);
+        let (mut lower, mut upper) = (Vec::with_capacity(n * nb), Vec::with_capacity(n * nb));
+        for k in 1..=n {
+            for (t, &i) in self.bounded_states.iter().enumerate() {
+                let row = (k - 1) * nb + t;
+                for j in 0..k {
+                    let sensitivity = self.sensitivity(&workspace, k, j);
+                    for c in 0..nu {
+                        matrix.set(row, j * nu + c, sensitivity[c * nx + i]);
+                    }
+                }
+                lower.push(state_lower[i]);
+                upper.push(state_upper[i]);
+            }
+        }
+        let mut transition = vec![DenseMatrix::zeros(nx, nx); n];
+        let mut identity = DenseMatrix::zeros(nx, nx);
+        for i in 0..nx {
+            identity.set(i, i, 1.0);
+        }
+        for k in 1..=n {
+            let (earlier, later) = transition.split_at_mut(k - 1);
+            let previous = earlier.last().unwrap_or(&identity);
+            crate::ocp::matrix_product::multiply(
+                &workspace.dynamics_state[k - 1],
+                previous,
+                &mut later[0],
+            );
+        }
+        let drift = workspace.states[nx..].to_vec();
+        let rows = LinearConstraints::new(matrix, vec![0.0; n * nb], lower, upper)?;
+        self.constraints = self.constraints.clone().with_linear(rows)?;
+        self.linear_states = Some(FreeResponse {
+            transition,
+            drift,
+            offsets: vec![0.0; n * nb],
+        });
+        Ok(())
     }
 
     /// The model.
@@ -139,6 +222,18 @@ impl<M: OcpModel> ShootingProblem<M> {
             });
         }
         self.initial_state.copy_from_slice(state);
+        if let Some(free) = &mut self.linear_states {
+            let nx = self.dimensions.state;
+            let nb = self.bounded_states.len();
+            for (k, psi) in free.transition.iter().enumerate() {
+                for (t, &i) in self.bounded_states.iter().enumerate() {
+                    free.offsets[k * nb + t] = free.drift[k * nx + i] + psi.row_dot(i, state);
+                }
+            }
+            if let Some(linear) = self.constraints.linear_mut() {
+                linear.set_offset(&free.offsets)?;
+            }
+        }
         Ok(())
     }
 
@@ -478,9 +573,13 @@ impl<M: OcpModel> ShootingProblem<M> {
                 }
             }
         }
-        let nb = self.bounded_states.len();
+        let nb = if self.linear_states.is_some() {
+            0
+        } else {
+            self.bounded_states.len()
+        };
         for k in 1..=n {
-            for (t, &i) in self.bounded_states.iter().enumerate() {
+            for (t, &i) in self.bounded_states.iter().take(nb).enumerate() {
                 let row = n * nh + (k - 1) * nb + t;
                 values[row] = ws.states[k * nx + i];
                 if let Some(jacobian) = jacobian.as_deref_mut() {
@@ -536,5 +635,25 @@ impl<M: OcpModel> NonlinearConstraints for ShootingProblem<M> {
 impl<M: OcpModel> Shift for ShootingProblem<M> {
     fn input_dimension(&self) -> usize {
         self.dimensions.input
+    }
+}
+
+/// The model's stage modes, recomputed from the rollout of µ.
+impl<M: StageModes> DiscreteModes for ShootingProblem<M> {
+    fn mode_count(&self) -> usize {
+        self.model.mode_count()
+    }
+
+    fn modes(&self) -> &[usize] {
+        self.model.modes()
+    }
+
+    fn set_modes(&mut self, modes: &[usize]) -> Result<(), CoreError> {
+        self.model.set_modes(modes)
+    }
+
+    fn modes_for(&self, workspace: &mut Self::Workspace, mu: &[f64], modes: &mut [usize]) {
+        self.rollout(workspace, mu, false);
+        self.model.modes_for_states(&workspace.states, mu, modes);
     }
 }

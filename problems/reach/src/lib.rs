@@ -98,8 +98,10 @@
 mod arm;
 mod config;
 mod error;
+mod ocp;
 mod problem;
 
 pub use config::{Limits, ReachConfig, Weights};
 pub use error::ReachError;
+pub use ocp::{ReachOcp, ReachOcpWorkspace};
 pub use problem::{ReachProblem, ReachWorkspace, TERM_NAMES};
