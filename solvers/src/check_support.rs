@@ -135,6 +135,8 @@ impl<'a> Differencer<'a> {
 pub(crate) struct Tally {
     pub(crate) worst: Option<ComponentError>,
     pub(crate) failures: usize,
+    /// The indices of the components out of tolerance, in the order compared.
+    pub(crate) failing: Vec<usize>,
     max_difference: f64,
     max_numeric: f64,
 }
@@ -146,6 +148,7 @@ impl Tally {
         let ratio = ratio(error, tolerance);
         if ratio > 1.0 {
             self.failures += 1;
+            self.failing.push(index);
         }
         if self.worst.is_none_or(|w| ratio > w.ratio) {
             self.worst = Some(ComponentError {

@@ -24,6 +24,8 @@ pub struct ConstraintCheckReport {
     pub worst_row_name: Option<String>,
     /// Number of entries out of tolerance.
     pub failures: usize,
+    /// Every entry out of tolerance as (row, column of µ), column by column.
+    pub failing_entries: Vec<(usize, usize)>,
     /// The first row whose value from `values_jacobian` differs from `values` (they must agree
     /// exactly: the same function), with both values.
     pub inconsistent_value: Option<(usize, f64, f64)>,
@@ -171,6 +173,11 @@ pub fn check_constraint_jacobian<P: Problem>(
         worst,
         worst_row_name,
         failures: tally.failures,
+        failing_entries: tally
+            .failing
+            .iter()
+            .map(|flat| (flat % rows, flat / rows))
+            .collect(),
         inconsistent_value,
         unchecked,
     }))

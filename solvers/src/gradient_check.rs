@@ -266,6 +266,8 @@ pub struct GradientCheckReport {
     pub worst: Option<ComponentError>,
     /// Number of components of `∇f` out of tolerance.
     pub failures: usize,
+    /// Every component of `∇f` out of tolerance (increasing).
+    pub failing_components: Vec<usize>,
     /// `‖g_a − g_fd‖∞ / max(‖g_fd‖∞, tiny)` over the whole gradient.
     pub max_relative_error: f64,
     /// Components left unchecked because the bounds fix them (`lo = hi`).
@@ -496,6 +498,7 @@ pub fn check_gradient<P: Problem>(
         worst: tally.worst,
         failures: tally.failures,
         max_relative_error: tally.max_relative_error(),
+        failing_components: tally.failing.clone(),
         unchecked,
         terms,
         term_sum,

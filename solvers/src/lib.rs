@@ -81,6 +81,7 @@ mod check_test_problem;
 mod comparison;
 mod constraint_check;
 mod curvature_check;
+mod derivative_suite;
 mod difference_stencil;
 mod finite_difference;
 mod gauss_newton_check;
@@ -89,6 +90,10 @@ mod gradient_check;
 pub use comparison::{ComponentError, Discrepancy, EntryError};
 pub use constraint_check::{check_constraint_jacobian, ConstraintCheckReport};
 pub use curvature_check::{check_curvature, CurvatureCheckReport};
+pub use derivative_suite::{
+    check_derivatives, check_derivatives_with_modes, check_point, sample_in_bounds, ComponentLabel,
+    DerivativeSuite, SampleFailure, SuiteReport,
+};
 pub use finite_difference::{FiniteDifference, FiniteDifferenceScheme, FiniteDifferenceWorkspace};
 pub use gauss_newton_check::{check_gauss_newton, GaussNewtonCheckReport};
 pub use gradient_check::{

@@ -35,11 +35,9 @@
 //! before returning it. A problem that needs more than a closure (e.g. its own sample kinds) can
 //! implement [`GradientCase`] directly and call [`check_point`].
 
-use mpc_core::{ConstraintKind, Constraints, DiscreteModes, Problem, SoftRow, Softened};
-use mpc_solvers::{
-    check_constraint_jacobian, check_curvature, check_gauss_newton, check_gradient,
-    GradientCheckOptions,
-};
+use mpc_core::{ConstraintKind, DiscreteModes, Problem, SoftRow, Softened};
+pub use mpc_solvers::sample_in_bounds;
+use mpc_solvers::{DerivativeSuite, GradientCheckOptions};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -106,11 +104,12 @@ impl<P: Problem> GradientCase for ProblemCase<P> {
     }
 }
 
-/// Runs every check `problem` offers at `mu`: the gradient (with its cost terms), the
-/// Gauss-Newton residuals, the curvature and the nonlinear constraints' Jacobian.
+/// Runs every check `problem` offers at `mu` ([`mpc_solvers::check_point`]): the gradient (with
+/// its cost terms), the Gauss-Newton residuals, the curvature and the nonlinear constraints'
+/// Jacobian.
 ///
 /// # Errors
-/// The reports of the failing checks (each names its term and component), or the checker's
+/// The failure with every failing component and the failing checks' reports, or the checker's
 /// error for a bad `mu`.
 pub fn check_point<P: Problem>(
     problem: &P,
@@ -118,60 +117,15 @@ pub fn check_point<P: Problem>(
     mu: &[f64],
     options: &GradientCheckOptions,
 ) -> Result<(), String> {
-    let mut failures = Vec::new();
-    let gradient = check_gradient(problem, workspace, mu, options).map_err(|e| e.to_string())?;
-    if !gradient.passed {
-        failures.push(gradient.to_string());
+    let suite = DerivativeSuite {
+        options: *options,
+        ..DerivativeSuite::default()
+    };
+    match mpc_solvers::check_point(problem, workspace, mu, &suite) {
+        Ok(None) => Ok(()),
+        Ok(Some(failure)) => Err(failure.to_string()),
+        Err(error) => Err(error.to_string()),
     }
-    let gauss_newton =
-        check_gauss_newton(problem, workspace, mu, options).map_err(|e| e.to_string())?;
-    if let Some(report) = gauss_newton.filter(|r| !r.passed) {
-        failures.push(report.to_string());
-    }
-    let curvature = check_curvature(problem, workspace, mu, options).map_err(|e| e.to_string())?;
-    if let Some(report) = curvature.filter(|r| !r.passed) {
-        failures.push(report.to_string());
-    }
-    let constraints =
-        check_constraint_jacobian(problem, workspace, mu, options).map_err(|e| e.to_string())?;
-    if let Some(report) = constraints.filter(|r| !r.passed) {
-        failures.push(report.to_string());
-    }
-    if failures.is_empty() {
-        Ok(())
-    } else {
-        Err(failures.join("\n"))
-    }
-}
-
-/// A random point in the bounds near `centre`: coordinate `i` is uniform on
-/// `[max(loᵢ, cᵢ − rᵢ), min(hiᵢ, cᵢ + rᵢ)]` with `rᵢ = radius · max(1, |cᵢ|)` and `cᵢ` clamped
-/// into the bounds, shrunk by the fraction `margin` of its width at both ends (to keep away from
-/// singularities on a bound).
-pub fn sample_in_bounds(
-    constraints: &Constraints,
-    centre: &[f64],
-    radius: f64,
-    margin: f64,
-    rng: &mut ChaCha8Rng,
-) -> Vec<f64> {
-    let bounds = constraints.lower().iter().zip(constraints.upper());
-    centre
-        .iter()
-        .zip(bounds)
-        .map(|(c, (lower, upper))| {
-            let c = c.clamp(*lower, *upper);
-            let r = radius * c.abs().max(1.0);
-            let (a, b) = ((c - r).max(*lower), (c + r).min(*upper));
-            let shrink = margin.clamp(0.0, 0.5) * (b - a);
-            let (a, b) = (a + shrink, b - shrink);
-            if a < b {
-                rng.random_range(a..=b)
-            } else {
-                c
-            }
-        })
-        .collect()
 }
 
 /// Freezes a random mode assignment, every mode uniform on `0..values`.
@@ -355,7 +309,7 @@ fn reach_case() -> ProblemCase<mpc_reach::ReachProblem> {
 
 #[cfg(test)]
 mod tests {
-    use mpc_core::{CoreError, DenseMatrix, GaussNewton};
+    use mpc_core::{Constraints, CoreError, DenseMatrix, GaussNewton};
 
     use super::*;
 

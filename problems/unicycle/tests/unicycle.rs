@@ -2,11 +2,11 @@
 //! differences, both solvers at the same optimum, and a closed loop that goes around the
 //! obstacle.
 
-use mpc_core::ocp::{Rk4, ShootingProblem};
-use mpc_core::{Problem, RecedingHorizon, Solver, SolverSettings};
+use mpc_core::ocp::{OcpDimensions, OcpModel, Rk4, ShootingProblem, StageJacobians};
+use mpc_core::{DenseMatrix, Problem, RecedingHorizon, Solver, SolverSettings};
 use mpc_solvers::{
-    check_constraint_jacobian, check_gauss_newton, check_gradient, ClarabelSqp,
-    GradientCheckOptions, PgSqp,
+    check_constraint_jacobian, check_derivatives, check_gauss_newton, check_gradient, ClarabelSqp,
+    DerivativeSuite, GradientCheckOptions, PgSqp,
 };
 use mpc_unicycle::{Kinematics, Unicycle};
 
@@ -137,5 +137,128 @@ fn unicycle_closed_loop_goes_around_the_obstacle() {
     assert!(
         error < 0.05,
         "back on the circle after the obstacle: {error} m off"
+    );
+}
+
+/// The unicycle with a wrong `∂f/∂u` entry (row 0, column 0: `∂p_x⁺/∂v` scaled by 1.5), to
+/// check what the derivative suite reports from outside the project.
+struct WrongSpeedJacobian(Unicycle);
+
+impl OcpModel for WrongSpeedJacobian {
+    type Workspace = Rk4;
+    fn dimensions(&self) -> OcpDimensions {
+        self.0.dimensions()
+    }
+    fn workspace(&self) -> Rk4 {
+        self.0.workspace()
+    }
+    fn dynamics(
+        &self,
+        ws: &mut Rk4,
+        k: usize,
+        x: &[f64],
+        u: &[f64],
+        next: &mut [f64],
+        jacobians: Option<StageJacobians<'_>>,
+    ) {
+        match jacobians {
+            Some(j) => {
+                self.0.dynamics(
+                    ws,
+                    k,
+                    x,
+                    u,
+                    next,
+                    Some(StageJacobians {
+                        state: &mut *j.state,
+                        input: &mut *j.input,
+                    }),
+                );
+                let wrong = 1.5 * j.input.get(0, 0);
+                j.input.set(0, 0, wrong);
+            }
+            None => self.0.dynamics(ws, k, x, u, next, None),
+        }
+    }
+    fn stage_residuals(
+        &self,
+        ws: &mut Rk4,
+        k: usize,
+        x: &[f64],
+        u: &[f64],
+        r: &mut [f64],
+        j: Option<StageJacobians<'_>>,
+    ) {
+        self.0.stage_residuals(ws, k, x, u, r, j);
+    }
+    fn terminal_residuals(
+        &self,
+        ws: &mut Rk4,
+        x: &[f64],
+        r: &mut [f64],
+        j: Option<&mut DenseMatrix>,
+    ) {
+        self.0.terminal_residuals(ws, x, r, j);
+    }
+    fn path_constraints(
+        &self,
+        ws: &mut Rk4,
+        k: usize,
+        x: &[f64],
+        u: &[f64],
+        h: &mut [f64],
+        j: Option<StageJacobians<'_>>,
+    ) {
+        self.0.path_constraints(ws, k, x, u, h, j);
+    }
+    fn path_bounds(&self) -> (&[f64], &[f64]) {
+        self.0.path_bounds()
+    }
+    fn input_bounds(&self) -> (&[f64], &[f64]) {
+        self.0.input_bounds()
+    }
+}
+
+#[test]
+fn unicycle_suite_from_outside_lists_every_failing_component_by_stage() {
+    let suite = DerivativeSuite::default()
+        .with_samples(3)
+        .with_input_dimension(2);
+    let centre: Vec<f64> = (0..8).flat_map(|_| [0.75, 0.0]).collect();
+
+    let right = Unicycle::new(8, STEP)
+        .unwrap()
+        .shooting(&[1.0, 0.0, 1.2])
+        .unwrap();
+    let report = check_derivatives(&right, &mut right.workspace(), &centre, &suite).unwrap();
+    assert!(report.passed(), "{report}");
+
+    let wrong = ShootingProblem::new(
+        WrongSpeedJacobian(Unicycle::new(8, STEP).unwrap()),
+        &[1.0, 0.0, 1.2],
+    )
+    .unwrap();
+    let report = check_derivatives(&wrong, &mut wrong.workspace(), &centre, &suite).unwrap();
+    assert_eq!(report.failures.len(), 3, "{report}");
+    let failure = &report.failures[0];
+    // The wrong entry moves p_x of every later stage: every speed input but the last one
+    // (whose p_x⁺ only the terminal cost sees through x_N) is reported, not only the worst.
+    let speeds: Vec<_> = failure
+        .gradient_components
+        .iter()
+        .filter(|c| c.stage.is_some_and(|(_, input)| input == 0))
+        .collect();
+    assert!(speeds.len() >= 6, "{failure}");
+    assert!(failure.constraint_entries.len() > 1, "{failure}");
+    let (_, name, column) = &failure.constraint_entries[0];
+    assert!(
+        name.as_deref()
+            .is_some_and(|n| n.starts_with("path constraint 0, stage")),
+        "{failure}"
+    );
+    assert!(column.stage.is_some(), "{failure}");
+    assert!(
+        report.to_string().contains("(stage 0, input 0)"),
+        "{report}"
     );
 }
