@@ -5,7 +5,7 @@
 use mpc_core::ocp::ShootingProblem;
 use mpc_core::{DiscreteModes, ModeLoop, ModeLoopSettings, Problem, SolverSettings};
 use mpc_reach::{Limits, ReachConfig, ReachOcp, ReachProblem, Weights};
-use mpc_solvers::{AnySolver, SolverKind};
+use mpc_solvers::{check_derivatives_with_modes, AnySolver, DerivativeSuite, SolverKind};
 
 fn config() -> ReachConfig {
     ReachConfig::new(vec![0.5, 0.4, 0.3], vec![[0.75, 0.8], [-0.8, 0.6]])
@@ -133,4 +133,27 @@ fn reach_on_the_layer_reaches_the_hand_written_optimum() {
             );
         }
     }
+}
+
+#[test]
+fn reach_on_the_layer_passes_the_derivative_suite_with_random_modes() {
+    let (q, qd) = STATES[1];
+    let (mut hand, mut layer) = pair(&q, &qd);
+    let suite = DerivativeSuite::default()
+        .with_samples(20)
+        .with_sampling(5.0, 0.0)
+        .with_input_dimension(3);
+    let centre = vec![0.0; 30];
+    let mut workspace = layer.workspace();
+    let report = check_derivatives_with_modes(&mut layer, &mut workspace, &centre, 2, &suite);
+    assert!(
+        report.as_ref().is_ok_and(|r| r.passed() && r.samples == 20),
+        "{report:?}"
+    );
+    let mut workspace = hand.workspace();
+    let report = check_derivatives_with_modes(&mut hand, &mut workspace, &centre, 2, &suite);
+    assert!(report.as_ref().is_ok_and(|r| r.passed()), "{report:?}");
+    let mut workspace = layer.workspace();
+    let error = check_derivatives_with_modes(&mut layer, &mut workspace, &centre, 0, &suite);
+    assert!(error.is_err(), "no mode value to draw");
 }
