@@ -40,6 +40,8 @@ pub struct StageModel {
     state: Vec<f64>,
     cross: Vec<f64>,
     input: Vec<f64>,
+    /// With time-varying dynamics: `A_k` (nx × nx) and `B_k` (nx × nu) of every stage k < N.
+    dynamics: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 impl StageModel {
@@ -55,7 +57,60 @@ impl StageModel {
             state: vec![0.0; (n + 1) * nx * nx],
             cross: vec![0.0; n * nu * nx],
             input: vec![0.0; n * nu * nu],
+            dynamics: None,
         }
+    }
+
+    /// A zero model of `layout` that also holds the dynamics `A_k`, `B_k` of every stage
+    /// (linearised around the point the model is evaluated at), for a problem whose
+    /// [`StageStructure::time_varying`] holds.
+    pub fn with_dynamics(layout: StageLayout) -> Self {
+        let (nx, nu, n) = (
+            layout.state_dimension,
+            layout.input_dimension,
+            layout.stages,
+        );
+        Self {
+            dynamics: Some((vec![0.0; n * nx * nx], vec![0.0; n * nx * nu])),
+            ..Self::new(layout)
+        }
+    }
+
+    /// Whether the model holds per-stage dynamics ([`StageModel::with_dynamics`]).
+    pub fn has_dynamics(&self) -> bool {
+        self.dynamics.is_some()
+    }
+
+    /// `A_k` (column-major nx × nx), k ∈ 0..N, of a model with dynamics; `None` otherwise.
+    pub fn state_transition(&self, k: usize) -> Option<&[f64]> {
+        let size = self.layout.state_dimension.pow(2);
+        self.dynamics
+            .as_ref()
+            .map(|(a, _)| &a[k * size..(k + 1) * size])
+    }
+
+    /// `A_k` for writing; `None` for a model without dynamics.
+    pub fn state_transition_mut(&mut self, k: usize) -> Option<&mut [f64]> {
+        let size = self.layout.state_dimension.pow(2);
+        self.dynamics
+            .as_mut()
+            .map(|(a, _)| &mut a[k * size..(k + 1) * size])
+    }
+
+    /// `B_k` (column-major nx × nu), k ∈ 0..N, of a model with dynamics; `None` otherwise.
+    pub fn input_matrix(&self, k: usize) -> Option<&[f64]> {
+        let size = self.layout.state_dimension * self.layout.input_dimension;
+        self.dynamics
+            .as_ref()
+            .map(|(_, b)| &b[k * size..(k + 1) * size])
+    }
+
+    /// `B_k` for writing; `None` for a model without dynamics.
+    pub fn input_matrix_mut(&mut self, k: usize) -> Option<&mut [f64]> {
+        let size = self.layout.state_dimension * self.layout.input_dimension;
+        self.dynamics
+            .as_mut()
+            .map(|(_, b)| &mut b[k * size..(k + 1) * size])
     }
 
     /// The layout the model was made for.
@@ -68,6 +123,10 @@ impl StageModel {
         self.state.fill(0.0);
         self.cross.fill(0.0);
         self.input.fill(0.0);
+        if let Some((a, b)) = &mut self.dynamics {
+            a.fill(0.0);
+            b.fill(0.0);
+        }
     }
 
     /// `Q_k`, k ∈ 0..=N.
@@ -108,8 +167,9 @@ impl StageModel {
 }
 
 /// The stage structure of a problem whose decision is the input sequence µ = [u_0; …; u_{N−1}]
-/// of linear dynamics `x_{k+1} = A x_k + B u_k + c_k` from a fixed x_0, and whose cost curvature
-/// is a sum of stage blocks ([`StageModel`]).
+/// of linear dynamics `x_{k+1} = A x_k + B u_k + c_k` from a fixed x_0 (or, with
+/// [`StageStructure::time_varying`], dynamics linearised stage by stage, `δx_{k+1} = A_k δx_k +
+/// B_k δu_k`), and whose cost curvature is a sum of stage blocks ([`StageModel`]).
 ///
 /// A solver condenses nothing: it factors the model by a Riccati recursion, O(N · nx³), where
 /// the condensed m × m matrix (m = N · nu) costs O(N³ · nu³). The model must be the positive
@@ -122,11 +182,20 @@ pub trait StageStructure {
     /// The sizes; `stages · input_dimension` equals the problem's dimension.
     fn stage_layout(&self) -> StageLayout;
 
-    /// `A` (nx × nx) of the dynamics, the same at every stage.
+    /// `A` (nx × nx) of the dynamics, the same at every stage (not read when
+    /// [`StageStructure::time_varying`] holds).
     fn state_transition(&self) -> &DenseMatrix;
 
-    /// `B` (nx × nu) of the dynamics, the same at every stage.
+    /// `B` (nx × nu) of the dynamics, the same at every stage (not read when
+    /// [`StageStructure::time_varying`] holds).
     fn input_matrix(&self) -> &DenseMatrix;
+
+    /// Whether the dynamics are time-varying (or linearised around µ): then the solver passes a
+    /// [`StageModel::with_dynamics`] and [`StageStructure::cost_gradient_stage_model`] writes
+    /// every stage's `A_k`, `B_k` into it. Default `false`.
+    fn time_varying(&self) -> bool {
+        false
+    }
 
     /// Writes `∇f(µ)` into `gradient` and the stage model of the curvature at µ into `model`
     /// (every block overwritten); returns `f(µ)`. No allocation.

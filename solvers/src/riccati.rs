@@ -14,12 +14,18 @@ struct SparseColumns {
 impl SparseColumns {
     /// Rebuilds the pattern of `matrix` (allocates only when the number of nonzeros grows).
     fn load(&mut self, matrix: &DenseMatrix) {
+        self.load_columns(matrix.as_slice(), matrix.rows(), matrix.cols());
+    }
+
+    /// Rebuilds the pattern of the column-major `rows × cols` matrix `values` (allocates only
+    /// when the number of nonzeros grows).
+    fn load_columns(&mut self, values: &[f64], rows: usize, cols: usize) {
         self.starts.clear();
         self.rows.clear();
         self.values.clear();
-        for col in 0..matrix.cols() {
+        for col in 0..cols {
             self.starts.push(self.rows.len());
-            for (row, &value) in matrix.column(col).iter().enumerate() {
+            for (row, &value) in values[col * rows..(col + 1) * rows].iter().enumerate() {
                 if value != 0.0 {
                     self.rows.push(row);
                     self.values.push(value);
@@ -92,7 +98,9 @@ fn transpose(m: &[f64], rows: usize, cols: usize, out: &mut [f64]) {
 }
 
 /// Riccati factorisation of the condensed curvature `H` of a [`StageModel`] under the dynamics
-/// `δx_{k+1} = A δx_k + B δu_k`, `δx_0 = 0`, with a shift `δ` added to every `R_k` (so to `H`).
+/// `δx_{k+1} = A δx_k + B δu_k`, `δx_0 = 0` (or, for a model with dynamics
+/// ([`StageModel::with_dynamics`]), its own `A_k`, `B_k` stage by stage), with a shift `δ` added
+/// to every `R_k` (so to `H`).
 ///
 /// Backward, from `P_N = Q_N`: `H_uu = R_k + δI + BᵀP_{k+1}B = L_k L_kᵀ`,
 /// `H_ux = S_k + BᵀP_{k+1}A`, `M_k = L_k⁻¹ H_ux`, `P_k = Q_k + AᵀP_{k+1}A − M_kᵀM_k`. The products
@@ -129,6 +137,10 @@ pub struct Riccati {
     pivot_tolerance: f64,
     a: SparseColumns,
     b: SparseColumns,
+    /// With a time-varying model: `A_k`, `B_k` of every stage, and whether they are in use.
+    stage_a: Vec<SparseColumns>,
+    stage_b: Vec<SparseColumns>,
+    time_varying: bool,
     /// P_{k+1} during the backward pass (nx × nx).
     p: Vec<f64>,
     /// X = P_{k+1} A (nx × nx) and its transpose.
@@ -174,6 +186,9 @@ impl Riccati {
             pivot_tolerance: Self::DEFAULT_PIVOT_TOLERANCE,
             a: SparseColumns::default(),
             b: SparseColumns::default(),
+            stage_a: Vec::new(),
+            stage_b: Vec::new(),
+            time_varying: false,
             p: Vec::new(),
             pa: Vec::new(),
             pa_transposed: Vec::new(),
@@ -240,7 +255,8 @@ impl Riccati {
         }
     }
 
-    /// Factors `H + δI` for the model and the dynamics `a` (nx × nx), `b` (nx × nu). Returns
+    /// Factors `H + δI` for the model and the dynamics `a` (nx × nx), `b` (nx × nu) — or the
+    /// model's own `A_k`, `B_k` when it has them (`a` and `b` are then not read). Returns
     /// `false` when some `H_uu` is not finite or not numerically positive definite (a pivot below
     /// the pivot tolerance times its scale): `H + δI` is then not (safely) positive definite.
     pub fn factor(
@@ -282,18 +298,37 @@ impl Riccati {
     ) -> bool {
         let layout = model.layout();
         self.resize(layout);
-        self.a.load(a);
-        self.b.load(b);
         let (nx, nu) = (layout.state_dimension, layout.input_dimension);
+        self.time_varying = model.has_dynamics();
+        if self.time_varying {
+            self.stage_a
+                .resize_with(layout.stages, SparseColumns::default);
+            self.stage_b
+                .resize_with(layout.stages, SparseColumns::default);
+            for k in 0..layout.stages {
+                if let (Some(ak), Some(bk)) = (model.state_transition(k), model.input_matrix(k)) {
+                    self.stage_a[k].load_columns(ak, nx, nx);
+                    self.stage_b[k].load_columns(bk, nx, nu);
+                }
+            }
+        } else {
+            self.a.load(a);
+            self.b.load(b);
+        }
         self.p.copy_from_slice(model.state_hessian(layout.stages));
         for k in (0..layout.stages).rev() {
+            let (sa, sb) = if self.time_varying {
+                (&self.stage_a[k], &self.stage_b[k])
+            } else {
+                (&self.a, &self.b)
+            };
             // X = P A, Y = P B; AᵀPA = XᵀA, H_uxᵀ = XᵀB + S_kᵀ and BᵀPB = YᵀB (P symmetric).
-            self.a.right_multiply(&self.p, nx, &mut self.pa);
-            self.b.right_multiply(&self.p, nx, &mut self.pb);
+            sa.right_multiply(&self.p, nx, &mut self.pa);
+            sb.right_multiply(&self.p, nx, &mut self.pb);
             transpose(&self.pa, nx, nx, &mut self.pa_transposed);
             transpose(&self.pb, nx, nu, &mut self.pb_transposed);
             let factor = &mut self.factors[k * nu * nu..(k + 1) * nu * nu];
-            self.b.right_multiply(&self.pb_transposed, nu, factor);
+            sb.right_multiply(&self.pb_transposed, nu, factor);
             for (f, r) in factor.iter_mut().zip(model.input_hessian(k)) {
                 *f += r;
             }
@@ -307,7 +342,7 @@ impl Riccati {
                 return false;
             }
             let reduced = &mut self.reduced[k * nx * nu..(k + 1) * nx * nu];
-            self.b.right_multiply(&self.pa_transposed, nx, reduced);
+            sb.right_multiply(&self.pa_transposed, nx, reduced);
             let cross = model.cross_hessian(k);
             for (i, column) in reduced.chunks_exact_mut(nx).enumerate() {
                 for (c, value) in column.iter_mut().enumerate() {
@@ -330,7 +365,7 @@ impl Riccati {
                 break;
             }
             // P_k = Q_k + XᵀA − MᵀM.
-            self.a.right_multiply(&self.pa_transposed, nx, &mut self.p);
+            sa.right_multiply(&self.pa_transposed, nx, &mut self.p);
             for (p, q) in self.p.iter_mut().zip(model.state_hessian(k)) {
                 *p += q;
             }
@@ -379,8 +414,12 @@ impl Riccati {
         // Backward: z_k = L⁻¹(g_k + Bᵀp_{k+1}), p_k = Aᵀp_{k+1} − M_kᵀ z_k.
         self.costate.fill(0.0);
         for k in (0..stages).rev() {
-            self.b
-                .transpose_apply(&self.costate, &mut self.input_costate);
+            let (sa, sb) = if self.time_varying {
+                (&self.stage_a[k], &self.stage_b[k])
+            } else {
+                (&self.a, &self.b)
+            };
+            sb.transpose_apply(&self.costate, &mut self.input_costate);
             let z = &mut self.reduced_gradient[k * nu..(k + 1) * nu];
             for ((z, g), c) in z
                 .iter_mut()
@@ -391,8 +430,7 @@ impl Riccati {
             }
             let factor = &self.factors[k * nu * nu..(k + 1) * nu * nu];
             forward_substitute(factor, nu, z);
-            self.a
-                .transpose_apply(&self.costate, &mut self.state_costate);
+            sa.transpose_apply(&self.costate, &mut self.state_costate);
             self.costate.copy_from_slice(&self.state_costate);
             let reduced = &self.reduced[k * nx * nu..(k + 1) * nx * nu];
             for (column, &zi) in reduced.chunks_exact(nx).zip(z.iter()) {
@@ -402,6 +440,11 @@ impl Riccati {
         // Forward: u_k = −L⁻ᵀ(z_k + M_k δx_k), δx_{k+1} = A δx_k + B u_k.
         self.state.fill(0.0);
         for k in 0..stages {
+            let (sa, sb) = if self.time_varying {
+                (&self.stage_a[k], &self.stage_b[k])
+            } else {
+                (&self.a, &self.b)
+            };
             let input = &mut step[k * nu..(k + 1) * nu];
             let reduced = &self.reduced[k * nx * nu..(k + 1) * nx * nu];
             for ((u, column), z) in input
@@ -414,8 +457,8 @@ impl Riccati {
             }
             backward_substitute(&self.factors[k * nu * nu..(k + 1) * nu * nu], nu, input);
             self.next_state.fill(0.0);
-            self.a.add_apply(&self.state, &mut self.next_state);
-            self.b.add_apply(input, &mut self.next_state);
+            sa.add_apply(&self.state, &mut self.next_state);
+            sb.add_apply(input, &mut self.next_state);
             std::mem::swap(&mut self.state, &mut self.next_state);
         }
     }

@@ -12,7 +12,8 @@ use crate::CurvatureSettings;
 /// # Allocation
 /// [`StageStep::prepare`] allocates when the stage layout changes; nothing else does.
 pub(crate) struct StageStep {
-    model: Option<StageModel>,
+    /// Boxed, as the Riccati factors, so that the variants of `AnySolver` have similar sizes.
+    model: Option<Box<StageModel>>,
     /// Boxed so that the variants of `AnySolver` have similar sizes.
     riccati: Box<Riccati>,
     active: bool,
@@ -39,7 +40,8 @@ impl StageStep {
 
     /// Activates the step for `problem` when `enabled` and the problem offers a stage structure
     /// whose layout matches its dimension and whose `A` (nx × nx) and `B` (nx × nu) have the
-    /// layout's sizes, and sizes the model.
+    /// layout's sizes (or which is time-varying: its model then carries `A_k`, `B_k`), and sizes
+    /// the model.
     pub(crate) fn prepare<P: Problem>(&mut self, problem: &P, enabled: bool) {
         self.active = false;
         self.factored = false;
@@ -47,15 +49,25 @@ impl StageStep {
             return;
         };
         let layout = stages.stage_layout();
-        let (a, b) = (stages.state_transition(), stages.input_matrix());
         let (nx, nu) = (layout.state_dimension, layout.input_dimension);
-        if layout.stages * nu != problem.dimension()
-            || (a.rows(), a.cols(), b.rows(), b.cols()) != (nx, nx, nx, nu)
-        {
+        let time_varying = stages.time_varying();
+        let constant_sizes_fit = || {
+            let (a, b) = (stages.state_transition(), stages.input_matrix());
+            (a.rows(), a.cols(), b.rows(), b.cols()) == (nx, nx, nx, nu)
+        };
+        if layout.stages * nu != problem.dimension() || !(time_varying || constant_sizes_fit()) {
             return;
         }
-        if self.model.as_ref().map(StageModel::layout) != Some(layout) {
-            self.model = Some(StageModel::new(layout));
+        let fits = self
+            .model
+            .as_ref()
+            .is_some_and(|m| m.layout() == layout && m.has_dynamics() == time_varying);
+        if !fits {
+            self.model = Some(Box::new(if time_varying {
+                StageModel::with_dynamics(layout)
+            } else {
+                StageModel::new(layout)
+            }));
         }
         self.active = true;
     }

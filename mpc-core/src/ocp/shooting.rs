@@ -5,7 +5,7 @@ use crate::ocp::matrix_product::multiply_slices;
 use crate::ocp::{OcpDimensions, OcpModel, ShootingWorkspace, StageJacobians, StageModes};
 use crate::{
     Constraints, CoreError, DenseMatrix, DiscreteModes, GaussNewton, LinearConstraints,
-    NonlinearConstraints, Problem, Shift,
+    NonlinearConstraints, Problem, Shift, StageLayout, StageModel, StageStructure,
 };
 
 /// The [`OcpModel`] `M` under single shooting: the decision is µ = [u_0; …; u_{N−1}], the
@@ -35,6 +35,8 @@ pub struct ShootingProblem<M> {
     row_lower: Vec<f64>,
     row_upper: Vec<f64>,
     row_names: Vec<String>,
+    /// The constant `A`, `B` of [`StageStructure`], not read (the dynamics are time-varying).
+    unused_dynamics: DenseMatrix,
 }
 
 /// The states under zero inputs of affine dynamics, `x_k(0) = Ψ_k x_0 + d_k`, so the offsets of
@@ -114,6 +116,7 @@ impl<M: OcpModel> ShootingProblem<M> {
             row_lower,
             row_upper,
             row_names,
+            unused_dynamics: DenseMatrix::zeros(0, 0),
         };
         if linear_states {
             problem.build_linear_state_rows(&state_sides.0, &state_sides.1)?;
@@ -397,6 +400,35 @@ impl<M: OcpModel> Problem for ShootingProblem<M> {
         mu: &[f64],
         gradient: &mut [f64],
     ) -> f64 {
+        self.rollout(workspace, mu, true);
+        let cost = self.residuals_at_states(workspace, mu, true);
+        self.adjoint_gradient(workspace, gradient);
+        cost
+    }
+
+    fn gauss_newton(&self) -> Option<&dyn GaussNewton<Workspace = Self::Workspace>> {
+        Some(self)
+    }
+
+    fn stage_structure(&self) -> Option<&dyn StageStructure<Workspace = Self::Workspace>> {
+        Some(self)
+    }
+
+    fn nonlinear_constraints(
+        &self,
+    ) -> Option<&dyn NonlinearConstraints<Workspace = Self::Workspace>> {
+        (!self.row_lower.is_empty()).then_some(self as _)
+    }
+}
+
+impl<M: OcpModel> ShootingProblem<M> {
+    /// The gradient by the adjoint recursion from the stage Jacobians of the last rollout and
+    /// residual evaluation (both with Jacobians).
+    fn adjoint_gradient(
+        &self,
+        workspace: &mut ShootingWorkspace<M::Workspace>,
+        gradient: &mut [f64],
+    ) {
         let OcpDimensions {
             horizon: n,
             input: nu,
@@ -404,8 +436,6 @@ impl<M: OcpModel> Problem for ShootingProblem<M> {
             terminal_residuals: nt,
             ..
         } = self.dimensions;
-        self.rollout(workspace, mu, true);
-        let cost = self.residuals_at_states(workspace, mu, true);
         let ws = workspace;
         if nt > 0 {
             ws.terminal_state
@@ -431,17 +461,6 @@ impl<M: OcpModel> Problem for ShootingProblem<M> {
                 *a = rx + ax;
             }
         }
-        cost
-    }
-
-    fn gauss_newton(&self) -> Option<&dyn GaussNewton<Workspace = Self::Workspace>> {
-        Some(self)
-    }
-
-    fn nonlinear_constraints(
-        &self,
-    ) -> Option<&dyn NonlinearConstraints<Workspace = Self::Workspace>> {
-        (!self.row_lower.is_empty()).then_some(self as _)
     }
 }
 
@@ -655,5 +674,89 @@ impl<M: StageModes> DiscreteModes for ShootingProblem<M> {
     fn modes_for(&self, workspace: &mut Self::Workspace, mu: &[f64], modes: &mut [usize]) {
         self.rollout(workspace, mu, false);
         self.model.modes_for_states(&workspace.states, mu, modes);
+    }
+}
+
+/// The Gauss-Newton curvature in stage form, with the dynamics linearised around the rollout of
+/// µ (`A_k`, `B_k` change with µ: time-varying), so PG-SQP can take Riccati steps.
+impl<M: OcpModel> StageStructure for ShootingProblem<M> {
+    type Workspace = ShootingWorkspace<M::Workspace>;
+
+    fn stage_layout(&self) -> StageLayout {
+        StageLayout {
+            stages: self.dimensions.horizon,
+            state_dimension: self.dimensions.state,
+            input_dimension: self.dimensions.input,
+        }
+    }
+
+    fn state_transition(&self) -> &DenseMatrix {
+        &self.unused_dynamics
+    }
+
+    fn input_matrix(&self) -> &DenseMatrix {
+        &self.unused_dynamics
+    }
+
+    fn time_varying(&self) -> bool {
+        true
+    }
+
+    fn cost_gradient_stage_model(
+        &self,
+        workspace: &mut Self::Workspace,
+        mu: &[f64],
+        gradient: &mut [f64],
+        model: &mut StageModel,
+    ) -> f64 {
+        self.rollout(workspace, mu, true);
+        let cost = self.residuals_at_states(workspace, mu, true);
+        self.adjoint_gradient(workspace, gradient);
+        let ws = workspace;
+        for k in 0..self.dimensions.horizon {
+            gram(
+                &ws.residuals_state[k],
+                &ws.residuals_state[k],
+                model.state_hessian_mut(k),
+            );
+            gram(
+                &ws.residuals_input[k],
+                &ws.residuals_state[k],
+                model.cross_hessian_mut(k),
+            );
+            gram(
+                &ws.residuals_input[k],
+                &ws.residuals_input[k],
+                model.input_hessian_mut(k),
+            );
+            if let Some(a) = model.state_transition_mut(k) {
+                a.copy_from_slice(ws.dynamics_state[k].as_slice());
+            }
+            if let Some(b) = model.input_matrix_mut(k) {
+                b.copy_from_slice(ws.dynamics_input[k].as_slice());
+            }
+        }
+        let terminal = model.state_hessian_mut(self.dimensions.horizon);
+        if self.dimensions.terminal_residuals > 0 {
+            gram(&ws.terminal_state, &ws.terminal_state, terminal);
+        } else {
+            terminal.fill(0.0);
+        }
+        cost
+    }
+}
+
+/// `out = aᵀ b` (column-major, `a` r × p, `b` r × q, `out` p × q).
+fn gram(a: &DenseMatrix, b: &DenseMatrix, out: &mut [f64]) {
+    let p = a.cols();
+    for j in 0..b.cols() {
+        for i in 0..p {
+            out[j * p + i] = a
+                .column(i)
+                .iter()
+                .zip(b.column(j))
+                .map(|(x, y)| x * y)
+                .sum();
+        }
     }
 }
