@@ -246,7 +246,7 @@ impl PgSqp {
     /// Whether the last solve had its Riccati steps on (the problem's stage structure); the
     /// iterations that fell back to a dense QP are counted by [`PgSqp::dense_qps`].
     pub fn used_stage_structure(&self) -> bool {
-        self.stages.is_active()
+        self.stages.was_prepared()
     }
 
     /// Dense QP subproblems of the last solve (every one with no stage structure; with it, the
@@ -375,6 +375,7 @@ impl PgSqp {
                 self.riccati_direction = true;
                 return Some(norm_inf(&self.gradient));
             }
+            self.stages.suspend();
             self.curvature
                 .evaluate(problem, workspace, mu, &mut self.work);
             self.direction_evaluations += 1;

@@ -17,6 +17,8 @@ pub(crate) struct StageStep {
     /// Boxed so that the variants of `AnySolver` have similar sizes.
     riccati: Box<Riccati>,
     active: bool,
+    /// Whether the step is off for the rest of this solve (a Riccati step was infeasible).
+    suspended: bool,
     /// Whether the Riccati factors hold a successful factorisation of this solve.
     factored: bool,
 }
@@ -28,6 +30,7 @@ impl StageStep {
             model: None,
             riccati: Box::new(Riccati::new()),
             active: false,
+            suspended: false,
             factored: false,
         }
     }
@@ -35,6 +38,15 @@ impl StageStep {
     /// Deactivates the step (before a solve has prepared it).
     pub(crate) fn reset(&mut self) {
         self.active = false;
+        self.suspended = false;
+        self.factored = false;
+    }
+
+    /// Turns the step off for the rest of the solve: once the unconstrained minimiser has left
+    /// the feasible set, the constraints are active and the dense QP decides the remaining steps,
+    /// so evaluating the stage model as well would only cost time.
+    pub(crate) fn suspend(&mut self) {
+        self.suspended = true;
         self.factored = false;
     }
 
@@ -44,6 +56,7 @@ impl StageStep {
     /// the model.
     pub(crate) fn prepare<P: Problem>(&mut self, problem: &P, enabled: bool) {
         self.active = false;
+        self.suspended = false;
         self.factored = false;
         let Some(stages) = problem.stage_structure().filter(|_| enabled) else {
             return;
@@ -72,8 +85,13 @@ impl StageStep {
         self.active = true;
     }
 
-    /// Whether the last [`StageStep::prepare`] activated the step.
+    /// Whether the last [`StageStep::prepare`] activated the step and it is not suspended.
     pub(crate) fn is_active(&self) -> bool {
+        self.active && !self.suspended
+    }
+
+    /// Whether the last [`StageStep::prepare`] activated the step (suspended since or not).
+    pub(crate) fn was_prepared(&self) -> bool {
         self.active
     }
 
