@@ -3,7 +3,8 @@
 //! (`mpc-unicycle`, `mpc-cart-pole`) by solver × horizon: one analytic cost + gradient evaluation
 //! of the assembled problem, and one full solve from the warm start a receding-horizon controller
 //! had, on states recorded along a closed loop run at that horizon with PG-SQP (the plant is the
-//! model's own RK4 map).
+//! model's own RK4 map); at h_p 30 the unicycle also with automatic (dual-number) derivatives
+//! of the same stage functions, on the same states.
 //!
 //! Run with `cargo bench -p mpc-benches --bench ocp_examples`; nothing is asserted.
 
@@ -13,13 +14,13 @@ use std::time::{Duration, Instant};
 use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion};
 use mpc_cart_pole::CartPole;
-use mpc_core::ocp::{OcpModel, ShootingProblem};
+use mpc_core::ocp::{Automatic, OcpModel, ShootingProblem};
 use mpc_core::{
     DiscreteModes, ModeLoop, ModeLoopSettings, Problem, RecedingHorizon, Solver, SolverSettings,
 };
 use mpc_reach::{Limits, ReachConfig, ReachOcp, Weights};
 use mpc_solvers::{AnySolver, PgSqp, SolverKind};
-use mpc_unicycle::Unicycle;
+use mpc_unicycle::{GenericUnicycle, Unicycle};
 
 /// Closed-loop cycles recorded per horizon, and every how many cycles a state is kept.
 const CYCLES: usize = 60;
@@ -267,6 +268,23 @@ fn benches(c: &mut Criterion) {
     }
     for horizon in [10, 30, 50] {
         let (problem, recorded) = unicycle(horizon);
+        if horizon == 30 {
+            // The same OCP with automatic derivatives, on the same recorded states.
+            let automatic = Unicycle::new(horizon, 0.1).and_then(|u| {
+                ShootingProblem::new(Automatic::new(GenericUnicycle(u)), problem.initial_state())
+            });
+            match automatic {
+                Ok(automatic) => bench_example(
+                    c,
+                    "unicycle-automatic",
+                    horizon,
+                    automatic,
+                    &recorded,
+                    |p, t| p.model_mut().model_mut().0.set_time(t),
+                ),
+                Err(error) => panic!("cannot build the automatic unicycle: {error}"),
+            }
+        }
         bench_example(c, "unicycle", horizon, problem, &recorded, |p, t| {
             p.model_mut().set_time(t)
         });

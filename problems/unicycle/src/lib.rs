@@ -7,7 +7,8 @@
 //! `ṗ_x = v cos θ`, `ṗ_y = v sin θ`, `θ̇ = ω`.
 
 use mpc_core::ocp::{
-    ContinuousDynamics, OcpDimensions, OcpModel, Rk4, ShootingProblem, StageJacobians,
+    ContinuousDynamics, GenericOcp, OcpDimensions, OcpModel, Rk4, Scalar, ShootingProblem,
+    StageJacobians,
 };
 use mpc_core::{CoreError, DenseMatrix};
 
@@ -225,5 +226,65 @@ impl OcpModel for Unicycle {
 
     fn input_bounds(&self) -> (&[f64], &[f64]) {
         (&self.input_lower, &self.input_upper)
+    }
+}
+
+/// The same OCP written once, generic over the scalar, for automatic derivatives
+/// ([`mpc_core::ocp::Automatic`]): RK4 of [`Kinematics`] spelled out, the same residuals and
+/// obstacle row. `Automatic::new(GenericUnicycle(unicycle))` is an [`OcpModel`] equal to
+/// `unicycle` to round-off; the hand-written one is what the tests and benches compare it with.
+#[derive(Debug, Clone)]
+pub struct GenericUnicycle(pub Unicycle);
+
+impl GenericUnicycle {
+    /// `ẋ = (v cos θ, v sin θ, ω)`.
+    fn derivative<T: Scalar>(x: &[T], u: &[T]) -> [T; 3] {
+        let (sin, cos) = x[2].sin_cos();
+        [u[0] * cos, u[0] * sin, u[1]]
+    }
+}
+
+impl GenericOcp for GenericUnicycle {
+    fn dimensions(&self) -> OcpDimensions {
+        self.0.dimensions()
+    }
+
+    fn dynamics<T: Scalar>(&self, _: usize, x: &[T], u: &[T], next: &mut [T]) {
+        let h = self.0.step;
+        let k1 = Self::derivative(x, u);
+        let at = |k: &[T; 3], c: f64| [x[0] + k[0] * c, x[1] + k[1] * c, x[2] + k[2] * c];
+        let k2 = Self::derivative(&at(&k1, 0.5 * h), u);
+        let k3 = Self::derivative(&at(&k2, 0.5 * h), u);
+        let k4 = Self::derivative(&at(&k3, h), u);
+        for i in 0..3 {
+            next[i] = x[i] + (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * (h / 6.0);
+        }
+    }
+
+    fn stage_residuals<T: Scalar>(&self, k: usize, x: &[T], u: &[T], r: &mut [T]) {
+        let reference = self.0.reference[k];
+        r[0] = (x[0] - reference[0]) * POSITION_WEIGHT;
+        r[1] = (x[1] - reference[1]) * POSITION_WEIGHT;
+        r[2] = (u[0] - self.0.speed) * SPEED_WEIGHT;
+        r[3] = u[1] * TURN_WEIGHT;
+    }
+
+    fn terminal_residuals<T: Scalar>(&self, x: &[T], r: &mut [T]) {
+        let reference = self.0.reference[self.0.horizon];
+        r[0] = (x[0] - reference[0]) * POSITION_WEIGHT;
+        r[1] = (x[1] - reference[1]) * POSITION_WEIGHT;
+    }
+
+    fn path_constraints<T: Scalar>(&self, _: usize, x: &[T], _: &[T], h: &mut [T]) {
+        let (dx, dy) = (x[0] - self.0.obstacle[0], x[1] - self.0.obstacle[1]);
+        h[0] = dx * dx + dy * dy;
+    }
+
+    fn path_bounds(&self) -> (&[f64], &[f64]) {
+        self.0.path_bounds()
+    }
+
+    fn input_bounds(&self) -> (&[f64], &[f64]) {
+        self.0.input_bounds()
     }
 }

@@ -262,3 +262,72 @@ fn unicycle_suite_from_outside_lists_every_failing_component_by_stage() {
         "{report}"
     );
 }
+
+#[test]
+fn unicycle_automatic_derivatives_equal_the_hand_written_ones() {
+    use mpc_core::ocp::Automatic;
+    use mpc_core::GaussNewton;
+    use mpc_unicycle::GenericUnicycle;
+
+    let x0 = [1.0, 0.0, std::f64::consts::FRAC_PI_2];
+    let hand = problem();
+    let automatic = ShootingProblem::new(
+        Automatic::new(GenericUnicycle(Unicycle::new(HORIZON, STEP).unwrap())),
+        &x0,
+    )
+    .unwrap();
+    let (mut hw, mut aw) = (hand.workspace(), automatic.workspace());
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(1.0);
+    for seed in [0.0, 0.37, 1.9] {
+        let mu = inputs(seed);
+        let (mut gh, mut ga) = (vec![0.0; mu.len()], vec![0.0; mu.len()]);
+        let (ch, ca) = (
+            hand.cost_gradient(&mut hw, &mu, &mut gh),
+            automatic.cost_gradient(&mut aw, &mu, &mut ga),
+        );
+        assert!(close(ch, ca), "cost {ch} vs {ca}");
+        assert!(
+            gh.iter().zip(&ga).all(|(a, b)| close(*a, *b)),
+            "{gh:?}\n{ga:?}"
+        );
+
+        let r = hand.residual_count();
+        let (mut rh, mut ra) = (vec![0.0; r], vec![0.0; r]);
+        let (mut jh, mut ja) = (
+            DenseMatrix::zeros(r, mu.len()),
+            DenseMatrix::zeros(r, mu.len()),
+        );
+        hand.residuals(&mut hw, &mu, &mut rh, &mut jh);
+        automatic.residuals(&mut aw, &mu, &mut ra, &mut ja);
+        assert!(jh
+            .as_slice()
+            .iter()
+            .zip(ja.as_slice())
+            .all(|(a, b)| close(*a, *b)));
+
+        let (rows_h, rows_a) = (
+            hand.nonlinear_constraints().unwrap(),
+            automatic.nonlinear_constraints().unwrap(),
+        );
+        let p = rows_h.constraint_count();
+        let (mut vh, mut va) = (vec![0.0; p], vec![0.0; p]);
+        let (mut jh, mut ja) = (
+            DenseMatrix::zeros(p, mu.len()),
+            DenseMatrix::zeros(p, mu.len()),
+        );
+        rows_h.values_jacobian(&mut hw, &mu, &mut vh, &mut jh);
+        rows_a.values_jacobian(&mut aw, &mu, &mut va, &mut ja);
+        assert!(vh.iter().zip(&va).all(|(a, b)| close(*a, *b)));
+        assert!(jh
+            .as_slice()
+            .iter()
+            .zip(ja.as_slice())
+            .all(|(a, b)| close(*a, *b)));
+    }
+    let suite = DerivativeSuite::default()
+        .with_samples(10)
+        .with_input_dimension(2);
+    let centre: Vec<f64> = (0..HORIZON).flat_map(|_| [0.75, 0.0]).collect();
+    let report = check_derivatives(&automatic, &mut aw, &centre, &suite).unwrap();
+    assert!(report.passed(), "{report}");
+}
