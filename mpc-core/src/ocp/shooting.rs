@@ -4,8 +4,8 @@ use crate::constraints::check_interval;
 use crate::ocp::matrix_product::multiply_slices;
 use crate::ocp::{OcpDimensions, OcpModel, ShootingWorkspace, StageJacobians, StageModes};
 use crate::{
-    Constraints, CoreError, DenseMatrix, DiscreteModes, GaussNewton, LinearConstraints,
-    NonlinearConstraints, Problem, Shift, StageLayout, StageModel, StageStructure,
+    Constraints, CoreError, CostTerms, DenseMatrix, DiscreteModes, GaussNewton, LinearConstraints,
+    NonlinearConstraints, Problem, Shift, StageLayout, StageModel, StageStructure, TermSelection,
 };
 
 /// The [`OcpModel`] `M` under single shooting: the decision is µ = [u_0; …; u_{N−1}], the
@@ -37,6 +37,8 @@ pub struct ShootingProblem<M> {
     row_names: Vec<String>,
     /// The constant `A`, `B` of [`StageStructure`], not read (the dynamics are time-varying).
     unused_dynamics: DenseMatrix,
+    /// "stage k" for every stage, then "terminal": the cost terms.
+    term_names: Vec<String>,
 }
 
 /// The states under zero inputs of affine dynamics, `x_k(0) = Ψ_k x_0 + d_k`, so the offsets of
@@ -117,6 +119,10 @@ impl<M: OcpModel> ShootingProblem<M> {
             row_upper,
             row_names,
             unused_dynamics: DenseMatrix::zeros(0, 0),
+            term_names: (0..n)
+                .map(|k| format!("stage {k}"))
+                .chain(std::iter::once("terminal".to_owned()))
+                .collect(),
         };
         if linear_states {
             problem.build_linear_state_rows(&state_sides.0, &state_sides.1)?;
@@ -412,6 +418,10 @@ impl<M: OcpModel> Problem for ShootingProblem<M> {
 
     fn stage_structure(&self) -> Option<&dyn StageStructure<Workspace = Self::Workspace>> {
         Some(self)
+    }
+
+    fn cost_terms(&self) -> Option<&dyn CostTerms<Workspace = Self::Workspace>> {
+        (self.term_names.len() <= TermSelection::MAX_TERMS).then_some(self as _)
     }
 
     fn nonlinear_constraints(
@@ -758,5 +768,58 @@ fn gram(a: &DenseMatrix, b: &DenseMatrix, out: &mut [f64]) {
                 .map(|(x, y)| x * y)
                 .sum();
         }
+    }
+}
+
+/// One term per stage, `½‖r_k(x_k, u_k)‖²` ("stage k"), and the terminal cost `½‖r_N(x_N)‖²`
+/// ("terminal"), so a gradient check names the stage whose derivatives are wrong. Offered while
+/// N + 1 ≤ [`TermSelection::MAX_TERMS`].
+impl<M: OcpModel> CostTerms for ShootingProblem<M> {
+    type Workspace = ShootingWorkspace<M::Workspace>;
+
+    fn term_count(&self) -> usize {
+        self.term_names.len()
+    }
+
+    fn term_name(&self, term: usize) -> &str {
+        &self.term_names[term]
+    }
+
+    fn term_cost_gradient(
+        &self,
+        workspace: &mut Self::Workspace,
+        term: usize,
+        mu: &[f64],
+        gradient: &mut [f64],
+    ) -> f64 {
+        let OcpDimensions {
+            horizon: n,
+            input: nu,
+            stage_residuals: nr,
+            ..
+        } = self.dimensions;
+        self.rollout(workspace, mu, true);
+        self.residuals_at_states(workspace, mu, true);
+        let ws = workspace;
+        gradient.fill(0.0);
+        // The adjoint of one term: λ at its stage, then back through the dynamics only.
+        let value = if term < n {
+            let r = &ws.residuals[term * nr..(term + 1) * nr];
+            ws.residuals_input[term]
+                .mul_transpose_vec(r, &mut gradient[term * nu..(term + 1) * nu]);
+            ws.residuals_state[term].mul_transpose_vec(r, &mut ws.adjoint);
+            0.5 * r.iter().map(|v| v * v).sum::<f64>()
+        } else {
+            ws.terminal_state
+                .mul_transpose_vec(&ws.terminal, &mut ws.adjoint);
+            0.5 * ws.terminal.iter().map(|v| v * v).sum::<f64>()
+        };
+        for k in (0..term.min(n)).rev() {
+            ws.dynamics_input[k]
+                .mul_transpose_vec(&ws.adjoint, &mut gradient[k * nu..(k + 1) * nu]);
+            ws.dynamics_state[k].mul_transpose_vec(&ws.adjoint, &mut ws.adjoint_next);
+            std::mem::swap(&mut ws.adjoint, &mut ws.adjoint_next);
+        }
+        value
     }
 }
