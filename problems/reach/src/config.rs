@@ -239,6 +239,30 @@ impl ReachConfig {
     }
 }
 
+/// Checks a goal assignment: one mode per prediction step (`horizon`), each naming one of
+/// `goals` goals.
+pub(crate) fn check_goal_modes(
+    modes: &[usize],
+    horizon: usize,
+    goals: usize,
+) -> Result<(), mpc_core::CoreError> {
+    if modes.len() != horizon {
+        return Err(mpc_core::CoreError::DimensionMismatch {
+            what: "modes",
+            expected: horizon,
+            found: modes.len(),
+        });
+    }
+    if let Some(index) = modes.iter().position(|&k| k >= goals) {
+        return Err(mpc_core::CoreError::InvalidMode {
+            index,
+            value: modes[index],
+            reason: format!("there are only {goals} goals"),
+        });
+    }
+    Ok(())
+}
+
 /// Checks that there is at least one goal and that every coordinate is finite.
 pub(crate) fn validate_goals(goals: &[[f64; 2]]) -> Result<(), ReachError> {
     if goals.is_empty() {

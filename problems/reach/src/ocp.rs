@@ -6,6 +6,7 @@ use mpc_core::ocp::{OcpDimensions, OcpModel, ShootingProblem, StageJacobians, St
 use mpc_core::{CoreError, DenseMatrix};
 
 use crate::arm::{end_effector, end_effector_jacobian, nearest_goal};
+use crate::config::check_goal_modes;
 use crate::{ReachConfig, ReachError, Weights};
 
 /// The reach OCP per stage: state `x = (q, q̇)` (rad, rad/s, N joints each), input `u = q̈`
@@ -253,20 +254,7 @@ impl StageModes for ReachOcp {
     }
 
     fn set_modes(&mut self, modes: &[usize]) -> Result<(), CoreError> {
-        if modes.len() != self.horizon {
-            return Err(CoreError::DimensionMismatch {
-                what: "modes",
-                expected: self.horizon,
-                found: modes.len(),
-            });
-        }
-        if let Some(index) = modes.iter().position(|&k| k >= self.goals.len()) {
-            return Err(CoreError::InvalidMode {
-                index,
-                value: modes[index],
-                reason: format!("there are only {} goals", self.goals.len()),
-            });
-        }
+        check_goal_modes(modes, self.horizon, self.goals.len())?;
         self.modes.copy_from_slice(modes);
         Ok(())
     }

@@ -7,7 +7,7 @@ use mpc_core::{
 };
 
 use crate::arm::{end_effector, end_effector_jacobian, nearest_goal};
-use crate::config::{finite, validate_goals};
+use crate::config::{check_goal_modes, finite, validate_goals};
 use crate::{ReachConfig, ReachError, Weights};
 
 /// Names of the cost terms, in the order of [`CostTerms::term_name`].
@@ -490,20 +490,7 @@ impl DiscreteModes for ReachProblem {
     }
 
     fn set_modes(&mut self, modes: &[usize]) -> Result<(), CoreError> {
-        if modes.len() != self.horizon {
-            return Err(CoreError::DimensionMismatch {
-                what: "modes",
-                expected: self.horizon,
-                found: modes.len(),
-            });
-        }
-        if let Some(index) = modes.iter().position(|&k| k >= self.goals.len()) {
-            return Err(CoreError::InvalidMode {
-                index,
-                value: modes[index],
-                reason: format!("there are only {} goals", self.goals.len()),
-            });
-        }
+        check_goal_modes(modes, self.horizon, self.goals.len())?;
         self.modes.copy_from_slice(modes);
         Ok(())
     }
