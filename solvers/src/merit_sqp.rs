@@ -27,6 +27,10 @@ const MAX_PENALTY: f64 = 1e12;
 /// is then taken from the elastic QP, whose multipliers the penalty bounds.
 const LARGE_MULTIPLIERS: f64 = 1e8;
 
+/// Feasible iterations without a 10 % fall of the KKT residual after which an inexact QP is
+/// solved more accurately ([`SubproblemQp::tighten`]).
+const STAGNANT_ITERATIONS: usize = 10;
+
 /// Consecutive infeasible iterations at which the violation is stationary and does not fall
 /// before the solve reports [`SolveStatus::LocallyInfeasible`].
 const STUCK_ITERATIONS: usize = 3;
@@ -286,6 +290,8 @@ impl<Q: SubproblemQp> MeritSqp<Q> {
         let mut stalled = false;
         let mut last_violation = f64::INFINITY;
         let mut stuck_iterations = 0;
+        let mut best_optimality = f64::INFINITY;
+        let mut stagnant_iterations = 0;
 
         let status = loop {
             let violation = set
@@ -362,6 +368,22 @@ impl<Q: SubproblemQp> MeritSqp<Q> {
             };
             if feasible && report.optimality <= tolerance {
                 break SolveStatus::Converged;
+            }
+            // An inexact (interior-point) QP leaves an error in the step of about its tolerance:
+            // near a solution whose curvature is orders of magnitude above the remaining
+            // gradient, the step it should take is smaller than that, and the KKT residual stops
+            // falling. Then solve this iteration's QP again, more accurately, before stepping.
+            if feasible && matches!(outcome, SubproblemOutcome::Solved) {
+                if report.optimality < 0.9 * best_optimality {
+                    best_optimality = report.optimality;
+                    stagnant_iterations = 0;
+                } else {
+                    stagnant_iterations += 1;
+                }
+                if stagnant_iterations >= STAGNANT_ITERATIONS && self.qp.tighten() {
+                    stagnant_iterations = 0;
+                    continue;
+                }
             }
             if stalled {
                 break SolveStatus::Stalled;

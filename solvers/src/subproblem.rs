@@ -71,6 +71,12 @@ pub(crate) trait SubproblemQp {
     /// A wall-clock deadline for the following solves (`None`: none).
     fn set_deadline(&mut self, deadline: Option<Instant>);
 
+    /// Solves the following QPs more accurately, if the method is inexact and can: returns
+    /// whether it tightened (an exact method never does).
+    fn tighten(&mut self) -> bool {
+        false
+    }
+
     /// How far the solution's constraint values may be from exact, per row (0 for an exact
     /// method; an interior-point method's feasibility tolerance).
     fn row_accuracy(&self) -> f64;
@@ -270,4 +276,21 @@ impl SubproblemQp for ClarabelSubproblem {
     fn row_accuracy(&self) -> f64 {
         self.settings.tol_feas
     }
+
+    /// Divides the gap and feasibility tolerances by 100, down to [`TIGHTEST_TOLERANCE`].
+    fn tighten(&mut self) -> bool {
+        if self.settings.tol_feas <= TIGHTEST_TOLERANCE {
+            return false;
+        }
+        let tolerance = (0.01 * self.settings.tol_feas).max(TIGHTEST_TOLERANCE);
+        self.settings.tol_gap_abs = tolerance;
+        self.settings.tol_gap_rel = tolerance;
+        self.settings.tol_feas = tolerance;
+        self.settings.tol_ktratio = tolerance.max(1e-12);
+        true
+    }
 }
+
+/// The tightest tolerance [`SubproblemQp::tighten`] takes Clarabel's subproblems to, a few
+/// hundred ulps above round-off.
+const TIGHTEST_TOLERANCE: f64 = 1e-14;

@@ -130,6 +130,37 @@ fn cart_pole_solvers_reach_the_same_optimum() {
 }
 
 #[test]
+fn cart_pole_clarabel_sqp_converges_where_its_steps_fall_below_its_qp_tolerance() {
+    // Near upright and moving: the Gauss-Newton matrix reaches ~1e7 against a gradient of ~0.1,
+    // so the last steps are below the interior-point QPs' 1e-10 tolerance; Clarabel-SQP tightens
+    // it and reaches PG-SQP's optimum (it stopped at the iteration limit 2e-5 away before).
+    let problem = problem(&[0.5, 3.0, 0.6, 0.2]);
+    let settings = SolverSettings::default().with_max_iterations(300);
+    let mut pg_mu = vec![0.0; HORIZON];
+    let pg = PgSqp::new()
+        .solve(&problem, &mut problem.workspace(), &mut pg_mu, &settings)
+        .unwrap();
+    let mut clarabel_mu = vec![0.0; HORIZON];
+    let clarabel = ClarabelSqp::new()
+        .solve(
+            &problem,
+            &mut problem.workspace(),
+            &mut clarabel_mu,
+            &settings,
+        )
+        .unwrap();
+    assert!(
+        pg.status.is_converged() && clarabel.status.is_converged(),
+        "{pg:?}\n{clarabel:?}"
+    );
+    let gap = pg_mu
+        .iter()
+        .zip(&clarabel_mu)
+        .fold(0.0_f64, |g, (a, b)| g.max((a - b).abs()));
+    assert!(gap < 1e-6, "the optima differ by {gap} N");
+}
+
+#[test]
 fn cart_pole_swings_up_within_its_bounds() {
     // From hanging at rest: the runner swings the pole up and holds it, the cart within 1 m.
     let mut problem = problem(&[0.0, 0.0, 0.0, 0.0]);
