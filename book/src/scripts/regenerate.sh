@@ -72,3 +72,9 @@ done
 "$ppfc" bench --horizons 8 --states 20 >"$out/bench-h8.txt" 2>&1
 
 cp ppfc-out/path.svg ppfc-out/errors.svg ppfc-out/layer_height.svg ppfc-out/solve_time.svg book/src/images/
+
+# The OCP layer chapter's plot: its closed-loop doctest writes it into the temporary directory.
+plot_dir=$(mktemp -d)
+TMPDIR="$plot_dir" cargo test -q -p mpc-tests --doc MpcIn100Lines >/dev/null
+cp "$plot_dir/unicycle-to-goal.svg" book/src/images/
+rm -r "$plot_dir"
