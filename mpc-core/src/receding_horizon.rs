@@ -100,7 +100,8 @@ impl<S: Solver> RecedingHorizon<S> {
     }
 
     /// Sets the warm start of the next cycle (instead of the shifted solution; e.g. before the
-    /// first cycle, whose default is zero projected onto the bounds).
+    /// first cycle, whose default is zero projected onto the bounds). One of another length than
+    /// the problem's dimension is replaced by that default at the next step.
     pub fn set_warm_start(&mut self, mu: &[f64]) {
         self.solution.clear();
         self.solution.extend_from_slice(mu);

@@ -280,7 +280,8 @@ pub fn check_derivatives<P: Problem>(
 }
 
 /// As [`check_derivatives`] for a problem with discrete modes: before each sample every mode is
-/// drawn uniformly from `0..mode_values` and frozen.
+/// drawn uniformly from `0..mode_values` and frozen; the problem's own modes are restored at the
+/// end.
 ///
 /// # Errors
 /// As [`check_derivatives`]; [`CoreError::InvalidSetting`] for `mode_values = 0`; the problem's
@@ -298,25 +299,36 @@ pub fn check_derivatives_with_modes<P: DiscreteModes>(
             reason: "must be positive".into(),
         });
     }
+    let original = problem.modes().to_vec();
     let mut modes = vec![0; problem.mode_count()];
     let mut rng = ChaCha8Rng::seed_from_u64(suite.seed ^ 0x9e37_79b9_7f4a_7c15);
     let mut failures = Vec::new();
+    let mut checked = Ok(());
     for sample in 0..suite.samples {
         for mode in &mut modes {
             *mode = rng.random_range(0..mode_values);
         }
-        problem.set_modes(&modes)?;
         let one = DerivativeSuite {
             samples: 1,
             seed: suite.seed.wrapping_add(sample as u64),
             ..suite.clone()
         };
-        let report = check_derivatives(&*problem, workspace, centre, &one)?;
-        failures.extend(report.failures.into_iter().map(|mut failure| {
-            failure.sample = sample;
-            failure
-        }));
+        let report = problem
+            .set_modes(&modes)
+            .and_then(|()| check_derivatives(&*problem, workspace, centre, &one));
+        match report {
+            Ok(report) => failures.extend(report.failures.into_iter().map(|mut failure| {
+                failure.sample = sample;
+                failure
+            })),
+            Err(error) => {
+                checked = Err(error);
+                break;
+            }
+        }
     }
+    problem.set_modes(&original)?;
+    checked?;
     Ok(SuiteReport {
         samples: suite.samples,
         failures,

@@ -56,10 +56,13 @@ struct FreeResponse {
 impl<M: OcpModel> ShootingProblem<M> {
     /// The shooting problem of `model` from the measured state `initial_state`.
     ///
+    /// The model's bounds and sides are read here, once: change them by building a new problem.
+    ///
     /// # Errors
     /// [`CoreError::DimensionMismatch`] for an initial state, bounds or path sides of the wrong
-    /// size; [`CoreError::NonFinite`] for a non-finite initial state; [`CoreError::EmptyInterval`]
-    /// for a lower side above an upper one; [`CoreError::InvalidSetting`] for a zero horizon.
+    /// size; [`CoreError::NonFinite`] for a non-finite initial state or a NaN (or wrongly
+    /// infinite) side; [`CoreError::EmptyInterval`] for a lower side above an upper one;
+    /// [`CoreError::InvalidSetting`] for a zero horizon, state or input dimension.
     pub fn new(model: M, initial_state: &[f64]) -> Result<Self, CoreError> {
         let dimensions = model.dimensions();
         let OcpDimensions {
@@ -195,7 +198,8 @@ impl<M: OcpModel> ShootingProblem<M> {
     }
 
     /// The model, to change its data between solves (a reference, an obstacle). Its dimensions
-    /// and bounds must not change.
+    /// and bounds must not change, nor, with [`OcpModel::linear_dynamics`], its dynamics (the
+    /// linear state rows were built from them by [`ShootingProblem::new`]).
     pub fn model_mut(&mut self) -> &mut M {
         &mut self.model
     }

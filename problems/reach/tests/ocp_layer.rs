@@ -145,10 +145,16 @@ fn reach_on_the_layer_passes_the_derivative_suite_with_random_modes() {
         .with_input_dimension(3);
     let centre = vec![0.0; 30];
     let mut workspace = layer.workspace();
+    let modes = layer.modes().to_vec();
     let report = check_derivatives_with_modes(&mut layer, &mut workspace, &centre, 2, &suite);
     assert!(
         report.as_ref().is_ok_and(|r| r.passed() && r.samples == 20),
         "{report:?}"
+    );
+    assert_eq!(
+        layer.modes(),
+        modes,
+        "the suite restores the problem's modes"
     );
     let mut workspace = hand.workspace();
     let report = check_derivatives_with_modes(&mut hand, &mut workspace, &centre, 2, &suite);
