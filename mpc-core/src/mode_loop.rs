@@ -487,24 +487,29 @@ mod tests {
         assert_eq!(report.outer_iterations, 1);
     }
 
-    #[test]
-    fn a_failing_solver_hands_back_the_warm_start() {
-        let mut problem = Piecewise::new(&[1.5, 2.5]);
-        let mut mu = [0.25];
+    /// The mode loop with a solver whose every solve fails.
+    fn run_failing(problem: &mut Piecewise, mu: &mut [f64]) -> ModeLoopReport {
         let mut solver = Newton {
             status: SolveStatus::NumericalFailure,
             solves: 0,
         };
-        let report = ModeLoop::new()
+        ModeLoop::new()
             .run(
-                &mut problem,
+                problem,
                 &mut (),
                 &mut solver,
-                &mut mu,
+                mu,
                 &SolverSettings::default(),
                 &ModeLoopSettings::default(),
             )
-            .unwrap();
+            .unwrap()
+    }
+
+    #[test]
+    fn a_failing_solver_hands_back_the_warm_start() {
+        let mut problem = Piecewise::new(&[1.5, 2.5]);
+        let mut mu = [0.25];
+        let report = run_failing(&mut problem, &mut mu);
         assert_eq!(report.stop, ModeLoopStop::SolverFailed);
         assert_eq!(report.solve.status, SolveStatus::NumericalFailure);
         assert_eq!(mu, [0.25]);
@@ -517,20 +522,7 @@ mod tests {
         // µ = 3 breaks the row µ² ≤ 1 by 8; no bound or linear row is violated.
         let mut problem = Piecewise::new(&[1.5, 2.5]).with_ceiling(1.0);
         let mut mu = [3.0];
-        let mut solver = Newton {
-            status: SolveStatus::NumericalFailure,
-            solves: 0,
-        };
-        let report = ModeLoop::new()
-            .run(
-                &mut problem,
-                &mut (),
-                &mut solver,
-                &mut mu,
-                &SolverSettings::default(),
-                &ModeLoopSettings::default(),
-            )
-            .unwrap();
+        let report = run_failing(&mut problem, &mut mu);
         assert_eq!(report.stop, ModeLoopStop::SolverFailed);
         assert_eq!(mu, [3.0]);
         assert_eq!(report.solve.max_violation, 8.0);

@@ -4,26 +4,33 @@
 use mpc_core::{
     DiscreteModes, ModeLoop, ModeLoopSettings, Problem, RecedingHorizon, SolverSettings,
 };
-use mpc_reach::{Limits, ReachConfig, Weights};
+use mpc_reach::{Limits, ReachConfig, ReachProblem, Weights};
 use mpc_solvers::{AnySolver, SolverKind};
+
+/// Three links swinging past the bisector of two goals, from (q₀, q̇₀) = ((0.2, 0.6, 0.3),
+/// (2.5, 0.5, 0)) rad, rad/s.
+fn swinging_arm() -> ReachProblem {
+    let mut problem = ReachConfig::new(vec![0.5, 0.4, 0.3], vec![[0.75, 0.8], [-0.8, 0.6]])
+        .with_horizon(10)
+        .with_dt(0.05)
+        .with_weights(Weights {
+            goal: 10.0,
+            velocity: 0.05,
+            input: 0.001,
+        })
+        .with_limits(Limits::uniform(3, [-2.8, 2.8], 3.0, 8.0))
+        .build()
+        .unwrap();
+    problem
+        .set_state(&[0.2, 0.6, 0.3], &[2.5, 0.5, 0.0])
+        .unwrap();
+    problem
+}
 
 #[test]
 fn every_solver_reaches_the_goal_it_swings_toward() {
     for kind in SolverKind::ALL {
-        let mut problem = ReachConfig::new(vec![0.5, 0.4, 0.3], vec![[0.75, 0.8], [-0.8, 0.6]])
-            .with_horizon(10)
-            .with_dt(0.05)
-            .with_weights(Weights {
-                goal: 10.0,
-                velocity: 0.05,
-                input: 0.001,
-            })
-            .with_limits(Limits::uniform(3, [-2.8, 2.8], 3.0, 8.0))
-            .build()
-            .unwrap();
-        problem
-            .set_state(&[0.2, 0.6, 0.3], &[2.5, 0.5, 0.0])
-            .unwrap();
+        let mut problem = swinging_arm();
         let m = problem.dimension();
         let mut ws = problem.workspace();
         let mut solver = AnySolver::new(kind);
@@ -68,20 +75,7 @@ fn every_solver_reaches_the_goal_it_swings_toward() {
 fn the_receding_horizon_runner_drives_the_same_closed_loop() {
     // The loop above written with the runner: shift, mode loop, solve, apply u₁ (here the
     // prediction of the applied solution gives the next state).
-    let mut problem = ReachConfig::new(vec![0.5, 0.4, 0.3], vec![[0.75, 0.8], [-0.8, 0.6]])
-        .with_horizon(10)
-        .with_dt(0.05)
-        .with_weights(Weights {
-            goal: 10.0,
-            velocity: 0.05,
-            input: 0.001,
-        })
-        .with_limits(Limits::uniform(3, [-2.8, 2.8], 3.0, 8.0))
-        .build()
-        .unwrap();
-    problem
-        .set_state(&[0.2, 0.6, 0.3], &[2.5, 0.5, 0.0])
-        .unwrap();
+    let mut problem = swinging_arm();
     let m = problem.dimension();
     let mut ws = problem.workspace();
     let settings = SolverSettings::default().with_tolerance(1e-6);
