@@ -137,6 +137,10 @@ fn apply(text: &str, mutations: &[Mutation]) -> String {
 /// of the horizon, per delay step and per path point is within its documented cap.
 fn assert_bounded(config: &ScenarioConfig) {
     assert!((1..=PpfcParameters::MAX_HORIZON).contains(&config.controller.horizon));
+    assert!(config
+        .controller
+        .tilt_cone_deg
+        .is_none_or(|angle| angle > 0.0 && angle <= 90.0));
     assert!(config.max_cycles() <= ScenarioConfig::MAX_CYCLES);
     assert!((1..=1000).contains(&config.plant.substeps));
     let delay = config.plant.latency * config.plant.substeps as f64 / config.controller.dt;
@@ -161,6 +165,14 @@ fn assert_bounded(config: &ScenarioConfig) {
     );
 }
 
+/// The default scenario with every optional key written out (the tool-tilt cone on), so the
+/// mutations reach those keys too (dropping the line turns the cone off again).
+fn base_scenario() -> ScenarioConfig {
+    let mut config = ScenarioConfig::default();
+    config.controller.tilt_cone_deg = Some(1.0);
+    config
+}
+
 proptest! {
     #![proptest_config(fuzz_config(300))]
 
@@ -169,7 +181,7 @@ proptest! {
         mutations in proptest::collection::vec(mutation(), 1..5),
         build in 0u8..64,
     ) {
-        let text = apply(&ScenarioConfig::default().to_toml_string(), &mutations);
+        let text = apply(&base_scenario().to_toml_string(), &mutations);
         if let Ok(config) = ScenarioConfig::from_toml_str(&text, "fuzz.toml") {
             if config.validate_named("fuzz.toml").is_ok() {
                 assert_bounded(&config);
