@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use crate::SolveStatus;
+use crate::{ModeLoopReport, SolveStatus};
 
 /// One control cycle of a [`crate::RecedingHorizon`] runner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,6 +20,9 @@ pub struct CycleReport {
     pub cost: f64,
     /// Constraint violation the solve reported.
     pub max_violation: f64,
+    /// The mode loop's report (why it stopped, its passes and evaluations) of a
+    /// [`crate::RecedingHorizon::step_with_modes`] cycle; `None` for a problem without modes.
+    pub mode_loop: Option<ModeLoopReport>,
 }
 
 /// Totals over the cycles of a [`crate::RecedingHorizon`] run.

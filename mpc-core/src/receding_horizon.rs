@@ -3,8 +3,8 @@
 use std::time::Instant;
 
 use crate::{
-    CoreError, CycleReport, DiscreteModes, ModeLoop, ModeLoopSettings, RunStatistics, Shift,
-    SolveReport, Solver, SolverSettings,
+    CoreError, CycleReport, DiscreteModes, ModeLoop, ModeLoopReport, ModeLoopSettings,
+    RunStatistics, Shift, SolveReport, Solver, SolverSettings,
 };
 
 /// Runs a solver once per control cycle: the previous solution shifted by one cycle is the warm
@@ -94,7 +94,12 @@ impl<S: Solver> RecedingHorizon<S> {
         self
     }
 
-    /// The solver, e.g. to read its multipliers or change its settings.
+    /// The solver, e.g. to read its multipliers.
+    pub fn solver(&self) -> &S {
+        &self.solver
+    }
+
+    /// The solver, e.g. to change its settings.
     pub fn solver_mut(&mut self) -> &mut S {
         &mut self.solver
     }
@@ -105,6 +110,14 @@ impl<S: Solver> RecedingHorizon<S> {
     pub fn set_warm_start(&mut self, mu: &[f64]) {
         self.solution.clear();
         self.solution.extend_from_slice(mu);
+        self.started = false;
+    }
+
+    /// Restarts the warm start from zero (projected onto the bounds at the next step), e.g. after
+    /// cycles in which the caller sent a command of its own and the last solution no longer
+    /// describes the motion. No allocation.
+    pub fn restart(&mut self) {
+        self.solution.fill(0.0);
         self.started = false;
     }
 
@@ -127,6 +140,9 @@ impl<S: Solver> RecedingHorizon<S> {
     ///
     /// # Errors
     /// Set-up mistakes the solver reports (a warm start of the wrong size, invalid settings).
+    /// The solution is then the fallback, as after a solve that cannot be applied, so
+    /// [`RecedingHorizon::input`] still gives an input within the bounds; the cycle is not counted
+    /// in the statistics.
     pub fn step<P: Shift>(
         &mut self,
         problem: &P,
@@ -134,11 +150,19 @@ impl<S: Solver> RecedingHorizon<S> {
     ) -> Result<CycleReport, CoreError> {
         self.prepare(problem);
         let start = Instant::now();
-        let report = self
+        let outcome = self
             .solver
-            .solve(problem, workspace, &mut self.solution, &self.settings)?;
-        let iterations = report.iterations;
-        Ok(self.finish(problem, report, iterations, start))
+            .solve(problem, workspace, &mut self.solution, &self.settings);
+        match outcome {
+            Ok(report) => {
+                let iterations = report.iterations;
+                Ok(self.finish(problem, report, iterations, None, start))
+            }
+            Err(error) => {
+                self.fall_back(problem);
+                Err(error)
+            }
+        }
     }
 
     /// One cycle of a problem with discrete modes, through the mode loop.
@@ -152,16 +176,24 @@ impl<S: Solver> RecedingHorizon<S> {
     ) -> Result<CycleReport, CoreError> {
         self.prepare(problem);
         let start = Instant::now();
-        let report = self.mode_loop.run(
+        let outcome = self.mode_loop.run(
             problem,
             workspace,
             &mut self.solver,
             &mut self.solution,
             &self.settings,
             &self.loop_settings,
-        )?;
-        let iterations = report.total_iterations;
-        Ok(self.finish(problem, report.solve, iterations, start))
+        );
+        match outcome {
+            Ok(report) => {
+                let iterations = report.total_iterations;
+                Ok(self.finish(problem, report.solve, iterations, Some(report), start))
+            }
+            Err(error) => {
+                self.fall_back(problem);
+                Err(error)
+            }
+        }
     }
 
     /// Shifts the last solution into the warm start (or sizes the first one) and keeps a copy
@@ -190,6 +222,7 @@ impl<S: Solver> RecedingHorizon<S> {
         problem: &P,
         report: SolveReport,
         iterations: usize,
+        mode_loop: Option<ModeLoopReport>,
         start: Instant,
     ) -> CycleReport {
         let solve_time = start.elapsed();
@@ -199,10 +232,7 @@ impl<S: Solver> RecedingHorizon<S> {
             && self.solution.iter().all(|v| v.is_finite())
             && problem.constraints().max_violation(&self.solution) <= tolerance;
         if !applicable {
-            self.solution.copy_from_slice(&self.warm_start);
-            problem
-                .constraints()
-                .project_onto_bounds(&mut self.solution);
+            self.fall_back(problem);
         }
         let cycle = CycleReport {
             status: report.status,
@@ -211,8 +241,134 @@ impl<S: Solver> RecedingHorizon<S> {
             iterations,
             cost: if applicable { report.cost } else { f64::NAN },
             max_violation: report.max_violation,
+            mode_loop,
         };
         self.statistics.record(&cycle);
         cycle
+    }
+
+    /// Replaces the solution by the shifted previous one, projected onto the bounds.
+    fn fall_back<P: Shift>(&mut self, problem: &P) {
+        self.solution.copy_from_slice(&self.warm_start);
+        problem
+            .constraints()
+            .project_onto_bounds(&mut self.solution);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RecedingHorizon;
+    use crate::{
+        Constraints, CoreError, Problem, Shift, SolveReport, SolveStatus, Solver, SolverSettings,
+    };
+
+    /// Two inputs in [−1, 1] that should equal `target`.
+    struct Track {
+        constraints: Constraints,
+        target: f64,
+    }
+
+    impl Problem for Track {
+        type Workspace = ();
+        fn dimension(&self) -> usize {
+            2
+        }
+        fn workspace(&self) {}
+        fn constraints(&self) -> &Constraints {
+            &self.constraints
+        }
+        fn cost(&self, _: &mut (), mu: &[f64]) -> f64 {
+            mu.iter().map(|u| 0.5 * (u - self.target).powi(2)).sum()
+        }
+        fn cost_gradient(&self, w: &mut (), mu: &[f64], gradient: &mut [f64]) -> f64 {
+            for (g, u) in gradient.iter_mut().zip(mu) {
+                *g = u - self.target;
+            }
+            self.cost(w, mu)
+        }
+    }
+
+    impl Shift for Track {
+        fn input_dimension(&self) -> usize {
+            1
+        }
+    }
+
+    /// Writes `output` into µ, then fails with a set-up error when `fail` is set.
+    struct Scripted {
+        output: [f64; 2],
+        fail: bool,
+    }
+
+    impl Solver for Scripted {
+        fn name(&self) -> &'static str {
+            "scripted"
+        }
+        fn solve<P: Problem>(
+            &mut self,
+            _: &P,
+            _: &mut P::Workspace,
+            mu: &mut [f64],
+            _: &SolverSettings,
+        ) -> Result<SolveReport, CoreError> {
+            mu.copy_from_slice(&self.output);
+            if self.fail {
+                return Err(CoreError::InvalidSetting {
+                    field: "scripted",
+                    reason: "asked to fail".to_owned(),
+                });
+            }
+            let mut report = SolveReport::new(SolveStatus::Converged);
+            report.max_violation = 0.0;
+            Ok(report)
+        }
+    }
+
+    fn track() -> Track {
+        Track {
+            constraints: Constraints::with_bounds(vec![-1.0; 2], vec![1.0; 2]).unwrap(),
+            target: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_solver_error_leaves_the_shifted_previous_solution_projected() {
+        let problem = track();
+        let solver = Scripted {
+            output: [0.25, 0.75],
+            fail: false,
+        };
+        let mut runner = RecedingHorizon::new(solver, SolverSettings::default());
+        runner.step(&problem, &mut ()).unwrap();
+        assert_eq!(runner.solution(), [0.25, 0.75]);
+        let solver = runner.solver_mut();
+        solver.output = [f64::NAN, 9.0];
+        solver.fail = true;
+        assert!(runner.step(&problem, &mut ()).is_err());
+        // Shifted: [0.75, 0.75]; the solver's NaN output is gone.
+        assert_eq!(runner.solution(), [0.75, 0.75]);
+        assert_eq!(runner.input(), [0.75]);
+        assert_eq!(runner.statistics().cycles, 1);
+    }
+
+    #[test]
+    fn restart_starts_the_next_cycle_from_zero_without_a_shift() {
+        let mut problem = track();
+        let solver = Scripted {
+            output: [0.5, -0.5],
+            fail: false,
+        };
+        let mut runner = RecedingHorizon::new(solver, SolverSettings::default());
+        runner.step(&problem, &mut ()).unwrap();
+        runner.restart();
+        assert_eq!(runner.solution(), [0.0, 0.0]);
+        // A fallback now is the zero warm start, projected onto bounds that exclude zero.
+        problem.constraints = Constraints::with_bounds(vec![0.5; 2], vec![1.0; 2]).unwrap();
+        runner.solver_mut().output = [3.0, 3.0];
+        let cycle = runner.step(&problem, &mut ()).unwrap();
+        assert!(cycle.fell_back && cycle.cost.is_nan(), "{cycle:?}");
+        assert_eq!(runner.solution(), [0.5, 0.5]);
+        assert!(cycle.mode_loop.is_none());
     }
 }

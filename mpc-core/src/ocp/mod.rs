@@ -9,6 +9,7 @@
 #[cfg(feature = "autodiff")]
 mod automatic;
 mod continuous_dynamics;
+mod jacobian_target;
 mod matrix_product;
 mod ocp_model;
 mod rk4;

@@ -1,11 +1,13 @@
 //! An [`OcpModel`] as a nonlinear program over its input sequence (single shooting).
 
 use crate::constraints::check_interval;
+use crate::ocp::jacobian_target::JacobianTarget;
 use crate::ocp::matrix_product::multiply_slices;
 use crate::ocp::{OcpDimensions, OcpModel, ShootingWorkspace, StageJacobians, StageModes};
 use crate::{
-    Constraints, CoreError, CostTerms, DenseMatrix, DiscreteModes, GaussNewton, LinearConstraints,
-    NonlinearConstraints, Problem, Shift, StageLayout, StageModel, StageStructure, TermSelection,
+    Constraints, CoreError, CostTerms, DenseMatrix, DiscreteModes, GaussNewton, JacobianPattern,
+    LinearConstraints, NonlinearConstraints, Problem, Shift, StageLayout, StageModel,
+    StageStructure, TermSelection,
 };
 
 /// The [`OcpModel`] `M` under single shooting: the decision is µ = [u_0; …; u_{N−1}], the
@@ -35,6 +37,9 @@ pub struct ShootingProblem<M> {
     row_lower: Vec<f64>,
     row_upper: Vec<f64>,
     row_names: Vec<String>,
+    /// The block lower-triangular pattern of the rows' Jacobian: a row of stage k touches
+    /// u_0 … u_k (a state row of x_k, u_0 … u_{k−1}).
+    row_pattern: JacobianPattern,
     /// The constant `A`, `B` of [`StageStructure`], not read (the dynamics are time-varying).
     unused_dynamics: DenseMatrix,
     /// "stage k" for every stage, then "terminal": the cost terms.
@@ -95,10 +100,12 @@ impl<M: OcpModel> ShootingProblem<M> {
         let mut row_lower = Vec::new();
         let mut row_upper = Vec::new();
         let mut row_names = Vec::new();
+        let mut row_widths = Vec::new();
         for k in 0..n {
             row_lower.extend_from_slice(path_lower);
             row_upper.extend_from_slice(path_upper);
             row_names.extend((0..nh).map(|j| format!("path constraint {j}, stage {k}")));
+            row_widths.extend(std::iter::repeat_n((k + 1) * nu, nh));
         }
         let linear_states = model.linear_dynamics() && !bounded_states.is_empty();
         let state_sides = (state_lower.to_vec(), state_upper.to_vec());
@@ -108,6 +115,7 @@ impl<M: OcpModel> ShootingProblem<M> {
                     row_lower.push(state_lower[i]);
                     row_upper.push(state_upper[i]);
                     row_names.push(format!("state {i} bound, stage {k}"));
+                    row_widths.push(k * nu);
                 }
             }
         }
@@ -121,6 +129,10 @@ impl<M: OcpModel> ShootingProblem<M> {
             row_lower,
             row_upper,
             row_names,
+            row_pattern: JacobianPattern::new(
+                n * nu,
+                row_widths.into_iter().map(|w| (0..w).collect()).collect(),
+            )?,
             unused_dynamics: DenseMatrix::zeros(0, 0),
             term_names: (0..n)
                 .map(|k| format!("stage {k}"))
@@ -369,7 +381,7 @@ impl<M: OcpModel> ShootingProblem<M> {
         &self,
         g: &DenseMatrix,
         sensitivity: &[f64],
-        target: &mut DenseMatrix,
+        target: &mut JacobianTarget<'_>,
         row: usize,
         j: usize,
         block: &mut [f64],
@@ -378,8 +390,7 @@ impl<M: OcpModel> ShootingProblem<M> {
         let block = &mut block[..rows * nu];
         multiply_slices(g, sensitivity, nu, block);
         for c in 0..nu {
-            let column = target.column_mut(j * nu + c);
-            column[row..row + rows].copy_from_slice(&block[c * rows..(c + 1) * rows]);
+            target.set_column_segment(row, j * nu + c, &block[c * rows..(c + 1) * rows]);
         }
     }
 }
@@ -510,19 +521,19 @@ impl<M: OcpModel> GaussNewton for ShootingProblem<M> {
         let ws = workspace;
         residuals[..n * nr].copy_from_slice(&ws.residuals);
         residuals[n * nr..].copy_from_slice(&ws.terminal);
-        jacobian.fill_zero();
+        let mut jacobian = JacobianTarget::Dense(jacobian);
+        jacobian.clear();
         let mut block = std::mem::take(&mut ws.block);
         for k in 0..n {
             let row = k * nr;
             for c in 0..nu {
-                jacobian.column_mut(k * nu + c)[row..row + nr]
-                    .copy_from_slice(ws.residuals_input[k].column(c));
+                jacobian.set_column_segment(row, k * nu + c, ws.residuals_input[k].column(c));
             }
             for j in 0..k {
                 self.write_chained(
                     &ws.residuals_state[k],
                     self.sensitivity(ws, k, j),
-                    jacobian,
+                    &mut jacobian,
                     row,
                     j,
                     &mut block,
@@ -534,7 +545,7 @@ impl<M: OcpModel> GaussNewton for ShootingProblem<M> {
                 self.write_chained(
                     &ws.terminal_state,
                     self.sensitivity(ws, n, j),
-                    jacobian,
+                    &mut jacobian,
                     n * nr,
                     j,
                     &mut block,
@@ -552,7 +563,7 @@ impl<M: OcpModel> ShootingProblem<M> {
         workspace: &mut ShootingWorkspace<M::Workspace>,
         mu: &[f64],
         values: &mut [f64],
-        mut jacobian: Option<&mut DenseMatrix>,
+        mut jacobian: Option<JacobianTarget<'_>>,
     ) {
         let OcpDimensions {
             horizon: n,
@@ -566,8 +577,8 @@ impl<M: OcpModel> ShootingProblem<M> {
         if with_jacobian {
             self.sensitivities(workspace);
         }
-        if let Some(j) = jacobian.as_deref_mut() {
-            j.fill_zero();
+        if let Some(j) = jacobian.as_mut() {
+            j.clear();
         }
         let ws = workspace;
         let mut block = std::mem::take(&mut ws.block);
@@ -589,10 +600,9 @@ impl<M: OcpModel> ShootingProblem<M> {
             );
             let row = k * nh;
             values[row..row + nh].copy_from_slice(&ws.path);
-            if let Some(jacobian) = jacobian.as_deref_mut() {
+            if let Some(jacobian) = jacobian.as_mut() {
                 for c in 0..nu {
-                    jacobian.column_mut(k * nu + c)[row..row + nh]
-                        .copy_from_slice(ws.path_input.column(c));
+                    jacobian.set_column_segment(row, k * nu + c, ws.path_input.column(c));
                 }
                 for j in 0..k {
                     self.write_chained(
@@ -615,7 +625,7 @@ impl<M: OcpModel> ShootingProblem<M> {
             for (t, &i) in self.bounded_states.iter().take(nb).enumerate() {
                 let row = n * nh + (k - 1) * nb + t;
                 values[row] = ws.states[k * nx + i];
-                if let Some(jacobian) = jacobian.as_deref_mut() {
+                if let Some(jacobian) = jacobian.as_mut() {
                     for j in 0..k {
                         let sensitivity = self.sensitivity(ws, k, j);
                         for c in 0..nu {
@@ -659,7 +669,26 @@ impl<M: OcpModel> NonlinearConstraints for ShootingProblem<M> {
         values: &mut [f64],
         jacobian: &mut DenseMatrix,
     ) {
-        self.rows(workspace, mu, values, Some(jacobian));
+        self.rows(workspace, mu, values, Some(JacobianTarget::Dense(jacobian)));
+    }
+
+    fn jacobian_pattern(&self) -> Option<&JacobianPattern> {
+        Some(&self.row_pattern)
+    }
+
+    fn values_sparse_jacobian(
+        &self,
+        workspace: &mut Self::Workspace,
+        mu: &[f64],
+        values: &mut [f64],
+        jacobian_values: &mut [f64],
+    ) -> bool {
+        let target = JacobianTarget::Prefix {
+            pattern: &self.row_pattern,
+            values: jacobian_values,
+        };
+        self.rows(workspace, mu, values, Some(target));
+        true
     }
 }
 

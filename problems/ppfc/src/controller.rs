@@ -1,10 +1,10 @@
 //! The overall control scheme of Fig. 4.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use mpc_core::{
-    ModeLoop, ModeLoopReport, ModeLoopSettings, ModeLoopStop, Problem, SolveStatus, Solver,
-    SolverSettings,
+    ModeLoopReport, ModeLoopSettings, ModeLoopStop, Problem, RecedingHorizon, RunStatistics,
+    SolveStatus, Solver, SolverSettings,
 };
 use mpc_kinematics::{JointLimits, KinematicsWorkspace};
 
@@ -100,7 +100,8 @@ pub struct StepReport {
 
 /// The scheme of Fig. 4 around a [`PpfcProblem`] and any [`Solver`]:
 /// (a) the PPFC solved from the measured state through Algorithm 2, warm-started from the shifted
-/// previous solution; (b) u₁ integrated into q̇′_f; (c) q̇′_f projected so that nᵀJ_p q̇_f = 0;
+/// previous solution, by the generic [`RecedingHorizon`] runner (which falls back to the shifted
+/// previous solution, projected onto the bounds, when a solve cannot be applied); (b) u₁ integrated into q̇′_f; (c) q̇′_f projected so that nᵀJ_p q̇_f = 0;
 /// (d) an [`ExternalController`] moving the tool along n only, its feedback passed through a
 /// [`ReadingGate`] that rejects outliers; then the final [`LimitStage`].
 /// [`PpfcController::brake`] replaces a cycle by one of a controlled stop.
@@ -116,8 +117,7 @@ pub struct StepReport {
 pub struct PpfcController<S: Solver> {
     problem: PpfcProblem,
     workspace: PpfcWorkspace,
-    solver: S,
-    mode_loop: ModeLoop,
+    runner: RecedingHorizon<S>,
     settings: ControllerSettings,
     external: Box<dyn ExternalController>,
     limit_stage: LimitStage,
@@ -126,8 +126,6 @@ pub struct PpfcController<S: Solver> {
     progress: PathProgress,
     brake_positions: Vec<f64>,
     kinematics: KinematicsWorkspace,
-    mu: Vec<f64>,
-    fallback_mu: Vec<f64>,
     ppfc_velocity: Vec<f64>,
     previous_input: Vec<f64>,
     external_velocity: Vec<f64>,
@@ -165,7 +163,9 @@ impl<S: Solver> PpfcController<S> {
             }
         }
         let n = problem.dof();
-        let m = problem.dimension();
+        let mut runner =
+            RecedingHorizon::new(solver, settings.solver).with_mode_loop(settings.mode_loop);
+        runner.set_warm_start(&vec![0.0; problem.dimension()]);
         let limits = problem.chain().limits().clone();
         let dt = problem.parameters().dt;
         Ok(Self {
@@ -179,12 +179,9 @@ impl<S: Solver> PpfcController<S> {
             brake_positions: vec![0.0; n],
             gate: ReadingGate::new(settings.reading_gate),
             problem,
-            solver,
-            mode_loop: ModeLoop::new(),
+            runner,
             settings,
             external,
-            mu: vec![0.0; m],
-            fallback_mu: vec![0.0; m],
             ppfc_velocity: vec![0.0; n],
             previous_input: vec![0.0; n],
             external_velocity: vec![0.0; n],
@@ -221,7 +218,13 @@ impl<S: Solver> PpfcController<S> {
 
     /// The solver.
     pub fn solver(&self) -> &S {
-        &self.solver
+        self.runner.solver()
+    }
+
+    /// Totals of the OCP solves so far (cycles solved, converged, fallbacks, iterations, solve
+    /// times); cycles that braked or retracted without solving are not counted.
+    pub fn statistics(&self) -> &RunStatistics {
+        self.runner.statistics()
     }
 
     /// The joint velocity command of the last step (rad/s).
@@ -236,7 +239,7 @@ impl<S: Solver> PpfcController<S> {
 
     /// The last solution µ* (rad/s²).
     pub fn solution(&self) -> &[f64] {
-        &self.mu
+        self.runner.solution()
     }
 
     /// One control cycle from the measured joint positions `q` (rad) and the external
@@ -288,31 +291,21 @@ impl<S: Solver> PpfcController<S> {
         // (a) the OCP from x0 = [q; q̇_f,prev], warm-started from the shifted solution.
         self.problem
             .set_state(q, &self.ppfc_velocity, &self.previous_input, k0)?;
-        self.problem.shift_warm_start(&mut self.mu);
-        self.fallback_mu.copy_from_slice(&self.mu);
-        let start = Instant::now();
-        let outcome = self.mode_loop.run(
-            &mut self.problem,
-            &mut self.workspace,
-            &mut self.solver,
-            &mut self.mu,
-            &self.settings.solver,
-            &self.settings.mode_loop,
-        );
-        let solve_time = start.elapsed();
-        let time_limited = matches!(&outcome, Ok(r) if r.stop == ModeLoopStop::TimeLimit
+        let cycle = self
+            .runner
+            .step_with_modes(&mut self.problem, &mut self.workspace)
+            .ok();
+        let mode_loop = cycle.and_then(|c| c.mode_loop);
+        let time_limited = matches!(&mode_loop, Some(r) if r.stop == ModeLoopStop::TimeLimit
             || r.solve.status == SolveStatus::TimeLimit);
-        let usable = matches!(&outcome, Ok(r) if r.solve.status.is_usable()
-            && r.solve.status != SolveStatus::InfeasibleStart)
-            && self.mu.iter().all(|v| v.is_finite());
-        if !usable {
-            self.mu.copy_from_slice(&self.fallback_mu);
-        }
+        let fallback = cycle.is_none_or(|c| c.fell_back);
+        let solve_time = cycle.map_or(Duration::ZERO, |c| c.solve_time);
         let n = self.command.len();
         // (b) integrate u₁, (c) remove the translation along n.
-        for l in 0..n {
-            self.previous_input[l] = self.mu[l];
-            self.ppfc_velocity[l] += self.mu[l] * dt;
+        let input = self.runner.input();
+        self.previous_input.copy_from_slice(&input[..n]);
+        for (velocity, u) in self.ppfc_velocity.iter_mut().zip(input) {
+            *velocity += u * dt;
         }
         let decoupled = !self.settings.project_normal_translation
             || remove_normal_translation(
@@ -355,9 +348,9 @@ impl<S: Solver> PpfcController<S> {
             }
         }
         Ok(StepReport {
-            mode_loop: outcome.ok(),
+            mode_loop,
             solve_time,
-            fallback: !usable,
+            fallback,
             time_limited,
             feedback,
             tracked_segment: k0,
@@ -446,7 +439,7 @@ impl<S: Solver> PpfcController<S> {
         self.ppfc_velocity.copy_from_slice(&self.command);
         self.external_velocity.fill(0.0);
         self.previous_input.fill(0.0);
-        self.mu.fill(0.0);
+        self.runner.restart();
     }
 
     /// Whether the last command was exactly zero (the robot is commanded to rest).

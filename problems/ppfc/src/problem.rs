@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use mpc_core::{
     Constraints, CoreError, CostTerms, Curvature, CurvatureKind, DenseMatrix, DiscreteModes,
-    GaussNewton, LinearConstraints, NonlinearConstraints, Problem, StageLayout, StageModel,
+    GaussNewton, LinearConstraints, NonlinearConstraints, Problem, Shift, StageLayout, StageModel,
     StageStructure, TermSelection,
 };
 use mpc_kinematics::{Chain, JointLimits, KinematicsWorkspace};
@@ -306,17 +306,6 @@ impl PpfcProblem {
                 Ok(()) => *ws.kinematics.position(),
                 Err(_) => Vector3::repeat(f64::NAN),
             };
-        }
-    }
-
-    /// The previous solution shifted by one stage (u_2 … u_hp, u_hp): the warm start of the next
-    /// control cycle. In place, no allocation.
-    pub fn shift_warm_start(&self, mu: &mut [f64]) {
-        let n = self.dof();
-        let len = mu.len();
-        if len >= 2 * n {
-            mu.copy_within(n.., 0);
-            mu.copy_within(len - 2 * n..len - n, len - n);
         }
     }
 
@@ -937,6 +926,14 @@ impl CostTerms for PpfcProblem {
         _scratch: &mut [f64],
     ) -> f64 {
         self.evaluate(ws, mu, Some(gradient), TermMask::from(terms))
+    }
+}
+
+/// The warm start of the next control cycle is the previous solution shifted by one stage
+/// (u_2 … u_hp, u_hp), the default [`Shift::shift`]; u_1 is the joint acceleration applied now.
+impl Shift for PpfcProblem {
+    fn input_dimension(&self) -> usize {
+        self.dof()
     }
 }
 

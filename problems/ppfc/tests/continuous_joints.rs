@@ -102,6 +102,9 @@ fn commands(cycles: usize, wrap: impl Fn(usize) -> f64) -> Vec<f64> {
         sent.extend_from_slice(controller.command());
         robot.advance(controller.command(), dt);
     }
+    // Block (a) ran through the receding-horizon runner once per cycle.
+    let statistics = controller.statistics();
+    assert_eq!((statistics.cycles, statistics.fallbacks), (cycles, 0));
     sent
 }
 

@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use mpc_core::Shift;
 use mpc_kinematics::Chain;
 use mpc_solvers::{AnySolver, SolverKind};
 
@@ -84,7 +85,7 @@ impl StateRecording {
             let qdot0 = controller.ppfc_velocity().to_vec();
             let mut warm_start = controller.solution().to_vec();
             let u0 = warm_start[..n].to_vec();
-            controller.problem().shift_warm_start(&mut warm_start);
+            controller.problem().shift(&mut warm_start);
             let report = controller.step(&measured, layer_height)?;
             snapshots.push(OcpSnapshot {
                 cycle,
