@@ -4,9 +4,13 @@
 //! of the assembled problem, and one full solve from the warm start a receding-horizon controller
 //! had, on states recorded along a closed loop run at that horizon with PG-SQP (the plant is the
 //! model's own RK4 map); at h_p 30 the unicycle also with automatic (dual-number) derivatives
-//! of the same stage functions, on the same states.
+//! of the same stage functions, on the same states. With the `panoc` feature, OpEn's PANOC (in
+//! its augmented Lagrangian, the constraint rows as its mapping F₁) is timed beside them as the
+//! peer. Before each solver's timing one line says on how many recorded states it converged and
+//! its largest relative cost gap to PG-SQP there.
 //!
-//! Run with `cargo bench -p mpc-benches --bench ocp_examples`; nothing is asserted.
+//! Run with `cargo bench -p mpc-benches --bench ocp_examples [--features panoc]`; nothing is
+//! asserted.
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -141,33 +145,128 @@ fn bench_example<M: OcpModel>(
     group.sample_size(10);
     group.warm_up_time(Duration::from_millis(500));
     group.measurement_time(Duration::from_secs(2));
+    let reference = solve_recorded(&mut problem, &mut workspace, recorded, &set_time, || {
+        AnySolver::new(SolverKind::PgSqp)
+    });
     for kind in [SolverKind::PgSqp, SolverKind::ClarabelSqp] {
-        group.bench_function(BenchmarkId::new(kind.to_string(), horizon), |b| {
-            b.iter_custom(|iterations| {
-                let mut solver = AnySolver::new(kind);
-                let mut total = Duration::ZERO;
-                for k in 0..iterations {
-                    let state = &recorded[k as usize % recorded.len()];
-                    set_time(&mut problem, state.time);
-                    if let Err(error) = problem.set_initial_state(&state.state) {
-                        panic!("recorded state rejected: {error}");
-                    }
-                    let mut mu = state.warm_start.clone();
-                    let start = Instant::now();
-                    let report = solver.solve(
-                        &problem,
-                        &mut workspace,
-                        &mut mu,
-                        &SolverSettings::default(),
-                    );
-                    total += start.elapsed();
-                    black_box(report.ok());
-                }
-                total
-            })
-        });
+        let solver = || AnySolver::new(kind);
+        let label = kind.to_string();
+        let outcome = solve_recorded(&mut problem, &mut workspace, recorded, &set_time, solver);
+        print_agreement(name, horizon, &label, &outcome, &reference);
+        bench_solver(
+            &mut group,
+            &label,
+            horizon,
+            &mut problem,
+            recorded,
+            &set_time,
+            solver,
+        );
+    }
+    #[cfg(feature = "panoc")]
+    {
+        let solver = ppfc::bench::PanocSolver::new;
+        let outcome = solve_recorded(&mut problem, &mut workspace, recorded, &set_time, solver);
+        print_agreement(name, horizon, "panoc", &outcome, &reference);
+        bench_solver(
+            &mut group,
+            "panoc",
+            horizon,
+            &mut problem,
+            recorded,
+            &set_time,
+            solver,
+        );
     }
     group.finish();
+}
+
+/// Each recorded state solved once by a fresh solver from `make`: (converged, cost) per state.
+fn solve_recorded<M: OcpModel, S: Solver>(
+    problem: &mut ShootingProblem<M>,
+    workspace: &mut <ShootingProblem<M> as Problem>::Workspace,
+    recorded: &[Recorded],
+    set_time: &impl Fn(&mut ShootingProblem<M>, f64),
+    make: impl Fn() -> S,
+) -> Vec<(bool, f64)> {
+    let mut solver = make();
+    recorded
+        .iter()
+        .map(|state| {
+            set_time(problem, state.time);
+            if let Err(error) = problem.set_initial_state(&state.state) {
+                panic!("recorded state rejected: {error}");
+            }
+            let mut mu = state.warm_start.clone();
+            match solver.solve(problem, workspace, &mut mu, &SolverSettings::default()) {
+                Ok(report) => (
+                    report.status.is_converged() && report.max_violation <= 1e-6,
+                    report.cost,
+                ),
+                Err(_) => (false, f64::NAN),
+            }
+        })
+        .collect()
+}
+
+/// Prints how many recorded states `label` solved (converged, violation ≤ 1e-6) and its largest
+/// relative cost gap to PG-SQP on them, so the times below are read with what they bought.
+fn print_agreement(
+    name: &str,
+    horizon: usize,
+    label: &str,
+    outcome: &[(bool, f64)],
+    reference: &[(bool, f64)],
+) {
+    let solved = outcome.iter().filter(|(ok, _)| *ok).count();
+    let gap = outcome
+        .iter()
+        .zip(reference)
+        .filter(|((ok, _), (reference_ok, _))| *ok && *reference_ok)
+        .map(|((_, cost), (_, reference))| (cost - reference) / reference.abs().max(1.0))
+        .fold(0.0_f64, |largest, gap| largest.max(gap.abs()));
+    println!(
+        "{name} h_p {horizon} {label}: {solved}/{} states converged, largest cost gap to pg-sqp {gap:.1e}",
+        outcome.len()
+    );
+}
+
+/// One solve per timed iteration, cycling over the recorded states, by a fresh solver from
+/// `make` per sample.
+fn bench_solver<M: OcpModel, S: Solver>(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    label: &str,
+    horizon: usize,
+    problem: &mut ShootingProblem<M>,
+    recorded: &[Recorded],
+    set_time: &impl Fn(&mut ShootingProblem<M>, f64),
+    make: impl Fn() -> S,
+) {
+    let mut workspace = problem.workspace();
+    group.bench_function(BenchmarkId::new(label, horizon), |b| {
+        b.iter_custom(|iterations| {
+            let mut solver = make();
+            let mut total = Duration::ZERO;
+            for k in 0..iterations {
+                let state = &recorded[k as usize % recorded.len()];
+                set_time(problem, state.time);
+                if let Err(error) = problem.set_initial_state(&state.state) {
+                    panic!("recorded state rejected: {error}");
+                }
+                let mut mu = state.warm_start.clone();
+                let start = Instant::now();
+                let report = solver.solve(
+                    &*problem,
+                    &mut workspace,
+                    &mut mu,
+                    &SolverSettings::default(),
+                );
+                total += start.elapsed();
+                black_box(report.ok());
+            }
+            total
+        })
+    });
 }
 
 /// The reach problem at horizon `horizon`, hand-written and on the OCP layer, from the same

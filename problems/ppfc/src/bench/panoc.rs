@@ -4,8 +4,8 @@ use std::cell::{Cell, RefCell};
 use std::time::Instant;
 
 use mpc_core::{
-    check_solve_arguments, CoreError, LinearConstraints, Problem, SolveReport, SolveStatus, Solver,
-    SolverSettings,
+    check_solve_arguments, CoreError, DenseMatrix, LinearConstraints, NonlinearConstraints,
+    Problem, SolveReport, SolveStatus, Solver, SolverSettings,
 };
 use optimization_engine::alm::{AlmCache, AlmOptimizer, AlmProblem, NO_MAPPING};
 use optimization_engine::constraints::{BallInf, Rectangle};
@@ -22,11 +22,14 @@ const MULTIPLIER_BOUND: f64 = 1e12;
 /// ([`AlmOptimizer`] on an [`AlmProblem`]), for any [`Problem`]:
 ///
 /// - the bounds `lo ≤ µ ≤ hi` are PANOC's box set U (a [`Rectangle`], projected exactly);
-/// - the linear constraints `l ≤ Aµ + c ≤ u` are the ALM mapping F₁(µ) = Aµ + c into the box
-///   C = [l, u], with multipliers y (reset to 0 at every solve, like the SQP solvers' duals);
+/// - the linear constraints `l ≤ Aµ + c ≤ u` and the nonlinear ones `l_g ≤ g(µ) ≤ u_g`
+///   ([`NonlinearConstraints`]) are the ALM mapping F₁(µ) = [Aµ + c; g(µ)] into the box
+///   C = [l; l_g] … [u; u_g], with multipliers y (reset to 0 at every solve, like the SQP
+///   solvers' duals);
 /// - the inner cost is ψ(µ) = f(µ) + (c/2)·dist²(F₁(µ) + y/c, C), with gradient
-///   ∇f(µ) + c Aᵀ(t − Π_C(t)), t = F₁(µ) + y/c, evaluated without allocation (Aµ + c is reused
-///   between ψ and ∇ψ at the same µ, and Aᵀ is skipped when every row is inside its interval).
+///   ∇f(µ) + c ∂F₁ᵀ(t − Π_C(t)), t = F₁(µ) + y/c, evaluated without allocation (F₁(µ) is reused
+///   between ψ and ∇ψ at the same µ, and ∂F₁ᵀ — Aᵀ and the Jacobian of g — is skipped when every
+///   row is inside its interval).
 ///
 /// Run through [`mpc_core::ModeLoop`] it solves exactly the frozen-mode problems the SQP solvers
 /// solve. The report's cost, violation and optimality are those of the returned µ
@@ -44,6 +47,15 @@ pub struct PanocSolver {
     start: Vec<f64>,
     zeros: Vec<f64>,
     scratch: RefCell<PenaltyScratch>,
+    sides: Sides,
+}
+
+/// The sides of the box C the constraint mapping F₁ lies in: the linear rows', then the
+/// nonlinear rows'.
+#[derive(Debug, Default)]
+struct Sides {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
 }
 
 #[derive(Debug)]
@@ -55,15 +67,63 @@ struct SizedCache {
     alm: AlmCache,
 }
 
-/// Buffers of the penalty term: `Aµ + c` for the cached µ, the residual `t − Π(t)` and `Aᵀ`
-/// of it.
-#[derive(Debug, Default)]
+/// Buffers of the penalty term: F₁(µ) = [Aµ + c; g(µ)] for the cached µ, the residual
+/// `t − Π(t)`, ∂F₁ᵀ of it, the sides of C and the Jacobian of g.
+#[derive(Debug)]
 struct PenaltyScratch {
     cached: bool,
     cached_mu: Vec<f64>,
     mapped: Vec<f64>,
     residual: Vec<f64>,
     pullback: Vec<f64>,
+    jacobian: DenseMatrix,
+}
+
+impl Default for PenaltyScratch {
+    fn default() -> Self {
+        Self {
+            cached: false,
+            cached_mu: Vec::new(),
+            mapped: Vec::new(),
+            residual: Vec::new(),
+            pullback: Vec::new(),
+            jacobian: DenseMatrix::zeros(0, 0),
+        }
+    }
+}
+
+impl PenaltyScratch {
+    /// Sizes the buffers for `dimension` variables, `linear` rows and `nonlinear` rows and writes
+    /// the sides of C into `sides`; allocates only when a size grows.
+    fn prepare<W>(
+        &mut self,
+        dimension: usize,
+        linear: Option<&LinearConstraints>,
+        nonlinear: Option<&dyn NonlinearConstraints<Workspace = W>>,
+        sides: &mut Sides,
+    ) {
+        let rows = linear.map_or(0, LinearConstraints::rows)
+            + nonlinear.map_or(0, |g| g.constraint_count());
+        self.cached = false;
+        self.cached_mu.resize(dimension, 0.0);
+        self.mapped.resize(rows, 0.0);
+        self.residual.resize(rows, 0.0);
+        self.pullback.resize(dimension, 0.0);
+        sides.lower.clear();
+        sides.upper.clear();
+        if let Some(linear) = linear {
+            sides.lower.extend_from_slice(linear.lower());
+            sides.upper.extend_from_slice(linear.upper());
+        }
+        if let Some(g) = nonlinear {
+            sides.lower.extend_from_slice(g.lower());
+            sides.upper.extend_from_slice(g.upper());
+            let p = g.constraint_count();
+            if (self.jacobian.rows(), self.jacobian.cols()) != (p, dimension) {
+                self.jacobian = DenseMatrix::zeros(p, dimension);
+            }
+        }
+    }
 }
 
 impl PanocSolver {
@@ -129,21 +189,44 @@ fn sized_cache<'c>(
     &mut sized.alm
 }
 
-/// `t − Π_[l,u](t)` with `t = Aµ + c + y/c_pen` into `scratch.residual`; returns ‖t − Π(t)‖².
-///
-/// `Aµ + c` is cached for the last µ: PANOC evaluates ψ and ∇ψ at the same point back to back.
-fn penalty_residual(
-    linear: &LinearConstraints,
+/// F₁(µ) = [Aµ + c; g(µ)] into `scratch.mapped`, cached for the last µ: PANOC evaluates ψ and
+/// ∇ψ at the same point back to back. With `jacobian`, the Jacobian of g is evaluated too (and
+/// the cache refreshed).
+fn map_constraints<W>(
+    linear: Option<&LinearConstraints>,
+    nonlinear: Option<&dyn NonlinearConstraints<Workspace = W>>,
+    workspace: &mut W,
     mu: &[f64],
+    jacobian: bool,
+    scratch: &mut PenaltyScratch,
+) {
+    if scratch.cached && !jacobian && scratch.cached_mu == mu {
+        return;
+    }
+    let split = linear.map_or(0, LinearConstraints::rows);
+    let (linear_part, nonlinear_part) = scratch.mapped.split_at_mut(split);
+    if let Some(linear) = linear {
+        linear.apply(mu, linear_part);
+    }
+    if let Some(g) = nonlinear {
+        if jacobian {
+            g.values_jacobian(workspace, mu, nonlinear_part, &mut scratch.jacobian);
+        } else {
+            g.values(workspace, mu, nonlinear_part);
+        }
+    }
+    scratch.cached_mu.copy_from_slice(mu);
+    scratch.cached = true;
+}
+
+/// `t − Π_C(t)` with `t = F₁(µ) + y/c_pen` into `scratch.residual` (F₁ as
+/// [`map_constraints`] left it); returns ‖t − Π(t)‖².
+fn penalty_residual(
+    sides: &Sides,
     multipliers: &[f64],
     penalty: f64,
     scratch: &mut PenaltyScratch,
 ) -> f64 {
-    if !(scratch.cached && scratch.cached_mu == mu) {
-        linear.apply(mu, &mut scratch.mapped);
-        scratch.cached_mu.copy_from_slice(mu);
-        scratch.cached = true;
-    }
     let mut squared = 0.0;
     for (row, (r, (m, y))) in scratch
         .residual
@@ -152,7 +235,7 @@ fn penalty_residual(
         .enumerate()
     {
         let t = m + y / penalty;
-        *r = t - t.clamp(linear.lower()[row], linear.upper()[row]);
+        *r = t - t.clamp(sides.lower[row], sides.upper[row]);
         squared += *r * *r;
     }
     squared
@@ -183,15 +266,16 @@ impl Solver for PanocSolver {
         self.settings.validate()?;
         let constraints = problem.constraints();
         let linear = constraints.linear();
-        let (dimension, rows) = (problem.dimension(), constraints.linear_rows());
+        let nonlinear = problem.nonlinear_constraints();
+        let dimension = problem.dimension();
+        let split = constraints.linear_rows();
+        let rows = split + nonlinear.map_or(0, |g| g.constraint_count());
         self.zeros.clear();
         self.zeros.resize(rows, 0.0);
-        let buffers = self.scratch.get_mut();
-        buffers.cached = false;
-        buffers.cached_mu.resize(dimension, 0.0);
-        buffers.mapped.resize(rows, 0.0);
-        buffers.residual.resize(rows, 0.0);
-        buffers.pullback.resize(dimension, 0.0);
+        self.scratch
+            .get_mut()
+            .prepare(dimension, linear, nonlinear, &mut self.sides);
+        let sides = &self.sides;
         self.start.clear();
         self.start.extend_from_slice(mu);
         constraints.project_onto_bounds(mu);
@@ -201,11 +285,13 @@ impl Solver for PanocSolver {
         let (cost_evaluations, gradient_evaluations) = (Cell::new(0usize), Cell::new(0usize));
         let psi = |u: &[f64], xi: &[f64], value: &mut f64| -> FunctionCallResult {
             cost_evaluations.set(cost_evaluations.get() + 1);
-            let mut cost = problem.cost(&mut workspace.borrow_mut(), u);
-            if let (Some(linear), Some((&penalty, y))) = (linear, xi.split_first()) {
+            let workspace = &mut **workspace.borrow_mut();
+            let mut cost = problem.cost(workspace, u);
+            if let (true, Some((&penalty, y))) = (rows > 0, xi.split_first()) {
                 if penalty > 0.0 {
                     let scratch = &mut *scratch.borrow_mut();
-                    cost += 0.5 * penalty * penalty_residual(linear, u, y, penalty, scratch);
+                    map_constraints(linear, nonlinear, workspace, u, false, scratch);
+                    cost += 0.5 * penalty * penalty_residual(sides, y, penalty, scratch);
                 }
             }
             if !cost.is_finite() {
@@ -216,14 +302,27 @@ impl Solver for PanocSolver {
         };
         let d_psi = |u: &[f64], xi: &[f64], gradient: &mut [f64]| -> FunctionCallResult {
             gradient_evaluations.set(gradient_evaluations.get() + 1);
-            let cost = problem.cost_gradient(&mut workspace.borrow_mut(), u, gradient);
-            if let (Some(linear), Some((&penalty, y))) = (linear, xi.split_first()) {
+            let workspace = &mut **workspace.borrow_mut();
+            let cost = problem.cost_gradient(workspace, u, gradient);
+            if let (true, Some((&penalty, y))) = (rows > 0, xi.split_first()) {
                 let scratch = &mut *scratch.borrow_mut();
-                // Aᵀ(t − Π(t)) vanishes where every row is inside its interval.
-                if penalty_residual(linear, u, y, penalty, scratch) > 0.0 {
-                    linear.apply_transpose(&scratch.residual, &mut scratch.pullback);
-                    for (g, p) in gradient.iter_mut().zip(&scratch.pullback) {
-                        *g += penalty * p;
+                map_constraints(linear, nonlinear, workspace, u, false, scratch);
+                // ∂F₁ᵀ(t − Π(t)) vanishes where every row is inside its interval.
+                if penalty_residual(sides, y, penalty, scratch) > 0.0 {
+                    if let Some(linear) = linear {
+                        linear.apply_transpose(&scratch.residual[..split], &mut scratch.pullback);
+                        for (g, p) in gradient.iter_mut().zip(&scratch.pullback) {
+                            *g += penalty * p;
+                        }
+                    }
+                    if nonlinear.is_some() && scratch.residual[split..].iter().any(|r| *r != 0.0) {
+                        map_constraints(linear, nonlinear, workspace, u, true, scratch);
+                        let residual = &scratch.residual[split..];
+                        for (i, g) in gradient.iter_mut().enumerate() {
+                            let column = scratch.jacobian.column(i);
+                            let pulled: f64 = column.iter().zip(residual).map(|(j, r)| j * r).sum();
+                            *g += penalty * pulled;
+                        }
                     }
                 }
             }
@@ -232,14 +331,18 @@ impl Solver for PanocSolver {
             }
             Ok(())
         };
-        let f1 = linear.map(|linear| {
-            move |u: &[f64], out: &mut [f64]| -> FunctionCallResult {
-                linear.apply(u, out);
-                Ok(())
+        let f1 = (rows > 0).then_some(|u: &[f64], out: &mut [f64]| -> FunctionCallResult {
+            let (linear_part, nonlinear_part) = out.split_at_mut(split);
+            if let Some(linear) = linear {
+                linear.apply(u, linear_part);
             }
+            if let Some(g) = nonlinear {
+                g.values(&mut workspace.borrow_mut(), u, nonlinear_part);
+            }
+            Ok(())
         });
-        let set_c = linear.map(|l| Rectangle::new(Some(l.lower()), Some(l.upper())));
-        let set_y = linear.map(|_| BallInf::new(None, MULTIPLIER_BOUND));
+        let set_c = (rows > 0).then(|| Rectangle::new(Some(&sides.lower), Some(&sides.upper)));
+        let set_y = (rows > 0).then(|| BallInf::new(None, MULTIPLIER_BOUND));
         let bounds = Rectangle::new(Some(constraints.lower()), Some(constraints.upper()));
         let alm_problem =
             AlmProblem::new(bounds, set_c, set_y, psi, d_psi, f1, NO_MAPPING, rows, 0);
@@ -278,9 +381,126 @@ impl Solver for PanocSolver {
         }
         report.cost = problem.cost(workspace, mu);
         report.max_violation = constraints.max_violation(mu);
+        if let Some(g) = nonlinear {
+            let values = &mut self.scratch.get_mut().mapped[split..];
+            g.values(workspace, mu, values);
+            report.max_violation = report.max_violation.max(g.max_violation(values));
+        }
         report.cost_evaluations = cost_evaluations.get() + 1;
         report.gradient_evaluations = gradient_evaluations.get();
         report.elapsed = started.elapsed();
         Ok(report)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use mpc_core::{
+        Constraints, DenseMatrix, LinearConstraints, NonlinearConstraints, Problem, Solver,
+        SolverSettings,
+    };
+
+    use super::PanocSolver;
+
+    /// min ½‖µ − (2, 1)‖² on the unit disk µ₀² + µ₁² ≤ 1 (a nonlinear row), optionally also
+    /// with the linear row µ₀ − µ₁ ≥ 0.5 and the bound µ₁ ≥ −0.5.
+    struct Disk {
+        constraints: Constraints,
+        sides: ([f64; 1], [f64; 1]),
+    }
+
+    impl Problem for Disk {
+        type Workspace = ();
+        fn dimension(&self) -> usize {
+            2
+        }
+        fn workspace(&self) {}
+        fn constraints(&self) -> &Constraints {
+            &self.constraints
+        }
+        fn cost(&self, _: &mut (), mu: &[f64]) -> f64 {
+            0.5 * ((mu[0] - 2.0).powi(2) + (mu[1] - 1.0).powi(2))
+        }
+        fn cost_gradient(&self, w: &mut (), mu: &[f64], gradient: &mut [f64]) -> f64 {
+            gradient.copy_from_slice(&[mu[0] - 2.0, mu[1] - 1.0]);
+            self.cost(w, mu)
+        }
+        fn nonlinear_constraints(&self) -> Option<&dyn NonlinearConstraints<Workspace = ()>> {
+            Some(self)
+        }
+    }
+
+    impl NonlinearConstraints for Disk {
+        type Workspace = ();
+        fn constraint_count(&self) -> usize {
+            1
+        }
+        fn lower(&self) -> &[f64] {
+            &self.sides.0
+        }
+        fn upper(&self) -> &[f64] {
+            &self.sides.1
+        }
+        fn values(&self, _: &mut (), mu: &[f64], values: &mut [f64]) {
+            values[0] = mu[0] * mu[0] + mu[1] * mu[1];
+        }
+        fn values_jacobian(
+            &self,
+            w: &mut (),
+            mu: &[f64],
+            values: &mut [f64],
+            jacobian: &mut DenseMatrix,
+        ) {
+            self.values(w, mu, values);
+            jacobian.set(0, 0, 2.0 * mu[0]);
+            jacobian.set(0, 1, 2.0 * mu[1]);
+        }
+    }
+
+    fn solve(problem: &Disk) -> [f64; 2] {
+        let mut mu = [0.0, 0.0];
+        let settings = SolverSettings::default().with_tolerance(1e-8);
+        let report = PanocSolver::new()
+            .solve(problem, &mut (), &mut mu, &settings)
+            .unwrap();
+        assert!(report.status.is_converged(), "{report:?}");
+        assert!(report.max_violation <= 1e-5, "{report:?}");
+        mu
+    }
+
+    #[test]
+    fn panoc_solves_a_nonlinear_row_through_the_augmented_lagrangian() {
+        let disk = Disk {
+            constraints: Constraints::unconstrained(2),
+            sides: ([f64::NEG_INFINITY], [1.0]),
+        };
+        // The projection of (2, 1) onto the disk: (2, 1)/√5.
+        let mu = solve(&disk);
+        let root5 = 5.0_f64.sqrt();
+        assert!((mu[0] - 2.0 / root5).abs() < 1e-4 && (mu[1] - 1.0 / root5).abs() < 1e-4);
+    }
+
+    #[test]
+    fn panoc_combines_linear_and_nonlinear_rows() {
+        // With µ₀ − µ₁ ≥ 1.2 as well: the optimum is where the line meets the circle,
+        // µ = ((1.2 + √(2 − 1.44))/2, (−1.2 + √(2 − 1.44))/2).
+        let line = LinearConstraints::new(
+            DenseMatrix::from_rows(&[&[1.0, -1.0]], 2).unwrap(),
+            vec![0.0],
+            vec![1.2],
+            vec![f64::INFINITY],
+        )
+        .unwrap();
+        let disk = Disk {
+            constraints: Constraints::unconstrained(2).with_linear(line).unwrap(),
+            sides: ([f64::NEG_INFINITY], [1.0]),
+        };
+        let mu = solve(&disk);
+        let root = (2.0_f64 - 1.44).sqrt();
+        let expected = [(1.2 + root) / 2.0, (-1.2 + root) / 2.0];
+        assert!(
+            (mu[0] - expected[0]).abs() < 1e-4 && (mu[1] - expected[1]).abs() < 1e-4,
+            "{mu:?} against {expected:?}"
+        );
     }
 }
