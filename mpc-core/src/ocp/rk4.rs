@@ -83,8 +83,18 @@ impl Rk4 {
         self.step
     }
 
+    /// The state and input dimensions (nx, nu) the stepper was built for.
+    pub fn dimensions(&self) -> (usize, usize) {
+        (self.point.len(), self.input_jacobian.cols())
+    }
+
     /// Writes `x⁺` of one step from `state` under the constant `input` into `next` and, when
     /// asked, `∂x⁺/∂x` (nx × nx) and `∂x⁺/∂u` (nx × nu).
+    ///
+    /// # Panics
+    /// When a slice or matrix does not have the size of [`Rk4::dimensions`]: the sizes are the
+    /// program's structure, fixed when the model is written (the shooting problem passes its own
+    /// buffers of the declared sizes), not data; the message names the argument.
     pub fn step<F: ContinuousDynamics + ?Sized>(
         &mut self,
         dynamics: &F,
@@ -93,6 +103,28 @@ impl Rk4 {
         next: &mut [f64],
         jacobians: Option<StageJacobians<'_>>,
     ) {
+        let (nx, nu) = self.dimensions();
+        for (what, found, expected) in [
+            ("state", state.len(), nx),
+            ("input", input.len(), nu),
+            ("next state", next.len(), nx),
+        ] {
+            assert!(
+                found == expected,
+                "Rk4::step: the {what} has {found} entries, the stepper was built for {expected}"
+            );
+        }
+        if let Some(j) = &jacobians {
+            let sizes = [
+                (j.state.rows(), j.state.cols()),
+                (j.input.rows(), j.input.cols()),
+            ];
+            assert!(
+                sizes == [(nx, nx), (nx, nu)],
+                "Rk4::step: the Jacobians are {sizes:?}, the stepper was built for \
+                 [({nx}, {nx}), ({nx}, {nu})]"
+            );
+        }
         let h = self.step;
         let with_jacobians = jacobians.is_some();
         for (s, node) in NODES.iter().enumerate() {
@@ -174,5 +206,26 @@ impl Rk4 {
                         .sum::<f64>();
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Rk4;
+    use crate::ocp::{ContinuousDynamics, StageJacobians};
+
+    struct Integrator;
+
+    impl ContinuousDynamics for Integrator {
+        fn derivative(&self, _: &[f64], u: &[f64], dx: &mut [f64], _: Option<StageJacobians<'_>>) {
+            dx[0] = u[0];
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "the input has 2 entries, the stepper was built for 1")]
+    fn a_wrong_size_is_named() {
+        let mut rk4 = Rk4::new(1, 1, 0.1).unwrap();
+        rk4.step(&Integrator, &[0.0], &[1.0, 2.0], &mut [0.0], None);
     }
 }

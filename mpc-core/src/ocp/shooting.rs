@@ -7,7 +7,7 @@ use crate::ocp::{OcpDimensions, OcpModel, ShootingWorkspace, StageJacobians, Sta
 use crate::{
     Constraints, CoreError, CostTerms, DenseMatrix, DiscreteModes, GaussNewton, JacobianPattern,
     LinearConstraints, NonlinearConstraints, Problem, Shift, StageLayout, StageModel,
-    StageStructure, TermSelection,
+    StageStructure,
 };
 
 /// The [`OcpModel`] `M` under single shooting: the decision is µ = [u_0; …; u_{N−1}], the
@@ -161,7 +161,7 @@ impl<M: OcpModel> ShootingProblem<M> {
         } = self.dimensions;
         let mut workspace = ShootingWorkspace::new(self.dimensions, self.model.workspace());
         // x_0 is still zero here: the rollout gives the drift d_k.
-        self.rollout(&mut workspace, &vec![0.0; n * nu], true);
+        self.rollout_with(&mut workspace, &vec![0.0; n * nu], true);
         self.sensitivities(&mut workspace);
         let nb = self.bounded_states.len();
         let mut matrix = DenseMatrix::zeros(n * nb, n * nu);
@@ -263,8 +263,20 @@ impl<M: OcpModel> ShootingProblem<M> {
     }
 
     /// Rolls the states out from x_0 under the inputs `mu` into the workspace (and the dynamics
-    /// Jacobians when `jacobians`); [`ShootingWorkspace::states`] then holds x_0 … x_N.
+    /// Jacobians when `jacobians`); [`ShootingWorkspace::states`] then holds x_0 … x_N. With
+    /// [`OcpModel::linear_dynamics`] the Jacobians are constant: the workspace holds them from
+    /// [`Problem::workspace`] on, and a rollout does not evaluate them again.
     pub fn rollout(
+        &self,
+        workspace: &mut ShootingWorkspace<M::Workspace>,
+        mu: &[f64],
+        jacobians: bool,
+    ) {
+        self.rollout_with(workspace, mu, jacobians && !self.model.linear_dynamics());
+    }
+
+    /// [`ShootingProblem::rollout`], evaluating the dynamics Jacobians exactly when `jacobians`.
+    fn rollout_with(
         &self,
         workspace: &mut ShootingWorkspace<M::Workspace>,
         mu: &[f64],
@@ -403,7 +415,12 @@ impl<M: OcpModel> Problem for ShootingProblem<M> {
     }
 
     fn workspace(&self) -> Self::Workspace {
-        ShootingWorkspace::new(self.dimensions, self.model.workspace())
+        let mut workspace = ShootingWorkspace::new(self.dimensions, self.model.workspace());
+        if self.model.linear_dynamics() {
+            // Constant A_k, B_k: evaluated once here, not at every rollout.
+            self.rollout_with(&mut workspace, &vec![0.0; self.dimension()], true);
+        }
+        workspace
     }
 
     fn constraints(&self) -> &Constraints {
@@ -436,7 +453,7 @@ impl<M: OcpModel> Problem for ShootingProblem<M> {
     }
 
     fn cost_terms(&self) -> Option<&dyn CostTerms<Workspace = Self::Workspace>> {
-        (self.term_names.len() <= TermSelection::MAX_TERMS).then_some(self as _)
+        Some(self)
     }
 
     fn nonlinear_constraints(
@@ -805,8 +822,9 @@ fn gram(a: &DenseMatrix, b: &DenseMatrix, out: &mut [f64]) {
 }
 
 /// One term per stage, `½‖r_k(x_k, u_k)‖²` ("stage k"), and the terminal cost `½‖r_N(x_N)‖²`
-/// ("terminal"), so a gradient check names the stage whose derivatives are wrong. Offered while
-/// N + 1 ≤ [`TermSelection::MAX_TERMS`].
+/// ("terminal"), so a gradient check names the stage whose derivatives are wrong, at any
+/// horizon (a [`crate::TermSelection`] can name the first
+/// [`crate::TermSelection::MAX_TERMS`] of them).
 impl<M: OcpModel> CostTerms for ShootingProblem<M> {
     type Workspace = ShootingWorkspace<M::Workspace>;
 

@@ -331,3 +331,26 @@ fn unicycle_automatic_derivatives_equal_the_hand_written_ones() {
     let report = check_derivatives(&automatic, &mut aw, &centre, &suite).unwrap();
     assert!(report.passed(), "{report}");
 }
+
+#[test]
+fn unicycle_gradient_check_names_every_stage_beyond_64_terms() {
+    // Horizon 70: 71 cost terms, more than a TermSelection can name; each is still checked.
+    let problem = Unicycle::new(70, 0.05)
+        .and_then(|u| u.shooting(&[1.0, 0.0, std::f64::consts::FRAC_PI_2]))
+        .unwrap();
+    let mu: Vec<f64> = (0..70)
+        .flat_map(|k| [0.6 + 0.2 * (0.3 * k as f64).sin(), 0.4])
+        .collect();
+    let report = check_gradient(
+        &problem,
+        &mut problem.workspace(),
+        &mu,
+        &GradientCheckOptions::default(),
+    )
+    .unwrap();
+    assert!(report.passed, "{report}");
+    assert_eq!(report.terms.len(), 71);
+    assert_eq!(report.terms[70].name, "terminal");
+    assert!(report.terms.iter().all(|t| t.passed));
+    assert!(report.term_sum.is_some_and(|s| s.passed));
+}
