@@ -7,8 +7,10 @@ use crate::ocp::{OcpDimensions, OcpModel, StageJacobians};
 use crate::DenseMatrix;
 
 /// The scalar a [`GenericOcp`]'s stage functions are written for: `f64` for values, a dual
-/// number for derivatives. Arithmetic with `f64` constants works as written (`x * 2.0`,
-/// `T::from(2.0)`), as do `sin`, `cos`, `sqrt`, `powi`, … (num-dual's `DualNum`).
+/// number for derivatives. Arithmetic with `f64` constants works with the constant on the right
+/// (`x * 2.0`, `x + 1.0`) or converted (`T::from(2.0) * x`), as do `sin`, `cos`, `sqrt`, `powi`, …
+/// (num-dual's `DualNum`); `2.0 * x` does not compile for a generic `T` (a trait cannot make
+/// `f64: Mul<T>` hold for every scalar).
 pub trait Scalar: DualNum<Primitive = f64> + Copy {}
 
 impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
