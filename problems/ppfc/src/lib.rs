@@ -52,6 +52,7 @@ mod external_controller;
 mod initial_configuration;
 mod limit_stage;
 mod measurement_guard;
+mod metric_floor;
 mod metrics;
 mod parameters;
 mod path;
@@ -92,6 +93,7 @@ pub use limit_stage::{LimitAction, LimitStage};
 pub use measurement_guard::{
     Implausible, MeasurementGuard, MeasurementGuardSettings, MAX_CONTINUOUS_ANGLE,
 };
+pub use metric_floor::metric_floor;
 pub use metrics::{
     evaluate_run, LimitViolations, RegistrationQuality, RunMetrics, SolveTimeStatistics,
 };

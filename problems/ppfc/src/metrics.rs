@@ -81,6 +81,17 @@ pub struct RunMetrics {
     pub unregistered_position_error: ErrorStatistics,
     /// Whether the registration behind [`RunMetrics::position_error`] is meaningful.
     pub registration_quality: RegistrationQuality,
+    /// The floor of [`RunMetrics::position_error`]: the ICP error an ideal tracker of the same
+    /// desired path leaves on the same surface with the same calibration error
+    /// ([`crate::metric_floor`]) (m).
+    pub metric_floor: ErrorStatistics,
+    /// The controller's own lateral error: the distance |ν_kᵀ(p − p_d,k)| of the true nozzle to
+    /// the plane Π_k of (9)–(11) of the segment it tracked, on the path as given to it (no
+    /// registration), after the first second and outside controlled stops (m).
+    pub lateral_error: ErrorStatistics,
+    /// The controller's own orientation error: the angle between n and n_{d,t} of (7), as
+    /// [`RunMetrics::angle_error`] but over the cycles of [`RunMetrics::lateral_error`] (rad).
+    pub tracking_angle: ErrorStatistics,
     /// Angle between n and the desired interpolated normal n_{d,t}(p) of (7) at the measured tool
     /// position p, with k̂ and λ from Algorithm 1 (λ within the segment): Table II's {N, N_d},
     /// N_d as given to the controller, not moved by the registration (rad).
@@ -133,6 +144,7 @@ pub fn evaluate_run(
     path: &DesiredPath,
     limits: &JointLimits,
     desired_height: f64,
+    metric_floor: ErrorStatistics,
 ) -> Result<RunMetrics, PpfcError> {
     let executed: Vec<Vector3<f64>> = log.cycles.iter().map(|c| c.tool_position).collect();
     // Register P onto P_d (robust when only part of the path was printed), then move P_d by the
@@ -155,6 +167,21 @@ pub fn evaluate_run(
         angle_errors.push(record.tool_axis.angle(&normal));
     }
     let settle = (1.0 / log.dt).round() as usize;
+    let tracking: Vec<(f64, f64)> = log
+        .cycles
+        .iter()
+        .zip(&angle_errors)
+        .skip(settle)
+        .filter(|(c, _)| !c.braking)
+        .map(|(c, angle)| {
+            let lateral = path
+                .segment(c.tracked_segment)
+                .plane_distance(&c.true_position)
+                .abs();
+            (lateral, *angle)
+        })
+        .collect();
+    let (lateral_errors, tracking_angles): (Vec<f64>, Vec<f64>) = tracking.into_iter().unzip();
     let height_errors: Vec<f64> = log
         .cycles
         .iter()
@@ -197,18 +224,11 @@ pub fn evaluate_run(
         position_error,
         unregistered_position_error,
         registration_quality,
+        metric_floor,
+        lateral_error: statistics_or_zero(&lateral_errors)?,
+        tracking_angle: statistics_or_zero(&tracking_angles)?,
         angle_error: ErrorStatistics::from_values(&angle_errors)?,
-        layer_height_error: if height_errors.is_empty() {
-            ErrorStatistics {
-                count: 0,
-                rms: 0.0,
-                std: 0.0,
-                max: 0.0,
-                mean: 0.0,
-            }
-        } else {
-            ErrorStatistics::from_values(&height_errors)?
-        },
+        layer_height_error: statistics_or_zero(&height_errors)?,
         solve_time,
         max_violation: limit_violations(log, limits),
         converged_fraction: log.cycles.iter().filter(|c| c.converged).count() as f64
@@ -225,6 +245,21 @@ pub fn evaluate_run(
     })
 }
 
+/// The statistics of `values`, all zero with `count` 0 when there are none (a run shorter
+/// than its first second).
+fn statistics_or_zero(values: &[f64]) -> Result<ErrorStatistics, PpfcError> {
+    if values.is_empty() {
+        return Ok(ErrorStatistics {
+            count: 0,
+            rms: 0.0,
+            std: 0.0,
+            max: 0.0,
+            mean: 0.0,
+        });
+    }
+    Ok(ErrorStatistics::from_values(values)?)
+}
+
 /// Segments on either side of the tracked one searched for the closest point (±10 mm of path at
 /// the default 0.25 mm spacing).
 const ASSOCIATION_WINDOW: usize = 40;
@@ -233,7 +268,11 @@ const ASSOCIATION_WINDOW: usize = 40;
 /// [`ASSOCIATION_WINDOW`] of the segment the controller tracked. On a raster whose lines are
 /// 1 mm apart, the unrestricted closest point can lie on the neighbouring line; the window keeps
 /// each executed point associated with the part of the path it was printing.
-fn nearest_on_window(path: &DesiredPath, p: &Vector3<f64>, tracked: usize) -> PolylineQuery {
+pub(crate) fn nearest_on_window(
+    path: &DesiredPath,
+    p: &Vector3<f64>,
+    tracked: usize,
+) -> PolylineQuery {
     let last = path.segment_count() - 1;
     let first = tracked.saturating_sub(ASSOCIATION_WINDOW);
     let end = (tracked + ASSOCIATION_WINDOW).min(last);
@@ -438,7 +477,8 @@ mod tests {
             acceleration_max: vec![1.0],
             jerk_max: vec![1.0],
         };
-        let metrics = evaluate_run(&log, &path, &limits, 0.8e-3).unwrap();
+        let floor = ErrorStatistics::from_values(&[0.0]).unwrap();
+        let metrics = evaluate_run(&log, &path, &limits, 0.8e-3, floor).unwrap();
         assert!(
             (metrics.angle_error.rms - tilt).abs() < 1e-9,
             "{:?}",

@@ -20,6 +20,10 @@ pub struct PlotSeries {
     pub arc_length_mm: Vec<f64>,
     /// Positioning error (mm).
     pub position_error_mm: Vec<f64>,
+    /// The controller's own lateral error to the plane Π_k it tracked (mm).
+    pub lateral_error_mm: Vec<f64>,
+    /// RMS of the positioning metric's floor, the ideal tracker's error (mm).
+    pub metric_floor_rms_mm: f64,
     /// Angular error (deg).
     pub angle_error_deg: Vec<f64>,
     /// The registered desired path, projected on the base x–y plane (mm).
@@ -45,6 +49,16 @@ impl PlotSeries {
                 .iter()
                 .map(|e| e * 1e3)
                 .collect(),
+            lateral_error_mm: outcome
+                .log
+                .cycles
+                .iter()
+                .map(|c| {
+                    let segment = outcome.path.segment(c.tracked_segment);
+                    segment.plane_distance(&c.true_position).abs() * 1e3
+                })
+                .collect(),
+            metric_floor_rms_mm: outcome.metrics.metric_floor.rms * 1e3,
             angle_error_deg: outcome
                 .metrics
                 .angle_errors
@@ -156,13 +170,14 @@ fn plot_errors(file: &Path, series: &PlotSeries) -> Result<(), PpfcError> {
     root.fill(&WHITE).map_err(plot_error)?;
     let (top, bottom) = root.split_vertically(350);
     let (s0, s1) = range(series.arc_length_mm.iter().copied());
-    for (area, values, label, unit, paper_rms) in [
+    for (area, values, label, unit, paper_rms, own) in [
         (
             &top,
             &series.position_error_mm,
             "positioning error (mm)",
             " mm",
             paper::POSITION_RMS_MM,
+            Some((&series.lateral_error_mm, series.metric_floor_rms_mm)),
         ),
         (
             &bottom,
@@ -170,6 +185,7 @@ fn plot_errors(file: &Path, series: &PlotSeries) -> Result<(), PpfcError> {
             "angular error (deg)",
             "°",
             paper::ANGLE_RMS_DEG,
+            None,
         ),
     ] {
         let (_, v1) = range(values.iter().copied());
@@ -216,6 +232,30 @@ fn plot_errors(file: &Path, series: &PlotSeries) -> Result<(), PpfcError> {
                 "RMS of the paper (real robot), {paper_rms:.3}{unit}"
             ))
             .legend(swatch(GREEN));
+        if let Some((lateral, floor)) = own {
+            chart
+                .draw_series(LineSeries::new(
+                    series
+                        .arc_length_mm
+                        .iter()
+                        .copied()
+                        .zip(lateral.iter().copied()),
+                    BLUE.mix(0.6),
+                ))
+                .map_err(plot_error)?
+                .label("controller's own lateral error to Π_k (unregistered)")
+                .legend(swatch(BLUE));
+            chart
+                .draw_series(LineSeries::new(
+                    [(s0, floor), (s1, floor)],
+                    MAGENTA.stroke_width(2),
+                ))
+                .map_err(plot_error)?
+                .label(format!(
+                    "metric floor (ideal tracker after ICP), RMS {floor:.3}{unit}"
+                ))
+                .legend(swatch(MAGENTA));
+        }
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.8))

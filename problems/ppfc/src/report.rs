@@ -83,6 +83,15 @@ pub struct Summary {
     pub registration: RegistrationSummary,
     /// Angular error (deg).
     pub angle_error_deg: RmsStdMax,
+    /// The floor of `position_error_mm`: the same registered error for an ideal tracker of the
+    /// same desired path on the same surface with the same calibration error (mm).
+    pub metric_floor_mm: RmsStdMax,
+    /// The controller's own lateral error: the true nozzle's distance to the plane Π_k of the
+    /// segment it tracked, unregistered, after the first second (mm).
+    pub lateral_error_mm: RmsStdMax,
+    /// The controller's own orientation error: the angle between n and n_d,t of (7),
+    /// unregistered, after the first second (deg).
+    pub tracking_angle_deg: RmsStdMax,
     /// Layer-height error after the first second (mm).
     pub layer_height_error_mm: RmsMax,
     /// Solve times (µs).
@@ -172,6 +181,9 @@ impl Summary {
                 rotation_deg: metrics.registration_quality.rotation.to_degrees(),
             },
             angle_error_deg: to(&metrics.angle_error, 180.0 / std::f64::consts::PI),
+            metric_floor_mm: to(&metrics.metric_floor, 1e3),
+            lateral_error_mm: to(&metrics.lateral_error, 1e3),
+            tracking_angle_deg: to(&metrics.tracking_angle, 180.0 / std::f64::consts::PI),
             layer_height_error_mm: RmsMax {
                 rms: metrics.layer_height_error.rms * 1e3,
                 max: metrics.layer_height_error.max * 1e3,
@@ -275,7 +287,7 @@ pub fn table_one(parameters: &PpfcParameters, layer_height: &LayerHeightControll
 pub fn table_two(summary: &Summary) -> String {
     let mut out =
         String::from("Table II — errors and solve times (simulation vs. the paper's robot)\n");
-    let _ = writeln!(out, "  {:<34} {:>14} {:>14}", "", "this run", "paper");
+    let _ = writeln!(out, "  {:<36} {:>14} {:>14}", "", "this run", "paper");
     let rows = [
         (
             "positioning error RMS (mm)",
@@ -290,6 +302,26 @@ pub fn table_two(summary: &Summary) -> String {
         (
             "positioning error max (mm)",
             summary.position_error_mm.max,
+            None,
+        ),
+        (
+            "ICP floor, ideal tracker RMS (mm)",
+            summary.metric_floor_mm.rms,
+            None,
+        ),
+        (
+            "ICP floor, ideal tracker max (mm)",
+            summary.metric_floor_mm.max,
+            None,
+        ),
+        (
+            "lateral error RMS (mm, t>1 s)",
+            summary.lateral_error_mm.rms,
+            None,
+        ),
+        (
+            "lateral error max (mm, t>1 s)",
+            summary.lateral_error_mm.max,
             None,
         ),
         (
@@ -313,6 +345,11 @@ pub fn table_two(summary: &Summary) -> String {
             Some(paper::ANGLE_STD_DEG),
         ),
         ("angular error max (deg)", summary.angle_error_deg.max, None),
+        (
+            "angle to n_d,t RMS (deg, t>1 s)",
+            summary.tracking_angle_deg.rms,
+            None,
+        ),
         (
             "layer height error RMS (mm, t>1 s)",
             summary.layer_height_error_mm.rms,
@@ -339,7 +376,7 @@ pub fn table_two(summary: &Summary) -> String {
     ];
     for (name, ours, theirs) in rows {
         let theirs = theirs.map_or_else(|| "—".to_owned(), |v| format!("{v:.3}"));
-        let _ = writeln!(out, "  {name:<34} {ours:>14.3} {theirs:>14}");
+        let _ = writeln!(out, "  {name:<36} {ours:>14.3} {theirs:>14}");
     }
     let _ = writeln!(
         out,

@@ -16,6 +16,7 @@ use crate::experiment::{
     SurfaceConfig,
 };
 use crate::experiment_setup::ExperimentSetup;
+use crate::metric_floor::metric_floor;
 use crate::metrics::{evaluate_run, RunMetrics};
 use crate::reading_gate::ReadingGateSettings;
 use crate::stop_rule::StopRule;
@@ -601,12 +602,17 @@ pub fn run_scenario_reusing(
         progress,
         &mut log,
     )?;
-    let metrics = evaluate_run(
-        &log,
-        &path,
-        chain.limits(),
-        config.layer_height.desired_height,
-    )?;
+    // The ideal tracker the positioning metric is floored by: on the desired path, held h_d
+    // above the true skin along n when the external controller acts.
+    let desired_height = config.layer_height.desired_height;
+    let holds_height = config.layer_height.gain > 0.0;
+    let floor = metric_floor(&path, |p, n| {
+        holds_height
+            .then(|| sensor.true_distance(&surface, p, n))
+            .flatten()
+            .map(|distance| distance - desired_height)
+    })?;
+    let metrics = evaluate_run(&log, &path, chain.limits(), desired_height, floor)?;
     Ok(ScenarioOutcome {
         log,
         metrics,
