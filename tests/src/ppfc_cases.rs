@@ -95,10 +95,12 @@ pub fn random_case(seed: u64, kind: CaseKind) -> PpfcCase {
     let mu: Vec<f64> = (0..n * kind.horizon)
         .map(|_| rng.random_range(-3.0..3.0))
         .collect();
-    // Every other case has the tool-tilt cone on, so the suite checks its Jacobian too.
+    // Every other case has the tool-tilt cone on, so the suite checks its Jacobian too, and
+    // every third a terminal weight on the last step's path terms.
     let parameters = PpfcParameters {
         horizon: kind.horizon,
         tilt_cone_deg: (seed % 2 == 0).then_some(5.0),
+        terminal_weight: if seed % 3 == 0 { 2.5 } else { 1.0 },
         ..PpfcParameters::default()
     };
     let predicted = predicted_tool_positions(&chain, &q0, &qdot0, &mu, &parameters);

@@ -52,6 +52,12 @@ pub struct PpfcParameters {
     /// none (off: the paper's OCP). Valid: (0, 90] degrees.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tilt_cone_deg: Option<f64>,
+    /// Weight w_N on the path terms (12), (13) of the last predicted step h_p: its k_d, k_a and
+    /// k_v are multiplied by w_N, a terminal cost standing in for the path beyond the horizon
+    /// (an extension of (3); at h_p = 8 the lateral error where the normals twist is a steady
+    /// proportional lag, and a heavier last step pulls the prediction's end onto the path).
+    /// Default 1 (the paper's cost). Valid: [0, 1e6].
+    pub terminal_weight: f64,
 }
 
 impl Default for PpfcParameters {
@@ -70,6 +76,7 @@ impl Default for PpfcParameters {
             end_ramp_min_fraction: 0.1,
             acceleration_limits: true,
             tilt_cone_deg: None,
+            terminal_weight: 1.0,
         }
     }
 }
@@ -111,6 +118,12 @@ impl PpfcParameters {
         ] {
             within(value, (0.0, MAX_WEIGHT), "", setting(SECTION, key))?;
         }
+        within(
+            self.terminal_weight,
+            (0.0, 1e6),
+            "",
+            setting(SECTION, "terminal_weight"),
+        )?;
         within(
             self.desired_speed,
             (0.0, 1.0),

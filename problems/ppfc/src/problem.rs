@@ -383,7 +383,18 @@ impl PpfcProblem {
         cost
     }
 
-    /// ℓ_g (12) and ℓ_v (13) of stage `s` with their derivatives (18), (19a,b) with respect to
+    /// The weight of the path terms (12), (13) at stage `s` (0-based): the terminal weight at
+    /// the last step, 1 elsewhere.
+    fn stage_weight(&self, s: usize) -> f64 {
+        if s + 1 == self.horizon() {
+            self.parameters.terminal_weight
+        } else {
+            1.0
+        }
+    }
+
+    /// ℓ_g (12) and ℓ_v (13) of stage `s` (scaled by its [`PpfcProblem::stage_weight`]) with
+    /// their derivatives (18), (19a,b) with respect to
     /// q_s and q̇_s, and, when `residual_blocks`, the Gauss-Newton residual rows of the stage.
     /// Returns `None` when the kinematics cannot be evaluated.
     fn geometric_stage(
@@ -395,6 +406,8 @@ impl PpfcProblem {
         residual_blocks: bool,
     ) -> Option<f64> {
         let p = &self.parameters;
+        let weight = self.stage_weight(s);
+        let (k_d, k_a, k_v) = (weight * p.k_d, weight * p.k_a, weight * p.k_v);
         let n = self.dof();
         let stage = s * n..(s + 1) * n;
         self.chain
@@ -430,13 +443,13 @@ impl PpfcProblem {
 
         let mut cost = 0.0;
         if terms.contains(CostTerm::PlaneDistance) {
-            cost += p.k_d * distance * distance;
+            cost += k_d * distance * distance;
         }
         if terms.contains(CostTerm::Alignment) {
-            cost -= p.k_a * alignment * alignment;
+            cost -= k_a * alignment * alignment;
         }
         if velocity_term {
-            cost += p.k_v * speed_error * speed_error;
+            cost += k_v * speed_error * speed_error;
         }
         if !derivatives {
             return Some(cost);
@@ -445,11 +458,7 @@ impl PpfcProblem {
         let normal_rate = segment.axis.cross(&desired_normal) * segment.angle_rate;
         let axis_cross_desired = axis.cross(&desired_normal);
         let rate = kin.linear_rate_derivative();
-        let (root_d, root_a, root_v) = (
-            (2.0 * p.k_d).sqrt(),
-            (2.0 * p.k_a).sqrt(),
-            (2.0 * p.k_v).sqrt(),
-        );
+        let (root_d, root_a, root_v) = ((2.0 * k_d).sqrt(), (2.0 * k_a).sqrt(), (2.0 * k_v).sqrt());
         for l in 0..n {
             // eᵀ j_{p,l}, νᵀ j_{p,l} and eᵀ ∂(J_p q̇)/∂q_l: the pieces every derivative below uses.
             let along = segment.direction.dot(&jp[l]);
@@ -465,19 +474,19 @@ impl PpfcProblem {
             let mut dqdot = 0.0;
             if terms.contains(CostTerm::PlaneDistance) {
                 // Errata 2: 2 k_d (p − p_Π)ᵀ J_p, with p − p_Π = ν νᵀ (p − p_{d,k}).
-                dq += 2.0 * p.k_d * distance * across;
+                dq += 2.0 * k_d * distance * across;
             }
             if terms.contains(CostTerm::Alignment) {
                 // (18): −2 k_a (nᵀn_{d,t}) (nᵀ ∂n_{d,t}/∂q + n_{d,t}ᵀ ∂n/∂q).
                 dq -= 2.0
-                    * p.k_a
+                    * k_a
                     * alignment
                     * (axis.dot(&normal_rate) * along + jr[l].dot(&axis_cross_desired));
             }
             if velocity_term {
                 // (19b) and (19a).
-                dq += 2.0 * p.k_v * speed_error * rate_along;
-                dqdot += 2.0 * p.k_v * speed_error * along;
+                dq += 2.0 * k_v * speed_error * rate_along;
+                dqdot += 2.0 * k_v * speed_error * along;
             }
             ws.state_gradient_q[stage.start + l] += dq;
             ws.state_gradient_qdot[stage.start + l] += dqdot;
@@ -824,7 +833,8 @@ impl GaussNewton for PpfcProblem {
     }
 
     fn cost_offset(&self) -> f64 {
-        -self.parameters.k_a * self.horizon() as f64
+        let weights: f64 = (0..self.horizon()).map(|s| self.stage_weight(s)).sum();
+        -self.parameters.k_a * weights
     }
 
     /// Per stage i, rows: √(2k_d) d, √(2k_a) (n × n_{d,t}) (3), √(2k_v)(eᵀṗ − ṗ_d),

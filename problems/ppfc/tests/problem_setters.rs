@@ -14,6 +14,13 @@ use ppfc::{CostTerm, DesiredPath, PpfcError, PpfcParameters, PpfcProblem};
 use straight::straight_controller;
 
 fn problem() -> PpfcProblem {
+    problem_with(PpfcParameters {
+        acceleration_limits: true,
+        ..PpfcParameters::default()
+    })
+}
+
+fn problem_with(parameters: PpfcParameters) -> PpfcProblem {
     let chain = Chain::panda().with_tool(Isometry3::translation(0.0, 0.0, 0.1));
     let mut ws = chain.workspace();
     chain.update(&PANDA_READY, &mut ws).unwrap();
@@ -23,10 +30,6 @@ fn problem() -> PpfcProblem {
         .map(|k| start + Vector3::y() * (2.5e-4 * k as f64))
         .collect();
     let path = Arc::new(DesiredPath::new(points, vec![normal; 40]).unwrap());
-    let parameters = PpfcParameters {
-        acceleration_limits: true,
-        ..PpfcParameters::default()
-    };
     let mut problem = PpfcProblem::new(chain, path, parameters).unwrap();
     problem
         .set_state(&PANDA_READY, &[0.1; 7], &[0.0; 7], 0)
@@ -173,6 +176,40 @@ fn a_selection_of_terms_is_their_sum_in_one_evaluation() {
         &mut scratch,
     );
     assert_eq!(pair, from_selection);
+}
+
+#[test]
+fn the_terminal_weight_scales_the_last_steps_path_terms_only() {
+    // f_w − f_1 = (w − 1) ℓ_g,v(last step): the difference between horizons h and h − 1 of the
+    // same inputs' path terms is that last step (the prediction of the first h − 1 steps does not
+    // depend on the last input).
+    let with = |horizon, terminal_weight| {
+        problem_with(PpfcParameters {
+            horizon,
+            terminal_weight,
+            ..PpfcParameters::default()
+        })
+    };
+    let path_terms = CostTerm::PlaneDistance.bit()
+        | CostTerm::Alignment.bit()
+        | CostTerm::TangentialVelocity.bit();
+    let mu: Vec<f64> = (0..56).map(|i| 0.3 * ((i as f64) * 0.7).sin()).collect();
+    let cost = |problem: &PpfcProblem, mu: &[f64]| {
+        problem.evaluate(&mut problem.workspace(), mu, None, path_terms)
+    };
+    let last = cost(&with(8, 1.0), &mu) - cost(&with(7, 1.0), &mu[..49]);
+    let weighted = cost(&with(8, 4.0), &mu);
+    let expected = cost(&with(8, 1.0), &mu) + 3.0 * last;
+    assert!(
+        (weighted - expected).abs() <= 1e-9 * expected.abs(),
+        "{weighted} vs {expected}"
+    );
+    let others = CostTerm::Input.bit() | CostTerm::InputRate.bit() | CostTerm::JointVelocity.bit();
+    let unweighted = with(8, 1.0).evaluate(&mut with(8, 1.0).workspace(), &mu, None, others);
+    assert_eq!(
+        with(8, 4.0).evaluate(&mut with(8, 4.0).workspace(), &mu, None, others),
+        unweighted
+    );
 }
 
 /// The controller's limits change together: a tighter velocity limit on one joint holds in

@@ -1,0 +1,69 @@
+//! The recommended configuration (`scenarios/recommended.toml`) on a scaled-down raster (4 mm ×
+//! 1 mm): it loads, validates, runs within every limit, and tracks the path it is given tighter
+//! than Table I's gains on the same raster (lateral error to Π_k, angle to n_d,t, layer height).
+
+use std::path::Path;
+
+use ppfc::experiment::RasterConfig;
+use ppfc::{run_scenario, ScenarioConfig, ScenarioOutcome};
+
+fn scaled(mut config: ScenarioConfig) -> ScenarioConfig {
+    config.raster = RasterConfig {
+        axial_length: 0.004,
+        arc_width: 0.001,
+        ..config.raster
+    };
+    config
+}
+
+fn describe(outcome: &ScenarioOutcome) -> String {
+    let m = &outcome.metrics;
+    format!(
+        "completed {}, cycles {}, lateral RMS {:.4} mm, angle RMS {:.4}°, layer RMS {:.4} mm, positioning RMS {:.4} mm (floor {:.4}), violations {:?}",
+        m.path_completed,
+        m.cycles,
+        m.lateral_error.rms * 1e3,
+        m.tracking_angle.rms.to_degrees(),
+        m.layer_height_error.rms * 1e3,
+        m.position_error.rms * 1e3,
+        m.metric_floor.rms * 1e3,
+        m.max_violation
+    )
+}
+
+#[test]
+fn the_recommended_configuration_tracks_tighter_than_table_one() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/recommended.toml");
+    let recommended = scaled(ScenarioConfig::from_toml_file(&file).unwrap());
+    assert!(recommended.controller.terminal_weight > 1.0);
+    let table_one = scaled(ScenarioConfig::default());
+    let tuned = run_scenario(&recommended, &mut |_| {}).unwrap();
+    let paper = run_scenario(&table_one, &mut |_| {}).unwrap();
+    let (t, p) = (&tuned.metrics, &paper.metrics);
+    let summary = format!(
+        "recommended: {}\nTable I: {}",
+        describe(&tuned),
+        describe(&paper)
+    );
+    assert!(t.path_completed && p.path_completed, "{summary}");
+    for violation in [
+        t.max_violation.joint_position,
+        t.max_violation.joint_velocity,
+        t.max_violation.joint_acceleration,
+        t.max_violation.joint_jerk,
+        t.max_violation.surface_penetration,
+    ] {
+        assert!(violation <= 0.0, "{summary}");
+    }
+    assert!(t.lateral_error.rms < 0.5 * p.lateral_error.rms, "{summary}");
+    assert!(
+        t.tracking_angle.rms < 0.5 * p.tracking_angle.rms,
+        "{summary}"
+    );
+    assert!(
+        t.layer_height_error.rms < p.layer_height_error.rms,
+        "{summary}"
+    );
+    // Same geometry, same calibration error: the same floor.
+    assert_eq!(t.metric_floor, p.metric_floor, "{summary}");
+}
