@@ -47,6 +47,10 @@ cmd "cargo run --release -- simulate --quiet --robot problems/kinematics/urdf/pa
   simulate --quiet --robot problems/kinematics/urdf/panda.urdf --out ppfc-out-urdf \
   >"$out/urdf-run.txt"
 
+cmd "cargo run --release -- simulate --quiet --config problems/ppfc/scenarios/recommended.toml --out ppfc-out-recommended" \
+  simulate --quiet --config problems/ppfc/scenarios/recommended.toml --out ppfc-out-recommended \
+  >"$out/recommended-run.txt"
+
 python3 book/src/scripts/twisted_path.py >twisted.csv
 for h in 8 16 32; do
   "$ppfc" simulate --config book/src/scripts/twisted.toml --horizon "$h" --quiet --out "twisted-h$h" >/dev/null
