@@ -9,8 +9,9 @@ use crate::{ModeLoopReport, SolveStatus};
 pub struct CycleReport {
     /// How the solve ended.
     pub status: SolveStatus,
-    /// Whether the solve was not applied (not usable, not finite, or violating the constraints
-    /// beyond the settings' `constraint_tolerance`) and the shifted previous solution was used.
+    /// Whether the solve was not applied (not usable, not finite, beyond the bounds, or
+    /// violating the rows beyond the settings' `constraint_tolerance` and more than the fallback)
+    /// and the shifted previous solution was used.
     pub fell_back: bool,
     /// Wall time of the solve (mode loop included).
     pub solve_time: Duration,

@@ -12,8 +12,11 @@ use crate::{
 /// the paper's Algorithm 2, for a problem with [`DiscreteModes`]), and a solve that cannot be
 /// applied — not usable, not finite, or violating the constraints beyond the settings'
 /// `constraint_tolerance` (as the solve reports it, and the bounds and linear rows checked
-/// again) — is replaced by the shifted previous solution, projected onto the
-/// bounds. [`RecedingHorizon::input`] is then the input to apply; each cycle's [`CycleReport`]
+/// again) and more than the fallback would — is replaced by the fallback: the shifted previous
+/// solution, projected onto the bounds. The bounds are hard: a solve beyond them is never
+/// applied. A solve stopped early with a small violation of its linear or nonlinear rows is
+/// still applied when the fallback violates them more (the fallback's nonlinear rows are
+/// evaluated only then). [`RecedingHorizon::input`] is then the input to apply; each cycle's [`CycleReport`]
 /// is returned and totalled in [`RunStatistics`].
 ///
 /// The caller sets the measured state (and any changing data) on the problem before each
@@ -66,6 +69,7 @@ pub struct RecedingHorizon<S> {
     mode_loop: ModeLoop,
     solution: Vec<f64>,
     warm_start: Vec<f64>,
+    row_values: Vec<f64>,
     started: bool,
     input_len: usize,
     statistics: RunStatistics,
@@ -82,6 +86,7 @@ impl<S: Solver> RecedingHorizon<S> {
             mode_loop: ModeLoop::new(),
             solution: Vec::new(),
             warm_start: Vec::new(),
+            row_values: Vec::new(),
             started: false,
             input_len: 0,
             statistics: RunStatistics::default(),
@@ -156,7 +161,7 @@ impl<S: Solver> RecedingHorizon<S> {
         match outcome {
             Ok(report) => {
                 let iterations = report.iterations;
-                Ok(self.finish(problem, report, iterations, None, start))
+                Ok(self.finish(problem, workspace, report, iterations, None, start))
             }
             Err(error) => {
                 self.fall_back(problem);
@@ -187,7 +192,8 @@ impl<S: Solver> RecedingHorizon<S> {
         match outcome {
             Ok(report) => {
                 let iterations = report.total_iterations;
-                Ok(self.finish(problem, report.solve, iterations, Some(report), start))
+                let solve = report.solve;
+                Ok(self.finish(problem, workspace, solve, iterations, Some(report), start))
             }
             Err(error) => {
                 self.fall_back(problem);
@@ -220,6 +226,7 @@ impl<S: Solver> RecedingHorizon<S> {
     fn finish<P: Shift>(
         &mut self,
         problem: &P,
+        workspace: &mut P::Workspace,
         report: SolveReport,
         iterations: usize,
         mode_loop: Option<ModeLoopReport>,
@@ -227,10 +234,17 @@ impl<S: Solver> RecedingHorizon<S> {
     ) -> CycleReport {
         let solve_time = start.elapsed();
         let tolerance = self.settings.constraint_tolerance;
-        let applicable = report.status.is_usable()
-            && report.max_violation <= tolerance
+        // The bounds are hard (the fallback always meets them); a row violation is accepted
+        // when the fallback's is larger.
+        let constraints = problem.constraints();
+        let usable = report.status.is_usable()
             && self.solution.iter().all(|v| v.is_finite())
-            && problem.constraints().max_violation(&self.solution) <= tolerance;
+            && constraints.bound_violation(&self.solution) <= tolerance;
+        let violation = report
+            .max_violation
+            .max(constraints.max_violation(&self.solution));
+        let applicable = usable
+            && (violation <= tolerance || violation <= self.fallback_violation(problem, workspace));
         if !applicable {
             self.fall_back(problem);
         }
@@ -245,6 +259,17 @@ impl<S: Solver> RecedingHorizon<S> {
         };
         self.statistics.record(&cycle);
         cycle
+    }
+
+    /// The largest constraint violation of the fallback (bounds, linear and nonlinear rows).
+    fn fallback_violation<P: Shift>(&mut self, problem: &P, workspace: &mut P::Workspace) -> f64 {
+        let mut violation = problem.constraints().max_violation(&self.warm_start);
+        if let Some(rows) = problem.nonlinear_constraints() {
+            self.row_values.resize(rows.constraint_count(), 0.0);
+            rows.values(workspace, &self.warm_start, &mut self.row_values);
+            violation = violation.max(rows.max_violation(&self.row_values));
+        }
+        violation
     }
 
     /// Replaces the solution by the shifted previous one, projected onto the bounds.
@@ -350,6 +375,41 @@ mod tests {
         assert_eq!(runner.solution(), [0.75, 0.75]);
         assert_eq!(runner.input(), [0.75]);
         assert_eq!(runner.statistics().cycles, 1);
+    }
+
+    #[test]
+    fn a_violating_solve_is_applied_only_when_the_fallback_violates_more() {
+        // Bounds [−1, 1] and the row µ₀ + µ₁ ≥ 3, which no point within the bounds meets.
+        let row = crate::LinearConstraints::new(
+            crate::DenseMatrix::from_rows(&[&[1.0, 1.0]], 2).unwrap(),
+            vec![0.0],
+            vec![3.0],
+            vec![f64::INFINITY],
+        )
+        .unwrap();
+        let problem = Track {
+            constraints: Constraints::with_bounds(vec![-1.0; 2], vec![1.0; 2])
+                .unwrap()
+                .with_linear(row)
+                .unwrap(),
+            target: 0.0,
+        };
+        let solver = Scripted {
+            output: [1.0, 1.0],
+            fail: false,
+        };
+        let mut runner = RecedingHorizon::new(solver, SolverSettings::default());
+        runner.set_warm_start(&[0.0, 0.0]);
+        // The solve leaves the row short by 1, the zero fallback by 3: the solve is applied.
+        let cycle = runner.step(&problem, &mut ()).unwrap();
+        assert!(!cycle.fell_back, "{cycle:?}");
+        assert_eq!(runner.solution(), [1.0, 1.0]);
+        // Now the solve leaves the bounds (by 0.5, less than the fallback's row violation of 1):
+        // the bounds are hard, so it is rejected.
+        runner.solver_mut().output = [1.5, 1.5];
+        let cycle = runner.step(&problem, &mut ()).unwrap();
+        assert!(cycle.fell_back, "{cycle:?}");
+        assert_eq!(runner.solution(), [1.0, 1.0]);
     }
 
     #[test]

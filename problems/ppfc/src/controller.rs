@@ -1,6 +1,6 @@
 //! The overall control scheme of Fig. 4.
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use mpc_core::{
     ModeLoopReport, ModeLoopSettings, ModeLoopStop, Problem, RecedingHorizon, RunStatistics,
@@ -72,7 +72,10 @@ pub struct StepReport {
     pub mode_loop: Option<ModeLoopReport>,
     /// Wall time of the OCP solve, Algorithm 2 loop included.
     pub solve_time: Duration,
-    /// Whether the shifted previous solution replaced an unusable solve.
+    /// Whether the shifted previous solution (projected onto the bounds) replaced the solve:
+    /// a set-up error, a status that is not usable, a non-finite µ, or a constraint violation
+    /// beyond the solver's `constraint_tolerance` larger than the fallback's (see
+    /// [`RecedingHorizon`]).
     pub fallback: bool,
     /// Whether the solve ran out of its wall-time budget.
     pub time_limited: bool,
@@ -222,7 +225,8 @@ impl<S: Solver> PpfcController<S> {
     }
 
     /// Totals of the OCP solves so far (cycles solved, converged, fallbacks, iterations, solve
-    /// times); cycles that braked or retracted without solving are not counted.
+    /// times); cycles that braked or retracted without solving, and solves that returned a
+    /// set-up error (reported as a fallback in their [`StepReport`]), are not counted.
     pub fn statistics(&self) -> &RunStatistics {
         self.runner.statistics()
     }
@@ -291,15 +295,16 @@ impl<S: Solver> PpfcController<S> {
         // (a) the OCP from x0 = [q; q̇_f,prev], warm-started from the shifted solution.
         self.problem
             .set_state(q, &self.ppfc_velocity, &self.previous_input, k0)?;
+        let start = Instant::now();
         let cycle = self
             .runner
             .step_with_modes(&mut self.problem, &mut self.workspace)
             .ok();
+        let solve_time = start.elapsed();
         let mode_loop = cycle.and_then(|c| c.mode_loop);
         let time_limited = matches!(&mode_loop, Some(r) if r.stop == ModeLoopStop::TimeLimit
             || r.solve.status == SolveStatus::TimeLimit);
         let fallback = cycle.is_none_or(|c| c.fell_back);
-        let solve_time = cycle.map_or(Duration::ZERO, |c| c.solve_time);
         let n = self.command.len();
         // (b) integrate u₁, (c) remove the translation along n.
         let input = self.runner.input();

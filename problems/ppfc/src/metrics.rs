@@ -83,7 +83,7 @@ pub struct RunMetrics {
     pub registration_quality: RegistrationQuality,
     /// The floor of [`RunMetrics::position_error`]: the ICP error an ideal tracker of the same
     /// desired path leaves on the same surface with the same calibration error
-    /// ([`crate::metric_floor`]) (m).
+    /// ([`crate::metric_floor`]; over the whole path, on the surface before any shift) (m).
     pub metric_floor: ErrorStatistics,
     /// The controller's own lateral error: the distance |ν_kᵀ(p − p_d,k)| of the true nozzle to
     /// the plane Π_k of (9)–(11) of the segment it tracked, on the path as given to it (no

@@ -20,7 +20,8 @@ pub struct PlotSeries {
     pub arc_length_mm: Vec<f64>,
     /// Positioning error (mm).
     pub position_error_mm: Vec<f64>,
-    /// The controller's own lateral error to the plane Π_k it tracked (mm).
+    /// The controller's own lateral error to the plane Π_k it tracked, every cycle (the
+    /// summary's statistic leaves out the first second and controlled stops) (mm).
     pub lateral_error_mm: Vec<f64>,
     /// RMS of the positioning metric's floor, the ideal tracker's error (mm).
     pub metric_floor_rms_mm: f64,
@@ -188,7 +189,12 @@ fn plot_errors(file: &Path, series: &PlotSeries) -> Result<(), PpfcError> {
             None,
         ),
     ] {
-        let (_, v1) = range(values.iter().copied());
+        let (_, v1) = range(
+            values
+                .iter()
+                .chain(own.map_or(&[][..], |(lateral, _)| lateral.as_slice()))
+                .copied(),
+        );
         let run_rms = rms(values);
         let mut chart = ChartBuilder::on(area)
             .caption(label, ("sans-serif", 18))

@@ -28,7 +28,8 @@ use crate::{DesiredPath, PpfcParameters};
 ///
 /// Capabilities: the analytic gradient of Section IV-B (corrected per the errata), named
 /// [`CostTerms`] (see [`CostTerm`]), [`GaussNewton`] residuals (the cost is a sum of squares up
-/// to the constant −k_a h_p, since −(nᵀn_d)² = ‖n × n_d‖² − 1 for unit vectors), a
+/// to the constant −k_a h_p — −k_a (h_p − 1 + w_N) with a terminal weight — since
+/// −(nᵀn_d)² = ‖n × n_d‖² − 1 for unit vectors), a
 /// structured Gauss-Newton [`Curvature`], and the same Gauss-Newton matrix in stage form
 /// ([`StageStructure`]: x_k = [q_k; q̇_k; u_{k−1}], the prediction (1)–(2) as
 /// x_{k+1} = A x_k + B u_k) for Riccati solvers.

@@ -280,6 +280,13 @@ pub fn table_one(parameters: &PpfcParameters, layer_height: &LayerHeightControll
     for (a, va, b, vb) in rows {
         let _ = writeln!(out, "  {a:<5} {va:>12}    {b:<5} {vb:>12}");
     }
+    if parameters.terminal_weight != 1.0 {
+        let _ = writeln!(
+            out,
+            "  w_N   {:>12}    (terminal weight on the last step's path terms, not in the paper)",
+            format!("{:.1}", parameters.terminal_weight)
+        );
+    }
     out
 }
 

@@ -603,14 +603,18 @@ pub fn run_scenario_reusing(
         &mut log,
     )?;
     // The ideal tracker the positioning metric is floored by: on the desired path, held h_d
-    // above the true skin along n when the external controller acts.
-    let desired_height = config.layer_height.desired_height;
-    let holds_height = config.layer_height.gain > 0.0;
+    // above the true skin (before any surface shift) along n when the external controller acts,
+    // within its largest correction.
+    let layer = &config.layer_height;
+    let desired_height = layer.desired_height;
+    let holds_height = layer.gain > 0.0 && layer.max_speed > 0.0;
     let floor = metric_floor(&path, |p, n| {
         holds_height
             .then(|| sensor.true_distance(&surface, p, n))
             .flatten()
-            .map(|distance| distance - desired_height)
+            .map(|distance| {
+                (distance - desired_height).clamp(-layer.max_correction, layer.max_correction)
+            })
     })?;
     let metrics = evaluate_run(&log, &path, chain.limits(), desired_height, floor)?;
     Ok(ScenarioOutcome {

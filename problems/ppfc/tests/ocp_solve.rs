@@ -50,7 +50,7 @@ fn solve<S: Solver>(solver: &mut S) -> (Vec<f64>, f64, PpfcProblem) {
 fn every_solver_finds_the_same_optimum_heading_along_the_path() {
     let (mu_pg, cost_pg, problem) = solve(&mut PgSqp::new());
     let (mu_cl, cost_cl, _) = solve(&mut ClarabelSqp::new());
-    let shift = problem.parameters().k_a * problem.horizon() as f64;
+    let shift = -mpc_core::GaussNewton::cost_offset(&problem);
     assert!(
         ((cost_pg + shift) - (cost_cl + shift)).abs() <= 1e-6 * (cost_pg + shift),
         "pg-sqp {cost_pg} vs clarabel-sqp {cost_cl}"

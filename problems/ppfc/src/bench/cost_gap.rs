@@ -5,7 +5,8 @@
 ///
 /// `costs[r][s]` is the cost configuration `r` reached on state `s` (every configuration solved
 /// the same states). Costs are shifted by `shift` first so they are non-negative: the PPFC cost
-/// is a sum of squares minus k_a·h_p (−(nᵀn_d)² = ‖n × n_d‖² − 1), so `shift = k_a·h_p`. The gap of
+/// is a sum of squares minus k_a·h_p (−(nᵀn_d)² = ‖n × n_d‖² − 1), so `shift = k_a·h_p` (with a
+/// terminal weight w_N, k_a·(h_p − 1 + w_N): the negated Gauss-Newton cost offset). The gap of
 /// `r` on `s` is `(c_rs − b_s) / b_s` with `b_s` the smallest finite shifted cost on `s` (an
 /// absolute gap if `b_s` is 0); a non-finite cost has an infinite gap. Returns one mean per
 /// configuration (0 for a configuration without states).

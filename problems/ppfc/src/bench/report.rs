@@ -22,7 +22,8 @@ pub struct BenchRecord {
     pub solve_time_us: TimeSummary,
     /// Solver iterations per solve, summed over the loop's inner solves, averaged over the states.
     pub iterations_mean: f64,
-    /// Mean relative gap of the cost (shifted by k_a·h_p) to the best cost any configuration of
+    /// Mean relative gap of the cost (shifted by k_a·h_p, k_a·(h_p − 1 + w_N) with a terminal
+    /// weight) to the best cost any configuration of
     /// the run found on the same state ([`crate::bench::mean_cost_gaps`]).
     pub cost_gap: f64,
     /// Largest constraint violation over the states (rad, rad/s, rad/s²; the tilt-cone rows in

@@ -18,7 +18,7 @@ const EVALUATION_REPEATS: usize = 50;
 /// 2. times one analytic cost + gradient evaluation;
 /// 3. per solver and gradient, solves every state through Algorithm 2 ([`solve_states`]);
 /// 4. computes each configuration's cost gap to the best cost found on each state
-///    ([`mean_cost_gaps`], shift k_a·h_p).
+///    ([`mean_cost_gaps`], shift k_a·h_p, with a terminal weight k_a·(h_p − 1 + w_N)).
 ///
 /// `progress` receives a line per step. Nothing is asserted about the times.
 ///
@@ -54,8 +54,9 @@ pub fn run_bench(
             states.len()
         ));
         let (settings, loop_settings) = options.solver_settings(&recording);
-        let k_a = recording.parameters().k_a;
         let mut case = HorizonCase::new(&recording, &states)?;
+        // The constant that makes the cost a sum of squares: k_a Σ w_s (k_a h_p at w_N = 1).
+        let shift = -mpc_core::GaussNewton::cost_offset(case.problem());
         let mut gradient = vec![0.0; case.problem().horizon() * case.problem().dof()];
         let mut total = 0.0;
         for i in 0..case.len() {
@@ -95,7 +96,7 @@ pub fn run_bench(
                 costs.push(outcomes.iter().map(|o| o.cost).collect());
             }
         }
-        let gaps = mean_cost_gaps(&costs, k_a * horizon as f64);
+        let gaps = mean_cost_gaps(&costs, shift);
         for (mut record, gap) in pending.into_iter().zip(gaps) {
             record.cost_gap = gap;
             records.push(record);
