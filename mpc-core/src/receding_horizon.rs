@@ -16,8 +16,8 @@ use crate::{
 /// solution, projected onto the bounds. The bounds are hard: a solve beyond them is never
 /// applied. A solve stopped early with a small violation of its linear or nonlinear rows is
 /// still applied when the fallback violates them more (the fallback's nonlinear rows are
-/// evaluated only then). [`RecedingHorizon::input`] is then the input to apply; each cycle's [`CycleReport`]
-/// is returned and totalled in [`RunStatistics`].
+/// evaluated only then). [`RecedingHorizon::input`] is then the input to apply; each cycle's
+/// [`CycleReport`] is returned and totalled in [`RunStatistics`].
 ///
 /// The caller sets the measured state (and any changing data) on the problem before each
 /// [`RecedingHorizon::step`]. No allocation after the first cycle.

@@ -104,7 +104,8 @@ pub struct StepReport {
 /// The scheme of Fig. 4 around a [`PpfcProblem`] and any [`Solver`]:
 /// (a) the PPFC solved from the measured state through Algorithm 2, warm-started from the shifted
 /// previous solution, by the generic [`RecedingHorizon`] runner (which falls back to the shifted
-/// previous solution, projected onto the bounds, when a solve cannot be applied); (b) u₁ integrated into q̇′_f; (c) q̇′_f projected so that nᵀJ_p q̇_f = 0;
+/// previous solution, projected onto the bounds, when a solve cannot be applied); (b) u₁
+/// integrated into q̇′_f; (c) q̇′_f projected so that nᵀJ_p q̇_f = 0;
 /// (d) an [`ExternalController`] moving the tool along n only, its feedback passed through a
 /// [`ReadingGate`] that rejects outliers; then the final [`LimitStage`].
 /// [`PpfcController::brake`] replaces a cycle by one of a controlled stop.

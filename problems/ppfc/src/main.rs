@@ -140,10 +140,22 @@ fn main() -> ExitCode {
     }
 }
 
+/// Prints `text` and a newline on stdout. A reader that has gone (`ppfc simulate | head`) is not
+/// an error: the run goes on, writes its files and exits normally; any other write error is.
+fn say(text: impl std::fmt::Display) -> Result<(), String> {
+    use std::io::Write as _;
+    match writeln!(std::io::stdout().lock(), "{text}") {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(format!("cannot write to stdout: {e}"))
+        }
+        _ => Ok(()),
+    }
+}
+
 fn bench(options: &ppfc::bench::BenchOptions) -> Result<(), String> {
     let report = ppfc::bench::run_bench(options, &mut |line| eprintln!("{line}"))
         .map_err(|e| e.to_string())?;
-    println!("{report}");
+    say(&report)?;
     if let Some(file) = &options.json {
         report.write_json(file).map_err(|e| e.to_string())?;
     }
@@ -176,7 +188,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
         config.calibration.seed = seed;
     }
     if args.print_config {
-        print!("{}", config.to_toml_string());
+        say(config.to_toml_string().trim_end())?;
         return Ok(());
     }
     config.validate().map_err(|e| e.to_string())?;
@@ -187,8 +199,8 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
         config.robot.base_link = Some(robot.base_link.clone());
         config.robot.tip_link = Some(robot.tip_link.clone());
     }
-    println!("robot: {robot}\n");
-    println!("{}", table_one(&config.controller, &config.layer_height));
+    say(format!("robot: {robot}\n"))?;
+    say(table_one(&config.controller, &config.layer_height))?;
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -204,7 +216,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
     .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
     let summary = Summary::new(&outcome, &config).with_robot(robot);
-    println!("{}", table_two(&summary));
+    say(table_two(&summary))?;
 
     let write = |name: &str, text: String| {
         let file = args.out.join(name);
@@ -220,11 +232,11 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
     write("path.csv", outcome.path.to_csv_string())?;
     let series = PlotSeries::from_outcome(&outcome, config.layer_height.desired_height);
     write_plots(&args.out, &outcome.log, &series).map_err(|e| e.to_string())?;
-    println!(
+    say(format!(
         "wrote summary.json, log.csv, events.csv, config.toml, path.csv and path.svg, errors.svg, layer_height.svg, solve_time.svg to {}/ ({:.1} s wall time)",
         args.out.display(),
         outcome.wall_time
-    );
+    ))?;
     Ok(())
 }
 
@@ -235,7 +247,7 @@ fn soak(args: &SoakArgs) -> Result<(), String> {
     }
     let report = run_soak(&config, args.cycles).map_err(|e| e.to_string())?;
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-    println!("{json}");
+    say(&json)?;
     if let Some(out) = &args.out {
         let file = out.join("soak.json");
         std::fs::write(&file, json).map_err(|e| format!("cannot write {}: {e}", file.display()))?;

@@ -247,3 +247,32 @@ fn a_run_writes_its_events_to_summary_json_and_events_csv() {
     let dropouts = lines.filter(|l| l.contains(",sensor_dropout,")).count();
     assert!((1..=5).contains(&dropouts), "{csv}");
 }
+
+#[test]
+fn a_reader_that_goes_away_is_not_a_crash() {
+    // `ppfc simulate | head -1`: the pipe's reader closes before the run prints its tables.
+    // The run goes on, writes its files and exits normally, without a panic.
+    let out = scratch(PREFIX, "closed-pipe");
+    let config = write(
+        &out,
+        "short.toml",
+        "[raster]\naxial_length = 0.002\narc_width = 0.001\n",
+    );
+    let out_dir = out.join("run");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ppfc"))
+        .args(["simulate", "--quiet", "--config"])
+        .arg(&config)
+        .arg("--out")
+        .arg(&out_dir)
+        .env("RUST_BACKTRACE", "1")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(out_dir.join("summary.json").is_file());
+}
