@@ -1,6 +1,6 @@
 //! The generic receding-horizon loop every MPC user writes again.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use crate::{
     CoreError, CycleReport, DiscreteModes, ModeLoop, ModeLoopReport, ModeLoopSettings,
@@ -70,6 +70,7 @@ pub struct RecedingHorizon<S> {
     solution: Vec<f64>,
     warm_start: Vec<f64>,
     row_values: Vec<f64>,
+    modes: Vec<usize>,
     started: bool,
     input_len: usize,
     statistics: RunStatistics,
@@ -87,6 +88,7 @@ impl<S: Solver> RecedingHorizon<S> {
             solution: Vec::new(),
             warm_start: Vec::new(),
             row_values: Vec::new(),
+            modes: Vec::new(),
             started: false,
             input_len: 0,
             statistics: RunStatistics::default(),
@@ -200,6 +202,58 @@ impl<S: Solver> RecedingHorizon<S> {
                 Err(error)
             }
         }
+    }
+
+    /// The preparation phase of a real-time iteration scheme, run after the last cycle's input
+    /// was sent and with the problem's data set to a prediction of the next measurement: shifts
+    /// the solution into the next cycle's warm start now (the next [`RecedingHorizon::step`]
+    /// does not shift again) and hands it to [`Solver::prepare`]. Returns the preparation's wall
+    /// time, `None` for a solver without a preparation phase.
+    ///
+    /// # Errors
+    /// The solver's set-up errors.
+    pub fn prepare_next<P: Shift>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+    ) -> Result<Option<Duration>, CoreError> {
+        self.shift_now(problem);
+        self.solver.prepare(problem, workspace, &self.solution)
+    }
+
+    /// [`RecedingHorizon::prepare_next`] for a problem with discrete modes: the modes of the
+    /// shifted solution's prediction are set on the problem before the preparation (the modes a
+    /// real-time iteration linearises with; [`DiscreteModes::modes`] reads them back).
+    ///
+    /// # Errors
+    /// As [`RecedingHorizon::prepare_next`], and the problem's mode errors.
+    pub fn prepare_next_with_modes<P: Shift + DiscreteModes>(
+        &mut self,
+        problem: &mut P,
+        workspace: &mut P::Workspace,
+    ) -> Result<Option<Duration>, CoreError> {
+        self.shift_now(problem);
+        self.modes.clear();
+        self.modes.resize(problem.mode_count(), 0);
+        problem.modes_for(workspace, &self.solution, &mut self.modes);
+        problem.set_modes(&self.modes)?;
+        self.solver.prepare(problem, workspace, &self.solution)
+    }
+
+    /// Shifts the solution (sized and zero before the first cycle) and projects it onto the
+    /// bounds; the next step then starts from it without shifting again.
+    fn shift_now<P: Shift>(&mut self, problem: &P) {
+        let m = problem.dimension();
+        if self.solution.len() != m {
+            self.solution.clear();
+            self.solution.resize(m, 0.0);
+        } else if self.started {
+            problem.shift(&mut self.solution);
+        }
+        problem
+            .constraints()
+            .project_onto_bounds(&mut self.solution);
+        self.started = false;
     }
 
     /// Shifts the last solution into the warm start (or sizes the first one) and keeps a copy

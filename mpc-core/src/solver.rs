@@ -1,5 +1,7 @@
 //! The solver interface.
 
+use std::time::Duration;
+
 use crate::constraints::check_interval;
 use crate::{CoreError, Problem, SolveReport, SolverSettings};
 
@@ -32,6 +34,24 @@ pub trait Solver {
         mu: &mut [f64],
         settings: &SolverSettings,
     ) -> Result<SolveReport, CoreError>;
+
+    /// The preparation phase of a real-time iteration scheme: the work of the next
+    /// [`Solver::solve`] from `mu` that does not depend on the data the caller sets between the
+    /// two (the measured state), done now, with the problem's data set to a prediction of it.
+    /// Returns the phase's wall time, or `None` (the default, doing nothing) for a solver
+    /// without such a split.
+    ///
+    /// # Errors
+    /// As [`Solver::solve`].
+    fn prepare<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &[f64],
+    ) -> Result<Option<Duration>, CoreError> {
+        let _ = (problem, workspace, mu);
+        Ok(None)
+    }
 }
 
 /// Checks the arguments every [`Solver::solve`] receives.

@@ -7,7 +7,7 @@ use mpc_core::{CoreError, Problem, SolveReport, Solver, SolverSettings};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::{ClarabelSqp, PgSqp};
+use crate::{ClarabelSqp, PgSqp, RealTimeIteration};
 
 /// The solvers of this crate, by their stable names.
 ///
@@ -27,18 +27,33 @@ pub enum SolverKind {
     PgSqp,
     /// [`ClarabelSqp`], `"clarabel-sqp"`.
     ClarabelSqp,
+    /// [`RealTimeIteration`] around [`PgSqp`], `"rti"`: one Gauss-Newton iteration per solve,
+    /// with a preparation phase ([`Solver::prepare`]); not a solver to convergence.
+    Rti,
 }
 
 impl SolverKind {
-    /// Every solver kind, in a stable order.
+    /// Every solver that solves to convergence, in a stable order (what a suite that expects
+    /// an optimum runs).
     pub const ALL: [SolverKind; 2] = [SolverKind::PgSqp, SolverKind::ClarabelSqp];
 
-    /// The stable name (`"pg-sqp"`, `"clarabel-sqp"`), as accepted by [`FromStr`].
+    /// Every kind, [`SolverKind::ALL`] and the real-time iteration, in a stable order.
+    pub const NAMED: [SolverKind; 3] =
+        [SolverKind::PgSqp, SolverKind::ClarabelSqp, SolverKind::Rti];
+
+    /// The stable name (`"pg-sqp"`, `"clarabel-sqp"`, `"rti"`), as accepted by [`FromStr`].
     pub fn name(self) -> &'static str {
         match self {
             SolverKind::PgSqp => PgSqp::NAME,
             SolverKind::ClarabelSqp => ClarabelSqp::NAME,
+            SolverKind::Rti => "rti",
         }
+    }
+
+    /// Whether this kind takes one iteration per solve with a preparation phase (real-time
+    /// iterations) rather than solving to convergence.
+    pub fn is_real_time(self) -> bool {
+        self == SolverKind::Rti
     }
 }
 
@@ -57,7 +72,7 @@ pub struct UnknownSolverError {
 }
 
 fn valid_names() -> String {
-    SolverKind::ALL
+    SolverKind::NAMED
         .iter()
         .map(|kind| kind.name())
         .collect::<Vec<_>>()
@@ -72,7 +87,7 @@ impl FromStr for SolverKind {
     /// # Errors
     /// [`UnknownSolverError`] naming the input and listing the valid names.
     fn from_str(name: &str) -> Result<Self, Self::Err> {
-        SolverKind::ALL
+        SolverKind::NAMED
             .into_iter()
             .find(|kind| kind.name() == name)
             .ok_or_else(|| UnknownSolverError {
@@ -97,6 +112,9 @@ pub enum AnySolver {
     PgSqp(PgSqp),
     /// The Clarabel-backed QP-SQP.
     ClarabelSqp(ClarabelSqp),
+    /// Real-time iterations around the projected-gradient SQP (boxed: it holds a `PgSqp` and
+    /// its own factors).
+    Rti(Box<RealTimeIteration<PgSqp>>),
 }
 
 impl AnySolver {
@@ -108,6 +126,7 @@ impl AnySolver {
         match kind {
             SolverKind::PgSqp => AnySolver::PgSqp(PgSqp::new()),
             SolverKind::ClarabelSqp => AnySolver::ClarabelSqp(ClarabelSqp::new()),
+            SolverKind::Rti => AnySolver::Rti(Box::new(RealTimeIteration::new(PgSqp::new()))),
         }
     }
 
@@ -116,6 +135,7 @@ impl AnySolver {
         match self {
             AnySolver::PgSqp(_) => SolverKind::PgSqp,
             AnySolver::ClarabelSqp(_) => SolverKind::ClarabelSqp,
+            AnySolver::Rti(_) => SolverKind::Rti,
         }
     }
 }
@@ -147,6 +167,19 @@ impl Solver for AnySolver {
         match self {
             AnySolver::PgSqp(solver) => solver.solve(problem, workspace, mu, settings),
             AnySolver::ClarabelSqp(solver) => solver.solve(problem, workspace, mu, settings),
+            AnySolver::Rti(solver) => solver.solve(problem, workspace, mu, settings),
+        }
+    }
+
+    fn prepare<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &[f64],
+    ) -> Result<Option<std::time::Duration>, CoreError> {
+        match self {
+            AnySolver::Rti(solver) => Solver::prepare(solver.as_mut(), problem, workspace, mu),
+            AnySolver::PgSqp(_) | AnySolver::ClarabelSqp(_) => Ok(None),
         }
     }
 }
@@ -158,21 +191,21 @@ mod tests {
 
     #[test]
     fn names_round_trip_and_unknown_names_list_the_valid_ones() {
-        for kind in SolverKind::ALL {
+        for kind in SolverKind::NAMED {
             assert_eq!(kind.to_string().parse::<SolverKind>(), Ok(kind));
         }
         let error = "PG-SQP".parse::<SolverKind>().unwrap_err();
         assert_eq!(error.name, "PG-SQP");
         assert_eq!(
             error.to_string(),
-            "unknown solver `PG-SQP`; valid solvers: pg-sqp, clarabel-sqp"
+            "unknown solver `PG-SQP`; valid solvers: pg-sqp, clarabel-sqp, rti"
         );
     }
 
     #[test]
     fn deserialises_from_kebab_case_names() {
         use serde::de::value::{Error, StrDeserializer};
-        for kind in SolverKind::ALL {
+        for kind in SolverKind::NAMED {
             let parsed = SolverKind::deserialize(StrDeserializer::<Error>::new(kind.name()));
             assert_eq!(parsed, Ok(kind));
         }

@@ -73,6 +73,9 @@ pub struct CycleRecord {
     pub braking: bool,
     /// Wall time of the whole cycle: sensing, control and simulation (µs).
     pub cycle_time_us: f64,
+    /// Wall time of the preparation phase run after this cycle's command was sent, with
+    /// real-time iterations (µs; 0 without them or in a braking cycle).
+    pub preparation_time_us: f64,
 }
 
 /// The log of a closed-loop run: one [`CycleRecord`] per cycle plus the joint data, flat.
@@ -280,6 +283,7 @@ pub fn run_closed_loop_into<S: Solver>(
             limited: false,
             braking: false,
             cycle_time_us: 0.0,
+            preparation_time_us: 0.0,
         };
         let limit_action = if log.stop_reason.is_some() || log.completed {
             // After a contact, the nozzle first backs away from the skin until it is clear by
@@ -304,6 +308,11 @@ pub fn run_closed_loop_into<S: Solver>(
                 record.outer_iterations = r.outer_iterations;
                 record.iterations = r.total_iterations;
                 record.converged = r.solve.status.is_converged();
+            } else if let Some(c) = report.cycle {
+                // A real-time iteration: one solver call, no Algorithm 2 loop.
+                record.outer_iterations = 1;
+                record.iterations = c.iterations;
+                record.converged = c.status.is_converged();
             }
             segment = report.tracked_segment;
             record.tracked_segment = segment;
@@ -383,6 +392,12 @@ pub fn run_closed_loop_into<S: Solver>(
             log.events.record(cycle, time, EventKind::StoppedAtRest, "");
         }
         plant.robot.advance(controller.command(), dt);
+        // The command is sent: the preparation of the next real-time iteration runs now.
+        if !record.braking {
+            if let Some(preparation) = controller.prepare_next() {
+                record.preparation_time_us = preparation.as_secs_f64() * 1e6;
+            }
+        }
         record.cycle_time_us = started.elapsed().as_secs_f64() * 1e6;
         log.cycles.push(record);
         if at_rest || braking_cycles >= max_braking_cycles {

@@ -3,8 +3,8 @@
 use std::time::{Duration, Instant};
 
 use mpc_core::{
-    ModeLoopReport, ModeLoopSettings, ModeLoopStop, Problem, RecedingHorizon, RunStatistics,
-    SolveStatus, Solver, SolverSettings,
+    CycleReport, DiscreteModes, ModeLoopReport, ModeLoopSettings, ModeLoopStop, Problem,
+    RecedingHorizon, RunStatistics, SolveStatus, Solver, SolverSettings,
 };
 use mpc_kinematics::{JointLimits, KinematicsWorkspace};
 
@@ -44,6 +44,12 @@ pub struct ControllerSettings {
     pub project_normal_translation: bool,
     /// Outlier rejection on the external controller's feedback.
     pub reading_gate: ReadingGateSettings,
+    /// Real-time iterations: block (a) takes one solver call per cycle without the Algorithm 2
+    /// loop, on the modes of the prediction made in [`PpfcController::prepare_next`] (the
+    /// preparation phase the caller runs after sending each command). Use it with a solver that
+    /// has a preparation phase (`mpc_solvers::RealTimeIteration`, `[solver] name = "rti"`).
+    /// Default `false`: every cycle is solved to convergence through Algorithm 2.
+    pub real_time_iteration: bool,
 }
 
 impl Default for ControllerSettings {
@@ -61,6 +67,7 @@ impl Default for ControllerSettings {
             measurement: MeasurementGuardSettings::default(),
             project_normal_translation: true,
             reading_gate: ReadingGateSettings::default(),
+            real_time_iteration: false,
         }
     }
 }
@@ -68,8 +75,12 @@ impl Default for ControllerSettings {
 /// What one control cycle did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepReport {
-    /// The Algorithm 2 report (`None` when the solve returned a set-up error).
+    /// The Algorithm 2 report (`None` when the solve returned a set-up error, and with
+    /// real-time iterations, which take no Algorithm 2 loop).
     pub mode_loop: Option<ModeLoopReport>,
+    /// The runner's report of the solve (`None` when it returned a set-up error): status,
+    /// iterations, cost, violation, whether it fell back.
+    pub cycle: Option<CycleReport>,
     /// Wall time of the OCP solve, Algorithm 2 loop included.
     pub solve_time: Duration,
     /// Whether the shifted previous solution (projected onto the bounds) replaced the solve:
@@ -132,6 +143,11 @@ pub struct PpfcController<S: Solver> {
     kinematics: KinematicsWorkspace,
     ppfc_velocity: Vec<f64>,
     previous_input: Vec<f64>,
+    /// The joint positions of the last cycle that solved (rad), for the predicted next state.
+    last_measured: Vec<f64>,
+    /// The modes of the last preparation and whether it is waiting for its cycle.
+    prepared_modes: Vec<usize>,
+    prepared: bool,
     external_velocity: Vec<f64>,
     scratch: Vec<f64>,
     command: Vec<f64>,
@@ -166,7 +182,7 @@ impl<S: Solver> PpfcController<S> {
                 });
             }
         }
-        let n = problem.dof();
+        let (n, horizon) = (problem.dof(), problem.horizon());
         let mut runner =
             RecedingHorizon::new(solver, settings.solver).with_mode_loop(settings.mode_loop);
         runner.set_warm_start(&vec![0.0; problem.dimension()]);
@@ -188,6 +204,9 @@ impl<S: Solver> PpfcController<S> {
             external,
             ppfc_velocity: vec![0.0; n],
             previous_input: vec![0.0; n],
+            last_measured: vec![0.0; n],
+            prepared_modes: vec![0; horizon],
+            prepared: false,
             external_velocity: vec![0.0; n],
             scratch: vec![0.0; n],
             command: vec![0.0; n],
@@ -267,6 +286,7 @@ impl<S: Solver> PpfcController<S> {
             let limit_action = self.brake_blind()?;
             return Ok(StepReport {
                 mode_loop: None,
+                cycle: None,
                 solve_time: Duration::ZERO,
                 fallback: false,
                 time_limited: false,
@@ -297,11 +317,21 @@ impl<S: Solver> PpfcController<S> {
         self.problem
             .set_state(q, &self.ppfc_velocity, &self.previous_input, k0)?;
         let start = Instant::now();
-        let cycle = self
-            .runner
-            .step_with_modes(&mut self.problem, &mut self.workspace)
-            .ok();
+        let cycle = if self.settings.real_time_iteration {
+            // One solver call on the modes of the preparation (set_state froze them at k0).
+            // Valid by construction (the problem's own modes of the preparation); were they not,
+            // the modes would stay frozen at k0.
+            if std::mem::replace(&mut self.prepared, false) {
+                self.problem.set_modes(&self.prepared_modes).ok();
+            }
+            self.runner.step(&self.problem, &mut self.workspace)
+        } else {
+            self.runner
+                .step_with_modes(&mut self.problem, &mut self.workspace)
+        }
+        .ok();
         let solve_time = start.elapsed();
+        self.last_measured.copy_from_slice(q);
         let mode_loop = cycle.and_then(|c| c.mode_loop);
         let time_limited = matches!(&mode_loop, Some(r) if r.stop == ModeLoopStop::TimeLimit
             || r.solve.status == SolveStatus::TimeLimit);
@@ -355,6 +385,7 @@ impl<S: Solver> PpfcController<S> {
         }
         Ok(StepReport {
             mode_loop,
+            cycle,
             solve_time,
             fallback,
             time_limited,
@@ -446,6 +477,45 @@ impl<S: Solver> PpfcController<S> {
         self.external_velocity.fill(0.0);
         self.previous_input.fill(0.0);
         self.runner.restart();
+        self.prepared = false;
+    }
+
+    /// The preparation phase of real-time iterations ([`ControllerSettings::real_time_iteration`];
+    /// without them it does nothing and returns `None`): run it after sending the command of a
+    /// [`PpfcController::step`] and before the next measurement. It predicts the next measured
+    /// joint positions as the last ones moved by the command over ∆t, sets the OCP to that state
+    /// (the PPFC's own velocity and input are known), shifts the solution, takes the modes K̂ of
+    /// its prediction (Algorithm 1 chained along it) and lets the solver prepare its iteration
+    /// (for `RealTimeIteration`, the Gauss-Newton stage model and its Riccati factors). Returns
+    /// the phase's wall time. A preparation that cannot be made (the predicted state refused)
+    /// leaves the next cycle to prepare itself. No allocation.
+    pub fn prepare_next(&mut self) -> Option<Duration> {
+        if !self.settings.real_time_iteration {
+            return None;
+        }
+        let start = Instant::now();
+        let dt = self.problem.parameters().dt;
+        for (q, command) in self.last_measured.iter_mut().zip(&self.command) {
+            *q += command * dt;
+        }
+        let k0 = self.progress.segment();
+        self.prepared = self
+            .problem
+            .set_state(
+                &self.last_measured,
+                &self.ppfc_velocity,
+                &self.previous_input,
+                k0,
+            )
+            .is_ok()
+            && self
+                .runner
+                .prepare_next_with_modes(&mut self.problem, &mut self.workspace)
+                .is_ok();
+        if self.prepared {
+            self.prepared_modes.copy_from_slice(self.problem.modes());
+        }
+        Some(start.elapsed())
     }
 
     /// Whether the last command was exactly zero (the robot is commanded to rest).

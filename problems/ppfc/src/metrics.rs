@@ -100,8 +100,11 @@ pub struct RunMetrics {
     /// `count` 0 when no surface was in the sensor's range then.
     pub layer_height_error: ErrorStatistics,
     /// Solve times of the cycles that solved the OCP (braking cycles excluded; all zero when
-    /// none did).
+    /// none did); with real-time iterations, the feedback phase's.
     pub solve_time: SolveTimeStatistics,
+    /// With real-time iterations, the preparation phase's times over the cycles that prepared
+    /// (µs); `None` when no cycle did.
+    pub preparation_time: Option<SolveTimeStatistics>,
     /// Limit violations.
     pub max_violation: LimitViolations,
     /// Fraction of the cycles that solved the OCP whose solve converged.
@@ -188,25 +191,18 @@ pub fn evaluate_run(
         .skip(settle)
         .filter_map(|c| c.true_layer_height.map(|h| h - desired_height))
         .collect();
-    let mut times = log.solve_times_us();
-    let solve_time = if times.is_empty() {
-        SolveTimeStatistics {
-            mean: 0.0,
-            std: 0.0,
-            p50: 0.0,
-            p99: 0.0,
-            max: 0.0,
-        }
+    let times = log.solve_times_us();
+    let solve_time = time_statistics(times.clone())?;
+    let preparations: Vec<f64> = log
+        .cycles
+        .iter()
+        .map(|c| c.preparation_time_us)
+        .filter(|t| *t > 0.0)
+        .collect();
+    let preparation_time = if preparations.is_empty() {
+        None
     } else {
-        let time_stats = ErrorStatistics::from_values(&times)?;
-        times.sort_by(f64::total_cmp);
-        SolveTimeStatistics {
-            mean: time_stats.mean,
-            std: time_stats.std,
-            p50: percentile(&times, 50.0)?,
-            p99: percentile(&times, 99.0)?,
-            max: time_stats.max,
-        }
+        Some(time_statistics(preparations)?)
     };
     let position_error = ErrorStatistics::from_values(&position_errors)?;
     let unregistered_position_error = ErrorStatistics::from_values(&unregistered_errors)?;
@@ -230,6 +226,7 @@ pub fn evaluate_run(
         angle_error: ErrorStatistics::from_values(&angle_errors)?,
         layer_height_error: statistics_or_zero(&height_errors)?,
         solve_time,
+        preparation_time,
         max_violation: limit_violations(log, limits),
         converged_fraction: log.cycles.iter().filter(|c| c.converged).count() as f64
             / times.len().max(1) as f64,
@@ -242,6 +239,28 @@ pub fn evaluate_run(
         registered_path: registered,
         position_errors,
         angle_errors,
+    })
+}
+
+/// Mean, standard deviation, percentiles and maximum of `times` (µs), all zero when empty.
+fn time_statistics(mut times: Vec<f64>) -> Result<SolveTimeStatistics, PpfcError> {
+    if times.is_empty() {
+        return Ok(SolveTimeStatistics {
+            mean: 0.0,
+            std: 0.0,
+            p50: 0.0,
+            p99: 0.0,
+            max: 0.0,
+        });
+    }
+    let stats = ErrorStatistics::from_values(&times)?;
+    times.sort_by(f64::total_cmp);
+    Ok(SolveTimeStatistics {
+        mean: stats.mean,
+        std: stats.std,
+        p50: percentile(&times, 50.0)?,
+        p99: percentile(&times, 99.0)?,
+        max: stats.max,
     })
 }
 
@@ -466,6 +485,7 @@ mod tests {
                 limited: false,
                 braking: false,
                 cycle_time_us: 20.0,
+                preparation_time_us: 0.0,
             });
             log.joint_positions.push(0.0);
             log.joint_commands.push(0.0);

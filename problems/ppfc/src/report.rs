@@ -94,8 +94,11 @@ pub struct Summary {
     pub tracking_angle_deg: RmsStdMax,
     /// Layer-height error after the first second (mm).
     pub layer_height_error_mm: RmsMax,
-    /// Solve times (µs).
+    /// Solve times (µs); with real-time iterations, the feedback phase's.
     pub solve_time_us: SolveTimeStatistics,
+    /// With real-time iterations (`[solver] name = "rti"`), the preparation phase's times, run
+    /// after each command was sent (µs); `null` otherwise.
+    pub preparation_time_us: Option<SolveTimeStatistics>,
     /// Limit violations (rad, rad/s, rad/s², rad/s³, m of penetration into the skin; 0 within
     /// limits).
     pub max_violation: LimitViolations,
@@ -189,6 +192,7 @@ impl Summary {
                 max: metrics.layer_height_error.max * 1e3,
             },
             solve_time_us: metrics.solve_time,
+            preparation_time_us: metrics.preparation_time,
             max_violation: LimitViolations {
                 joint_position: excess(metrics.max_violation.joint_position),
                 joint_velocity: excess(metrics.max_violation.joint_velocity),
@@ -381,6 +385,14 @@ pub fn table_two(summary: &Summary) -> String {
         ("solve time p99 (µs)", summary.solve_time_us.p99, None),
         ("solve time max (µs)", summary.solve_time_us.max, None),
     ];
+    let preparation = summary.preparation_time_us.map(|p| {
+        [
+            ("  preparation mean (µs, RTI)", p.mean, None),
+            ("  preparation p99 (µs, RTI)", p.p99, None),
+            ("  preparation max (µs, RTI)", p.max, None),
+        ]
+    });
+    let rows = rows.into_iter().chain(preparation.into_iter().flatten());
     for (name, ours, theirs) in rows {
         let theirs = theirs.map_or_else(|| "—".to_owned(), |v| format!("{v:.3}"));
         let _ = writeln!(out, "  {name:<36} {ours:>14.3} {theirs:>14}");
@@ -394,6 +406,12 @@ pub fn table_two(summary: &Summary) -> String {
         summary.cycles,
         summary.fallbacks
     );
+    if summary.preparation_time_us.is_some() {
+        let _ = writeln!(
+            out,
+            "  real-time iterations: one Gauss-Newton iteration per cycle (\"converged\" when its step is within the tolerance); solve time is the feedback phase"
+        );
+    }
     let _ = writeln!(
         out,
         "  solves converged: {} %, cut short by the time limit: {} ({})",
@@ -452,7 +470,7 @@ fn percent_floor(fraction: f64) -> String {
 /// The per-cycle log as CSV (SI units; a header names every column).
 pub fn log_csv(log: &ClosedLoopLog) -> String {
     let mut out = String::from(
-        "time_s,x_m,y_m,z_m,nx,ny,nz,true_x_m,true_y_m,true_z_m,true_layer_height_m,measured_layer_height_m,segment,arc_length_m,solve_time_us,outer_iterations,iterations,converged,fallback,normal_speed_m_s,limited,braking,cycle_time_us,lateral_distance_m,penetration_m,implausible",
+        "time_s,x_m,y_m,z_m,nx,ny,nz,true_x_m,true_y_m,true_z_m,true_layer_height_m,measured_layer_height_m,segment,arc_length_m,solve_time_us,outer_iterations,iterations,converged,fallback,normal_speed_m_s,limited,braking,cycle_time_us,lateral_distance_m,penetration_m,implausible,preparation_time_us",
     );
     for j in 0..log.dof {
         let _ = write!(out, ",q{j}_rad");
@@ -465,7 +483,7 @@ pub fn log_csv(log: &ClosedLoopLog) -> String {
     for (c, r) in log.cycles.iter().enumerate() {
         let _ = write!(
             out,
-            "{:.4},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{},{:.9e},{:.2},{},{},{},{},{:.6e},{},{},{:.2},{:.9e},{:.9e},{}",
+            "{:.4},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{},{:.9e},{:.2},{},{},{},{},{:.6e},{},{},{:.2},{:.9e},{:.9e},{},{:.2}",
             r.time,
             r.tool_position.x,
             r.tool_position.y,
@@ -491,7 +509,8 @@ pub fn log_csv(log: &ClosedLoopLog) -> String {
             r.cycle_time_us,
             r.lateral_distance,
             r.penetration,
-            r.implausible
+            r.implausible,
+            r.preparation_time_us
         );
         for v in &log.joint_positions[c * log.dof..(c + 1) * log.dof] {
             let _ = write!(out, ",{v:.9e}");

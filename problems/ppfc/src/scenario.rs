@@ -273,6 +273,7 @@ impl ScenarioConfig {
             // The simulated joints answer a command after the latency, through the lag.
             response_delay: self.plant.time_constant + self.plant.latency,
             measurement: self.measurement,
+            real_time_iteration: self.solver_kind()?.is_real_time(),
             ..ControllerSettings::default()
         })
     }

@@ -2,7 +2,7 @@
 
 use std::time::Instant;
 
-use mpc_core::{DiscreteModes, ModeLoop, ModeLoopSettings, SolverSettings};
+use mpc_core::{DiscreteModes, ModeLoop, ModeLoopSettings, Solver, SolverSettings};
 use mpc_solvers::{FiniteDifference, FiniteDifferenceScheme};
 
 use crate::bench::{BenchError, BenchSolver, GradientKind, HorizonCase, StateRecording};
@@ -24,6 +24,9 @@ pub struct SolveOutcome {
     pub cost: f64,
     /// Largest constraint violation at the returned µ.
     pub violation: f64,
+    /// With real-time iterations, the preparation phase's wall time (µs); `time_us` is then the
+    /// feedback phase's.
+    pub preparation_us: Option<f64>,
 }
 
 /// Solves every state of `case` with `solver` on `gradient` gradients through
@@ -100,27 +103,46 @@ impl Runner<'_> {
         for i in (0..self.case.len()).take(1).chain(0..self.case.len()) {
             self.case.set_state(self.recording, ppfc(&mut problem), i)?;
             mu.copy_from_slice(self.case.warm_start(i));
-            let start = Instant::now();
-            let report = mode_loop.run(
-                &mut problem,
-                &mut workspace,
-                &mut solver,
-                &mut mu,
-                self.settings,
-                self.loop_settings,
-            )?;
-            let time_us = start.elapsed().as_secs_f64() * 1e6;
-            outcomes.push((
-                mu.clone(),
+            let outcome = if self.solver == BenchSolver::Rti {
+                // The modes of the warm start's prediction, then the two phases at this state.
+                let mut modes = vec![0; problem.mode_count()];
+                problem.modes_for(&mut workspace, &mu, &mut modes);
+                problem.set_modes(&modes)?;
+                let start = Instant::now();
+                solver.prepare(&problem, &mut workspace, &mu)?;
+                let preparation_us = start.elapsed().as_secs_f64() * 1e6;
+                let start = Instant::now();
+                let report = solver.solve(&problem, &mut workspace, &mut mu, self.settings)?;
                 SolveOutcome {
-                    time_us,
+                    time_us: start.elapsed().as_secs_f64() * 1e6,
+                    iterations: report.iterations,
+                    passes: 1,
+                    converged: report.status.is_converged(),
+                    cost: f64::NAN,
+                    violation: f64::NAN,
+                    preparation_us: Some(preparation_us),
+                }
+            } else {
+                let start = Instant::now();
+                let report = mode_loop.run(
+                    &mut problem,
+                    &mut workspace,
+                    &mut solver,
+                    &mut mu,
+                    self.settings,
+                    self.loop_settings,
+                )?;
+                SolveOutcome {
+                    time_us: start.elapsed().as_secs_f64() * 1e6,
                     iterations: report.total_iterations,
                     passes: report.outer_iterations,
                     converged: report.solve.status.is_converged(),
                     cost: f64::NAN,
                     violation: f64::NAN,
-                },
-            ));
+                    preparation_us: None,
+                }
+            };
+            outcomes.push((mu.clone(), outcome));
         }
         if !outcomes.is_empty() {
             outcomes.remove(0);

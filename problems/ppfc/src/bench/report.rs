@@ -18,8 +18,13 @@ pub struct BenchRecord {
     pub gradient: GradientKind,
     /// Number of timed solves (one per state).
     pub solves: usize,
-    /// Wall time of one OCP solve, Algorithm 2 loop included (µs).
+    /// Wall time of one OCP solve, Algorithm 2 loop included (µs); for real-time iterations
+    /// (`rti`), the feedback phase's.
     pub solve_time_us: TimeSummary,
+    /// For real-time iterations (`rti`), the preparation phase's wall time (µs); absent from the
+    /// JSON for the other solvers.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preparation_time_us: Option<TimeSummary>,
     /// Solver iterations per solve, summed over the loop's inner solves, averaged over the states.
     pub iterations_mean: f64,
     /// Mean relative gap of the cost (shifted by k_a·h_p, k_a·(h_p − 1 + w_N) with a terminal
@@ -45,7 +50,8 @@ pub struct BenchRecord {
 /// Its JSON is
 /// `{"machine": str, "eval_time_us": {"<hp>": µs, …}, "records": [{"solver", "horizon",
 /// "gradient", "solves", "solve_time_us": {"mean", "p50", "p99", "max"}, "iterations_mean",
-/// "cost_gap", "max_violation"}, …]}` (a non-finite number is written as `null`); its
+/// "cost_gap", "max_violation"}, …]}`, an `rti` record also with `"preparation_time_us"` as
+/// `solve_time_us` (a non-finite number is written as `null`); its
 /// [`std::fmt::Display`] is the table [`BenchReport::table`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BenchReport {
@@ -114,6 +120,7 @@ mod tests {
                 max_violation: 0.0,
                 converged: 3,
                 passes_mean: 1.5,
+                preparation_time_us: None,
             }],
         }
     }
@@ -155,6 +162,18 @@ mod tests {
         assert_eq!(record["solve_time_us"]["p99"], 90.0);
         assert_eq!(record["iterations_mean"], 4.5);
         assert_eq!(record["cost_gap"], 1e-9);
+        // A real-time iteration record has its preparation phase too.
+        let mut report = sample();
+        report.records[0].solver = BenchSolver::Rti;
+        report.records[0].preparation_time_us = Some(report.records[0].solve_time_us);
+        let json: serde_json::Value = serde_json::from_str(&report.to_json().unwrap()).unwrap();
+        let record = &json["records"][0];
+        assert_eq!(record["solver"], "rti");
+        assert_eq!(
+            keys(&record["preparation_time_us"]),
+            ["max", "mean", "p50", "p99"]
+        );
+        assert_eq!(keys(record).len(), 9);
     }
 
     #[test]

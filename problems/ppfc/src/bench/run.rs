@@ -92,6 +92,11 @@ pub fn run_bench(
                     converged: outcomes.iter().filter(|o| o.converged).count(),
                     passes_mean: outcomes.iter().map(|o| o.passes as f64).sum::<f64>()
                         / solves as f64,
+                    preparation_time_us: {
+                        let preparations: Vec<f64> =
+                            outcomes.iter().filter_map(|o| o.preparation_us).collect();
+                        (!preparations.is_empty()).then(|| TimeSummary::of(&preparations))
+                    },
                 });
                 costs.push(outcomes.iter().map(|o| o.cost).collect());
             }

@@ -33,6 +33,10 @@ pub enum BenchSolver {
     PgSqpDense,
     /// [`mpc_solvers::ClarabelSqp`], `"clarabel-sqp"`.
     ClarabelSqp,
+    /// [`mpc_solvers::RealTimeIteration`] around PG-SQP, `"rti"`: one Gauss-Newton iteration
+    /// from the warm start on the modes of its prediction, timed as its two phases (the
+    /// preparation, then the feedback at the same state).
+    Rti,
     /// [`PanocSolver`] (OpEn's PANOC inside its augmented Lagrangian method), `"panoc"`.
     #[cfg(feature = "panoc")]
     Panoc,
@@ -45,6 +49,7 @@ impl BenchSolver {
         BenchSolver::PgSqp,
         BenchSolver::PgSqpDense,
         BenchSolver::ClarabelSqp,
+        BenchSolver::Rti,
         BenchSolver::Panoc,
     ];
 
@@ -54,6 +59,7 @@ impl BenchSolver {
         BenchSolver::PgSqp,
         BenchSolver::PgSqpDense,
         BenchSolver::ClarabelSqp,
+        BenchSolver::Rti,
     ];
 
     /// The stable name.
@@ -62,6 +68,7 @@ impl BenchSolver {
             BenchSolver::PgSqp => SolverKind::PgSqp.name(),
             BenchSolver::PgSqpDense => "pg-sqp-dense",
             BenchSolver::ClarabelSqp => SolverKind::ClarabelSqp.name(),
+            BenchSolver::Rti => SolverKind::Rti.name(),
             #[cfg(feature = "panoc")]
             BenchSolver::Panoc => PanocSolver::NAME,
         }
@@ -85,6 +92,7 @@ impl BenchSolver {
             BenchSolver::ClarabelSqp => {
                 BenchSolverInstance::Sqp(Box::new(AnySolver::new(SolverKind::ClarabelSqp)))
             }
+            BenchSolver::Rti => BenchSolverInstance::Sqp(Box::new(AnySolver::new(SolverKind::Rti))),
             #[cfg(feature = "panoc")]
             BenchSolver::Panoc => {
                 BenchSolverInstance::Panoc(Box::new(PanocSolver::for_horizon(horizon)))
@@ -154,6 +162,19 @@ impl Solver for BenchSolverInstance {
             BenchSolverInstance::Sqp(solver) => solver.solve(problem, workspace, mu, settings),
             #[cfg(feature = "panoc")]
             BenchSolverInstance::Panoc(solver) => solver.solve(problem, workspace, mu, settings),
+        }
+    }
+
+    fn prepare<P: Problem>(
+        &mut self,
+        problem: &P,
+        workspace: &mut P::Workspace,
+        mu: &[f64],
+    ) -> Result<Option<std::time::Duration>, CoreError> {
+        match self {
+            BenchSolverInstance::Sqp(solver) => solver.prepare(problem, workspace, mu),
+            #[cfg(feature = "panoc")]
+            BenchSolverInstance::Panoc(_) => Ok(None),
         }
     }
 }

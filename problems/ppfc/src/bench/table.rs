@@ -6,7 +6,9 @@ use crate::bench::BenchReport;
 
 /// One row per record: solves, converged solves, the solve time statistics (µs), the mean solve
 /// time in units of one analytic cost + gradient evaluation at that horizon (`mean/eval`), mean
-/// iterations, mean Algorithm 2 passes (inner solves), mean cost gap and largest violation.
+/// iterations, mean Algorithm 2 passes (inner solves), mean cost gap and largest violation; then
+/// for real-time iterations one line with the feedback and preparation phases' times, also in
+/// evaluations.
 pub(crate) fn format(report: &BenchReport) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "PPFC OCP solve benchmark — {}", report.machine);
@@ -61,6 +63,26 @@ pub(crate) fn format(report: &BenchReport) -> String {
             r.passes_mean,
             r.cost_gap,
             r.max_violation
+        );
+    }
+    for r in &report.records {
+        let (Some(preparation), Some(eval)) =
+            (r.preparation_time_us, report.eval_time_us.get(&r.horizon))
+        else {
+            continue;
+        };
+        let feedback = r.solve_time_us.mean;
+        let _ = writeln!(
+            out,
+            "{} h_p {} ({}): feedback mean {feedback:.1} µs ({:.1} evals, p99 {:.1} µs), preparation mean {:.1} µs (p99 {:.1}), both {:.1} evals",
+            r.solver.name(),
+            r.horizon,
+            r.gradient.name(),
+            feedback / eval,
+            r.solve_time_us.p99,
+            preparation.mean,
+            preparation.p99,
+            (feedback + preparation.mean) / eval
         );
     }
     out
