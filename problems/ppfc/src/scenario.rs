@@ -32,7 +32,9 @@ use crate::{
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SolverConfig {
-    /// Solver name: `pg-sqp` or `clarabel-sqp`. Default `pg-sqp`.
+    /// Solver name: `pg-sqp`, `clarabel-sqp`, or `rti` (real-time iterations around PG-SQP: one
+    /// Gauss-Newton iteration per cycle, its preparation run after each command is sent; no
+    /// Algorithm 2 loop). Default `pg-sqp`.
     pub name: String,
     /// Optimality tolerance of each inner solve. Default 1e-6. Valid: [1e-15, 1] (below 1e-15
     /// the residual is rounding noise).
