@@ -1,6 +1,7 @@
 //! Fuzz campaign over the last stages before the robot: `LimitStage::apply` on adversarial
 //! joint positions and requests, and `PpfcController::step` on adversarial measurement
-//! sequences, for the embedded and the URDF-loaded Panda. Every command must be finite and within
+//! sequences, for the embedded and the URDF-loaded Panda, solved to convergence and by real-time
+//! iterations (with the preparation after each command). Every command must be finite and within
 //! the velocity, acceleration and jerk limits.
 //!
 //! Seeded; the case count comes from `PPFC_FUZZ_CASES` (defaults 256 and 24 here). The campaign:
@@ -17,7 +18,9 @@ mod fuzz_support;
 #[path = "support/straight_controller.rs"]
 mod straight;
 use fuzz_support::fuzz_config;
-use straight::straight_controller;
+use mpc_solvers::{PgSqp, RealTimeIteration};
+use ppfc::ControllerSettings;
+use straight::{straight_controller, straight_controller_with};
 
 fn chains() -> [Chain; 2] {
     [
@@ -145,6 +148,38 @@ proptest! {
             previous_acceleration =
                 within_limits(&limits, &command, &previous, &previous_acceleration, dt)?;
             previous = command;
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(fuzz_config(24))]
+
+    #[test]
+    fn fuzz_controller_step_rti(
+        sequence in prop::collection::vec(measurement(), 1..12),
+        urdf in any::<bool>(),
+    ) {
+        let chain = chains()[usize::from(urdf)].clone();
+        let limits = Chain::panda().limits().clone();
+        let settings = ControllerSettings {
+            real_time_iteration: true,
+            ..ControllerSettings::default()
+        };
+        let mut c = straight_controller_with(chain, 12, 3, RealTimeIteration::new(PgSqp::new()), settings);
+        let dt = c.problem().parameters().dt;
+        let (mut previous, mut previous_acceleration) = (vec![0.0; 7], vec![0.0; 7]);
+        for (offsets, glitch, reading) in sequence {
+            let mut q: Vec<f64> = PANDA_READY.iter().zip(&offsets).map(|(a, b)| a + b).collect();
+            if let Some((joint, value)) = glitch {
+                q[joint] = value;
+            }
+            c.step(&q, reading).unwrap();
+            let command = c.command().to_vec();
+            previous_acceleration =
+                within_limits(&limits, &command, &previous, &previous_acceleration, dt)?;
+            previous = command;
+            prop_assert!(c.prepare_next().is_some());
         }
     }
 }

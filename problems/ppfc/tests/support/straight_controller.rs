@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use mpc_core::Solver;
 use mpc_kinematics::{Chain, PANDA_READY};
 use mpc_solvers::PgSqp;
 use nalgebra::{Isometry3, Vector3};
@@ -14,6 +15,23 @@ use ppfc::{
 /// `chain` with a 0.1 m tool, following `points` points 0.25 mm apart along x from the ready
 /// pose's tool tip (normals along its axis), at horizon `horizon`, solved by PG-SQP.
 pub fn straight_controller(chain: Chain, points: usize, horizon: usize) -> PpfcController<PgSqp> {
+    straight_controller_with(
+        chain,
+        points,
+        horizon,
+        PgSqp::default(),
+        ControllerSettings::default(),
+    )
+}
+
+/// [`straight_controller`] with `solver` and `settings`.
+pub fn straight_controller_with<S: Solver>(
+    chain: Chain,
+    points: usize,
+    horizon: usize,
+    solver: S,
+    settings: ControllerSettings,
+) -> PpfcController<S> {
     let chain = chain.with_tool(Isometry3::translation(0.0, 0.0, 0.1));
     let mut ws = chain.workspace();
     chain.update(&PANDA_READY, &mut ws).unwrap();
@@ -30,9 +48,9 @@ pub fn straight_controller(chain: Chain, points: usize, horizon: usize) -> PpfcC
     let problem = PpfcProblem::new(chain, Arc::new(path), parameters).unwrap();
     PpfcController::new(
         problem,
-        PgSqp::default(),
+        solver,
         Box::new(LayerHeightController::default()),
-        ControllerSettings::default(),
+        settings,
     )
     .unwrap()
 }
