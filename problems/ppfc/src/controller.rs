@@ -145,6 +145,8 @@ pub struct PpfcController<S: Solver> {
     previous_input: Vec<f64>,
     /// The joint positions of the last cycle that solved (rad), for the predicted next state.
     last_measured: Vec<f64>,
+    /// The predicted next joint positions of the preparation (rad).
+    predicted: Vec<f64>,
     /// The modes of the last preparation and whether it is waiting for its cycle.
     prepared_modes: Vec<usize>,
     prepared: bool,
@@ -205,6 +207,7 @@ impl<S: Solver> PpfcController<S> {
             ppfc_velocity: vec![0.0; n],
             previous_input: vec![0.0; n],
             last_measured: vec![0.0; n],
+            predicted: vec![0.0; n],
             prepared_modes: vec![0; horizon],
             prepared: false,
             external_velocity: vec![0.0; n],
@@ -495,14 +498,19 @@ impl<S: Solver> PpfcController<S> {
         }
         let start = Instant::now();
         let dt = self.problem.parameters().dt;
-        for (q, command) in self.last_measured.iter_mut().zip(&self.command) {
-            *q += command * dt;
+        for ((p, q), command) in self
+            .predicted
+            .iter_mut()
+            .zip(&self.last_measured)
+            .zip(&self.command)
+        {
+            *p = q + command * dt;
         }
         let k0 = self.progress.segment();
         self.prepared = self
             .problem
             .set_state(
-                &self.last_measured,
+                &self.predicted,
                 &self.ppfc_velocity,
                 &self.previous_input,
                 k0,

@@ -106,3 +106,33 @@ fn a_control_cycle_with_pg_sqp_does_not_allocate_after_the_first() {
     });
     assert_eq!(count, 0);
 }
+
+#[test]
+fn a_real_time_iteration_cycle_does_not_allocate_after_the_first() {
+    let settings = ControllerSettings {
+        real_time_iteration: true,
+        ..ControllerSettings::default()
+    };
+    let mut controller = PpfcController::new(
+        problem(),
+        mpc_solvers::RealTimeIteration::new(PgSqp::new()),
+        Box::new(LayerHeightController::default()),
+        settings,
+    )
+    .unwrap();
+    let mut q = PANDA_READY;
+    for _ in 0..2 {
+        controller.step(&q, Some(0.9e-3)).unwrap();
+        controller.prepare_next().unwrap();
+    }
+    let count = allocations_during(|| {
+        for _ in 0..20 {
+            controller.step(&q, Some(0.9e-3)).unwrap();
+            for (q, v) in q.iter_mut().zip(controller.command()) {
+                *q += v * 0.01;
+            }
+            controller.prepare_next().unwrap();
+        }
+    });
+    assert_eq!(count, 0);
+}
