@@ -128,7 +128,8 @@ impl<S: Solver> RecedingHorizon<S> {
         self.started = false;
     }
 
-    /// The applied solution of the last cycle (µ).
+    /// The applied solution of the last cycle (µ); after [`RecedingHorizon::prepare_next`], the
+    /// next cycle's shifted warm start.
     pub fn solution(&self) -> &[f64] {
         &self.solution
     }
@@ -223,7 +224,9 @@ impl<S: Solver> RecedingHorizon<S> {
 
     /// [`RecedingHorizon::prepare_next`] for a problem with discrete modes: the modes of the
     /// shifted solution's prediction are set on the problem before the preparation (the modes a
-    /// real-time iteration linearises with; [`DiscreteModes::modes`] reads them back).
+    /// real-time iteration linearises with; [`DiscreteModes::modes`] reads them back). Follow it
+    /// with [`RecedingHorizon::step`] on those modes: the mode loop of
+    /// [`RecedingHorizon::step_with_modes`] would change them under the prepared factors.
     ///
     /// # Errors
     /// As [`RecedingHorizon::prepare_next`], and the problem's mode errors.

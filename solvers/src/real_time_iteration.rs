@@ -118,8 +118,8 @@ impl<S: Solver> RealTimeIteration<S> {
         mu: &[f64],
     ) -> Result<Duration, CoreError> {
         let start = Instant::now();
-        check_solve_arguments(problem, mu, &SolverSettings::default())?;
         self.prepared = false;
+        check_solve_arguments(problem, mu, &SolverSettings::default())?;
         self.resize(mu.len());
         self.prepared_at.copy_from_slice(mu);
         self.stages.prepare(problem, true);
@@ -174,7 +174,10 @@ impl<S: Solver> RealTimeIteration<S> {
                     settings.constraint_tolerance,
                 )
             {
+                // Feasible to the relative tolerance; the bounds are met exactly, as a runner
+                // that treats them as hard expects.
                 mu.copy_from_slice(&self.trial);
+                constraints.project_onto_bounds(mu);
                 let step = norm_inf(&self.step);
                 let status = if step <= settings.tolerance {
                     SolveStatus::Converged

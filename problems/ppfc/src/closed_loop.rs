@@ -71,7 +71,8 @@ pub struct CycleRecord {
     pub limited: bool,
     /// Whether the cycle was one of a controlled stop (no OCP solved).
     pub braking: bool,
-    /// Wall time of the whole cycle: sensing, control and simulation (µs).
+    /// Wall time of the whole cycle: sensing, control, simulation and, with real-time
+    /// iterations, the preparation of the next cycle (µs).
     pub cycle_time_us: f64,
     /// Wall time of the preparation phase run after this cycle's command was sent, with
     /// real-time iterations (µs; 0 without them or in a braking cycle).

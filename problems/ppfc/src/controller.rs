@@ -150,6 +150,8 @@ pub struct PpfcController<S: Solver> {
     /// The modes of the last preparation and whether it is waiting for its cycle.
     prepared_modes: Vec<usize>,
     prepared: bool,
+    /// Whether the last cycle solved the OCP (a preparation follows only such a cycle).
+    solved_last: bool,
     external_velocity: Vec<f64>,
     scratch: Vec<f64>,
     command: Vec<f64>,
@@ -210,6 +212,7 @@ impl<S: Solver> PpfcController<S> {
             predicted: vec![0.0; n],
             prepared_modes: vec![0; horizon],
             prepared: false,
+            solved_last: false,
             external_velocity: vec![0.0; n],
             scratch: vec![0.0; n],
             command: vec![0.0; n],
@@ -335,9 +338,11 @@ impl<S: Solver> PpfcController<S> {
         .ok();
         let solve_time = start.elapsed();
         self.last_measured.copy_from_slice(q);
+        self.solved_last = true;
         let mode_loop = cycle.and_then(|c| c.mode_loop);
         let time_limited = matches!(&mode_loop, Some(r) if r.stop == ModeLoopStop::TimeLimit
-            || r.solve.status == SolveStatus::TimeLimit);
+            || r.solve.status == SolveStatus::TimeLimit)
+            || matches!(&cycle, Some(c) if c.status == SolveStatus::TimeLimit);
         let fallback = cycle.is_none_or(|c| c.fell_back);
         let n = self.command.len();
         // (b) integrate u₁, (c) remove the translation along n.
@@ -481,6 +486,7 @@ impl<S: Solver> PpfcController<S> {
         self.previous_input.fill(0.0);
         self.runner.restart();
         self.prepared = false;
+        self.solved_last = false;
     }
 
     /// The preparation phase of real-time iterations ([`ControllerSettings::real_time_iteration`];
@@ -490,10 +496,11 @@ impl<S: Solver> PpfcController<S> {
     /// (the PPFC's own velocity and input are known), shifts the solution, takes the modes K̂ of
     /// its prediction (Algorithm 1 chained along it) and lets the solver prepare its iteration
     /// (for `RealTimeIteration`, the Gauss-Newton stage model and its Riccati factors). Returns
-    /// the phase's wall time. A preparation that cannot be made (the predicted state refused)
-    /// leaves the next cycle to prepare itself. No allocation.
+    /// the phase's wall time. Nothing is prepared (`None`) after a cycle that did not solve the
+    /// OCP (a brake, a retract, a refused reading); a preparation that cannot be made (the
+    /// predicted state refused) leaves the next cycle to prepare itself. No allocation.
     pub fn prepare_next(&mut self) -> Option<Duration> {
-        if !self.settings.real_time_iteration {
+        if !(self.settings.real_time_iteration && self.solved_last) {
             return None;
         }
         let start = Instant::now();

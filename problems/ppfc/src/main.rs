@@ -75,7 +75,7 @@ struct SimulateArgs {
     /// A path CSV (x,y,z,nx,ny,nz per line, m, base frame) instead of the generated raster.
     #[arg(long)]
     path: Option<PathBuf>,
-    /// Solver name: pg-sqp or clarabel-sqp.
+    /// Solver name: pg-sqp, clarabel-sqp or rti (real-time iterations around pg-sqp).
     #[arg(long)]
     solver: Option<String>,
     /// Prediction horizon h_p (1 to 200 steps).

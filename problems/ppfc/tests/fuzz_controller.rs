@@ -174,12 +174,13 @@ proptest! {
             if let Some((joint, value)) = glitch {
                 q[joint] = value;
             }
-            c.step(&q, reading).unwrap();
+            let report = c.step(&q, reading).unwrap();
             let command = c.command().to_vec();
             previous_acceleration =
                 within_limits(&limits, &command, &previous, &previous_acceleration, dt)?;
             previous = command;
-            prop_assert!(c.prepare_next().is_some());
+            // A refused reading brakes; only a cycle that solved is followed by a preparation.
+            prop_assert_eq!(c.prepare_next().is_some(), report.implausible.is_none());
         }
     }
 }

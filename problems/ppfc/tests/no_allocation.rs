@@ -135,4 +135,9 @@ fn a_real_time_iteration_cycle_does_not_allocate_after_the_first() {
         }
     });
     assert_eq!(count, 0);
+    // The feedback went through the prepared factors, not the fallback iteration.
+    assert_eq!(
+        controller.solver().last_path(),
+        Some(mpc_solvers::FeedbackPath::Prepared)
+    );
 }

@@ -51,6 +51,8 @@ impl StateRecording {
         } = ExperimentSetup::new(config)?;
         let mut settings = config.controller_settings()?;
         settings.solver.time_limit = None;
+        // Recorded with PG-SQP to convergence, whatever the scenario's solver.
+        settings.real_time_iteration = false;
         let parameters = config.controller;
         let problem = PpfcProblem::new(chain.clone(), path.clone(), parameters)?;
         let mut controller = PpfcController::new(
