@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::closed_loop::ClosedLoopLog;
@@ -208,59 +209,51 @@ fn plot_errors(file: &Path, series: &PlotSeries) -> Result<(), PpfcError> {
             .x_desc("arc length (mm)")
             .draw()
             .map_err(plot_error)?;
-        chart
-            .draw_series(LineSeries::new(
-                series
-                    .arc_length_mm
-                    .iter()
-                    .copied()
-                    .zip(values.iter().copied()),
-                &RED,
-            ))
-            .map_err(plot_error)?
-            .label("this run")
-            .legend(swatch(RED));
-        chart
-            .draw_series(LineSeries::new(
-                [(s0, run_rms), (s1, run_rms)],
-                BLACK.stroke_width(2),
-            ))
-            .map_err(plot_error)?
-            .label(format!("RMS of this run, {run_rms:.3}{unit}"))
-            .legend(swatch(BLACK));
-        chart
-            .draw_series(LineSeries::new(
-                [(s0, paper_rms), (s1, paper_rms)],
-                GREEN.stroke_width(2),
-            ))
-            .map_err(plot_error)?
-            .label(format!(
-                "RMS of the paper (real robot), {paper_rms:.3}{unit}"
-            ))
-            .legend(swatch(GREEN));
+        let along = |v: &[f64]| {
+            let points: Vec<(f64, f64)> = series
+                .arc_length_mm
+                .iter()
+                .copied()
+                .zip(v.iter().copied())
+                .collect();
+            points
+        };
+        labelled_line(
+            &mut chart,
+            along(values),
+            RED.into(),
+            RED,
+            "this run".to_owned(),
+        )?;
+        labelled_line(
+            &mut chart,
+            vec![(s0, run_rms), (s1, run_rms)],
+            BLACK.stroke_width(2),
+            BLACK,
+            format!("RMS of this run, {run_rms:.3}{unit}"),
+        )?;
+        labelled_line(
+            &mut chart,
+            vec![(s0, paper_rms), (s1, paper_rms)],
+            GREEN.stroke_width(2),
+            GREEN,
+            format!("RMS of the paper (real robot), {paper_rms:.3}{unit}"),
+        )?;
         if let Some((lateral, floor)) = own {
-            chart
-                .draw_series(LineSeries::new(
-                    series
-                        .arc_length_mm
-                        .iter()
-                        .copied()
-                        .zip(lateral.iter().copied()),
-                    BLUE.mix(0.6),
-                ))
-                .map_err(plot_error)?
-                .label("controller's own lateral error to Π_k (unregistered)")
-                .legend(swatch(BLUE));
-            chart
-                .draw_series(LineSeries::new(
-                    [(s0, floor), (s1, floor)],
-                    MAGENTA.stroke_width(2),
-                ))
-                .map_err(plot_error)?
-                .label(format!(
-                    "metric floor (ideal tracker after ICP), RMS {floor:.3}{unit}"
-                ))
-                .legend(swatch(MAGENTA));
+            labelled_line(
+                &mut chart,
+                along(lateral),
+                BLUE.mix(0.6).into(),
+                BLUE,
+                "controller's own lateral error to Π_k (unregistered)".to_owned(),
+            )?;
+            labelled_line(
+                &mut chart,
+                vec![(s0, floor), (s1, floor)],
+                MAGENTA.stroke_width(2),
+                MAGENTA,
+                format!("metric floor (ideal tracker after ICP), RMS {floor:.3}{unit}"),
+            )?;
         }
         chart
             .configure_series_labels()
@@ -270,6 +263,22 @@ fn plot_errors(file: &Path, series: &PlotSeries) -> Result<(), PpfcError> {
             .map_err(plot_error)?;
     }
     root.present().map_err(plot_error)
+}
+
+/// Draws `points` as a line in `style` with a legend entry `label` in `color`.
+fn labelled_line(
+    chart: &mut ChartContext<'_, SVGBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    points: Vec<(f64, f64)>,
+    style: ShapeStyle,
+    color: RGBColor,
+    label: String,
+) -> Result<(), PpfcError> {
+    chart
+        .draw_series(LineSeries::new(points, style))
+        .map_err(plot_error)?
+        .label(label)
+        .legend(swatch(color));
+    Ok(())
 }
 
 /// The true layer height over time, with the set-point h_d.

@@ -99,13 +99,13 @@ impl Runner<'_> {
         let mut solver = self.solver.instance(self.case.horizon())?;
         let mut mode_loop = ModeLoop::new();
         let mut mu = vec![0.0; problem.dimension()];
+        let mut modes = vec![0; problem.mode_count()];
         let mut outcomes = Vec::with_capacity(self.case.len());
         for i in (0..self.case.len()).take(1).chain(0..self.case.len()) {
             self.case.set_state(self.recording, ppfc(&mut problem), i)?;
             mu.copy_from_slice(self.case.warm_start(i));
             let outcome = if self.solver == BenchSolver::Rti {
                 // The modes of the warm start's prediction, then the two phases at this state.
-                let mut modes = vec![0; problem.mode_count()];
                 problem.modes_for(&mut workspace, &mu, &mut modes);
                 problem.set_modes(&modes)?;
                 let start = Instant::now();
