@@ -59,6 +59,6 @@ pub use shift::Shift;
 pub use soft_row::SoftRow;
 pub use softened::{Softened, SoftenedWorkspace};
 pub use solver::{check_solve_arguments, Solver};
-pub use stage_structure::{StageLayout, StageModel, StageStructure};
+pub use stage_structure::{StageLayout, StageModel, StageStructure, StateEntry};
 pub use status::SolveStatus;
 pub use term_selection::TermSelection;

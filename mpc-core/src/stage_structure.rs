@@ -166,6 +166,15 @@ impl StageModel {
     }
 }
 
+/// One entry `x_k[i]` of the predicted state: `stage` k ∈ 1..=N, `component` i < nx.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateEntry {
+    /// The stage k ∈ 1..=N of the state x_k.
+    pub stage: usize,
+    /// The component i < nx of x_k.
+    pub component: usize,
+}
+
 /// The stage structure of a problem whose decision is the input sequence µ = [u_0; …; u_{N−1}]
 /// of linear dynamics `x_{k+1} = A x_k + B u_k + c_k` from a fixed x_0 (or, with
 /// [`StageStructure::time_varying`], dynamics linearised stage by stage, `δx_{k+1} = A_k δx_k +
@@ -195,6 +204,17 @@ pub trait StageStructure {
     /// every stage's `A_k`, `B_k` into it. Default `false`.
     fn time_varying(&self) -> bool {
         false
+    }
+
+    /// The state entry that linear row `row` of the problem's constraints bounds, if it is one:
+    /// `Some(e)` when the row's coefficients are `∂x_k[i]/∂µ` of the dynamics (a state bound
+    /// written on the inputs, as a condensed problem writes it), so that a solver that keeps the
+    /// states as variables (multiple shooting) can put the row on the one variable `x_k[i]`
+    /// instead of a dense row of inputs. Solvers check the claim against the dynamics and treat
+    /// a row that does not match as an ordinary row. Default: no row is.
+    fn state_row(&self, row: usize) -> Option<StateEntry> {
+        let _ = row;
+        None
     }
 
     /// Writes `∇f(µ)` into `gradient` and the stage model of the curvature at µ into `model`

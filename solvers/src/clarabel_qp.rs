@@ -32,6 +32,8 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use mpc_core::Constraints;
 
+use crate::multiple_shooting::{MultipleShooting, StageCurvature};
+
 /// Largest relative distance `|b − d| / (1 + |b|)` over which a step entry is moved onto a bound
 /// its QP holds active: well above an interior-point solution's distance to its active bounds
 /// (its gap tolerance), well below any step the SQP needs.
@@ -51,6 +53,15 @@ enum Side {
 struct Row {
     index: usize,
     side: Side,
+}
+
+/// The curvature of a subproblem, in the form its QP is built in.
+#[derive(Clone, Copy)]
+pub(crate) enum QpCurvature<'a> {
+    /// The condensed `B` (column-major n × n) plus `shift · I`: `P` is its dense upper triangle.
+    Condensed { matrix: &'a [f64], shift: f64 },
+    /// The stage model: the QP in multiple-shooting form ([`crate::multiple_shooting`]).
+    Stages(StageCurvature<'a>),
 }
 
 /// Outcome of one QP solve.
@@ -89,6 +100,10 @@ pub(crate) struct ClarabelQp {
     /// Column-major `rows × n` flags: whether entry `(row, col)` of the linear constraint matrix
     /// is in the pattern of `A`.
     linear_pattern: Vec<bool>,
+    /// The multiple-shooting form the pattern was built for (`None`: condensed).
+    stages: Option<Box<MultipleShooting>>,
+    /// The dynamics rows' multipliers of [`ClarabelQp::kkt_residual_at_origin`].
+    costates: Vec<f64>,
     /// Boxed: Clarabel's solver is large, and the owning solver lives inside `AnySolver`.
     solver: Option<Box<DefaultSolver<f64>>>,
     setups: usize,
@@ -109,6 +124,8 @@ impl ClarabelQp {
             row_values: Vec::new(),
             reach: Vec::new(),
             linear_pattern: Vec::new(),
+            stages: None,
+            costates: Vec::new(),
             solver: None,
             setups: 0,
         }
@@ -119,23 +136,42 @@ impl ClarabelQp {
         self.setups
     }
 
-    /// The step `d` of the last successful solve.
+    /// The step `d` of the last successful solve (the input steps, in multiple-shooting form).
     pub(crate) fn solution(&self) -> &[f64] {
-        self.solver.as_ref().map_or(&[], |s| &s.solution.x)
+        self.solver
+            .as_ref()
+            .map_or(&[], |s| &s.solution.x[..self.n.min(s.solution.x.len())])
     }
 
+    /// The multiple-shooting form of the pattern (`None`: condensed).
+    #[cfg(test)]
+    pub(crate) fn multiple_shooting(&self) -> Option<&MultipleShooting> {
+        self.stages.as_deref()
+    }
+
+    /// The multipliers of the constraint rows of the layout (without the dynamics rows).
     fn multipliers(&self) -> &[f64] {
-        self.solver.as_ref().map_or(&[], |s| &s.solution.z)
+        self.solver.as_ref().map_or(&[], |s| {
+            &s.solution.z[..self.layout.len().min(s.solution.z.len())]
+        })
     }
 
-    /// Fills `q`, `b`, the values of `P` (`B + shift · I`, upper triangle) and `A` at `mu`, and
-    /// solves, reusing the cached solver when the row layout is unchanged.
+    /// Whether the pattern was built for the form of `curvature` and still serves it.
+    fn form_fits(&self, set: &Constraints, curvature: &QpCurvature<'_>) -> bool {
+        match (curvature, &self.stages) {
+            (QpCurvature::Condensed { .. }, None) => true,
+            (QpCurvature::Stages(stages), Some(form)) => form.covers(stages, set.linear()),
+            _ => false,
+        }
+    }
+
+    /// Fills `q`, `b`, the values of `P` (the curvature, upper triangle) and `A` at `mu`, and
+    /// solves, reusing the cached solver when the row layout and the form are unchanged.
     pub(crate) fn solve(
         &mut self,
         set: &Constraints,
         mu: &[f64],
-        curvature: &[f64],
-        shift: f64,
+        curvature: QpCurvature<'_>,
         gradient: &[f64],
         settings: &DefaultSettings<f64>,
     ) -> ClarabelOutcome {
@@ -145,13 +181,23 @@ impl ClarabelQp {
         let reuse = self.solver.is_some()
             && same_size
             && self.scratch_layout == self.layout
-            && self.pattern_covers(set);
+            && self.pattern_covers(set)
+            && self.form_fits(set, &curvature);
         if !reuse {
             std::mem::swap(&mut self.layout, &mut self.scratch_layout);
             self.n = n;
+            self.stages = match curvature {
+                QpCurvature::Condensed { .. } => None,
+                QpCurvature::Stages(stages) => {
+                    Some(Box::new(MultipleShooting::new(&stages, set.linear())))
+                }
+            };
             self.build_patterns(set, same_size);
         }
-        self.fill_values(set, mu, curvature, shift, gradient);
+        if let (Some(form), QpCurvature::Stages(stages)) = (self.stages.as_mut(), &curvature) {
+            form.set_scale(stages);
+        }
+        self.fill_values(set, mu, &curvature, gradient);
         let updated = reuse
             && self.solver.as_mut().is_some_and(|solver| {
                 solver.update_P(&self.p.nzval).is_ok()
@@ -164,9 +210,11 @@ impl ClarabelQp {
             // Without equilibration an updated solver solves exactly the problem a fresh one would.
             return self.run(false);
         }
+        let dynamics_rows = self.stages.as_ref().map_or(0, |form| form.dynamics_rows());
         let cones = [
             SupportedConeT::ZeroConeT(self.equalities),
             SupportedConeT::NonnegativeConeT(self.layout.len() - self.equalities),
+            SupportedConeT::ZeroConeT(dynamics_rows),
         ];
         self.setups += 1;
         self.solver =
@@ -308,9 +356,11 @@ impl ClarabelQp {
         })
     }
 
-    /// Builds the CSC patterns of `P` (dense upper triangle) and `A` for the current layout: the
-    /// nonzero entries of the linear constraint matrix, together with the previous pattern when
-    /// `keep_pattern` (same sizes).
+    /// Builds the CSC patterns of `P` and `A` for the current layout and form. Condensed: `P` is
+    /// the dense upper triangle, `A` the nonzero entries of the linear constraint matrix (with
+    /// the previous pattern when `keep_pattern`: same sizes). Multiple shooting: `P` the stage
+    /// blocks, `A` the same rows with each checked state row on its state variable, and the
+    /// dynamics rows.
     fn build_patterns(&mut self, set: &Constraints, keep_pattern: bool) {
         let n = self.n;
         let linear_rows = set.linear_rows();
@@ -327,78 +377,133 @@ impl ClarabelQp {
                 *kept |= *value != 0.0;
             }
         }
-        let mut colptr = Vec::with_capacity(n + 1);
-        let mut rowval = Vec::with_capacity(n * (n + 1) / 2);
-        colptr.push(0);
-        for col in 0..n {
-            rowval.extend(0..=col);
-            colptr.push(rowval.len());
-        }
-        let nnz = rowval.len();
-        self.p = CscMatrix::new(n, n, colptr, rowval, vec![0.0; nnz]);
+        let form = self.stages.as_deref();
+        let (p_colptr, p_rowval) = match form {
+            Some(form) => form.hessian_pattern(),
+            None => {
+                let mut colptr = Vec::with_capacity(n + 1);
+                let mut rowval = Vec::with_capacity(n * (n + 1) / 2);
+                colptr.push(0);
+                for col in 0..n {
+                    rowval.extend(0..=col);
+                    colptr.push(rowval.len());
+                }
+                (colptr, rowval)
+            }
+        };
+        let variables = form.map_or(n, MultipleShooting::variables);
+        let nnz = p_rowval.len();
+        self.p = CscMatrix::new(variables, variables, p_colptr, p_rowval, vec![0.0; nnz]);
 
         let rows = self.layout.len();
-        let mut colptr = Vec::with_capacity(n + 1);
+        let state_row = |index: usize| {
+            form.and_then(|form| index.checked_sub(n).and_then(|row| form.state_row(row)))
+        };
+        // (variable, layout row) of every checked state row, in column order.
+        let mut on_states: Vec<(usize, usize)> = self
+            .layout
+            .iter()
+            .enumerate()
+            .filter_map(|(r, row)| Some((form?.state_variable(state_row(row.index)?), r)))
+            .collect();
+        on_states.sort_unstable();
+        let mut on_states = on_states.into_iter().peekable();
+        let mut colptr = Vec::with_capacity(variables + 1);
         let mut rowval = Vec::new();
         colptr.push(0);
-        for col in 0..n {
-            for (r, row) in self.layout.iter().enumerate() {
-                let kept = if row.index < n {
-                    row.index == col
-                } else {
-                    self.linear_pattern[col * linear_rows + row.index - n]
-                };
-                if kept {
-                    rowval.push(r);
+        for col in 0..variables {
+            if col < n {
+                for (r, row) in self.layout.iter().enumerate() {
+                    let kept = if row.index < n {
+                        row.index == col
+                    } else {
+                        state_row(row.index).is_none()
+                            && self.linear_pattern[col * linear_rows + row.index - n]
+                    };
+                    if kept {
+                        rowval.push(r);
+                    }
                 }
+            }
+            while let Some((_, r)) = on_states.next_if(|(variable, _)| *variable == col) {
+                rowval.push(r);
+            }
+            if let Some(form) = form {
+                form.dynamics_rows_of(col, rows, &mut rowval);
             }
             colptr.push(rowval.len());
         }
+        let dynamics_rows = form.map_or(0, MultipleShooting::dynamics_rows);
         let nnz = rowval.len();
-        self.a = CscMatrix::new(rows, n, colptr, rowval, vec![0.0; nnz]);
-        self.q = vec![0.0; n];
-        self.b = vec![0.0; rows];
+        self.a = CscMatrix::new(
+            rows + dynamics_rows,
+            variables,
+            colptr,
+            rowval,
+            vec![0.0; nnz],
+        );
+        self.q = vec![0.0; variables];
+        self.b = vec![0.0; rows + dynamics_rows];
+        self.costates = vec![0.0; dynamics_rows];
         self.solver = None;
     }
 
+    /// Writes the values of `P`, `q`, `A` and `b` at `mu` into the patterns.
     fn fill_values(
         &mut self,
         set: &Constraints,
         mu: &[f64],
-        curvature: &[f64],
-        shift: f64,
+        curvature: &QpCurvature<'_>,
         gradient: &[f64],
     ) {
         let n = self.n;
-        let mut k = 0;
-        for col in 0..n {
-            for row in 0..=col {
-                self.p.nzval[k] = curvature[col * n + row] + if row == col { shift } else { 0.0 };
-                k += 1;
-            }
-        }
-        self.q.copy_from_slice(gradient);
-        let linear_rows = set.linear_rows();
-        let mut k = 0;
-        for col in 0..n {
-            for row in &self.layout {
-                let sign = match row.side {
-                    Side::Upper => 1.0,
-                    Side::Lower => -1.0,
+        let form = self.stages.as_deref();
+        for col in 0..self.p.n {
+            for k in self.p.colptr[col]..self.p.colptr[col + 1] {
+                let row = self.p.rowval[k];
+                self.p.nzval[k] = match (curvature, form) {
+                    (QpCurvature::Stages(stages), Some(form)) => {
+                        form.hessian_value(stages, row, col)
+                    }
+                    (QpCurvature::Condensed { matrix, shift }, _) => {
+                        matrix[col * n + row] + if row == col { *shift } else { 0.0 }
+                    }
+                    (QpCurvature::Stages(_), None) => 0.0,
                 };
-                if row.index == col {
-                    self.a.nzval[k] = sign;
-                    k += 1;
-                } else if row.index >= n && self.linear_pattern[col * linear_rows + row.index - n] {
-                    let coefficient = set
-                        .linear()
-                        .map_or(0.0, |linear| linear.matrix().get(row.index - n, col));
-                    self.a.nzval[k] = sign * coefficient;
-                    k += 1;
-                }
             }
         }
-        debug_assert_eq!(k, self.a.nzval.len());
+        self.q[..n].copy_from_slice(gradient);
+        self.q[n..].fill(0.0);
+        let rows = self.layout.len();
+        for col in 0..self.a.n {
+            for k in self.a.colptr[col]..self.a.colptr[col + 1] {
+                let r = self.a.rowval[k];
+                self.a.nzval[k] = match self.layout.get(r) {
+                    Some(row) => {
+                        let sign = match row.side {
+                            Side::Upper => 1.0,
+                            Side::Lower => -1.0,
+                        };
+                        if row.index == col {
+                            sign
+                        } else if let Some(form) = form.filter(|_| col >= n) {
+                            sign * form.state_scale(col)
+                        } else {
+                            let coefficient = set
+                                .linear()
+                                .map_or(0.0, |linear| linear.matrix().get(row.index - n, col));
+                            sign * coefficient
+                        }
+                    }
+                    None => match (curvature, form) {
+                        (QpCurvature::Stages(stages), Some(form)) => {
+                            form.dynamics_value(stages, r - rows, col)
+                        }
+                        _ => 0.0,
+                    },
+                };
+            }
+        }
         for (b, row) in self.b.iter_mut().zip(&self.layout) {
             let (lower, upper, value) = if row.index < n {
                 (
@@ -420,6 +525,7 @@ impl ClarabelQp {
                 Side::Lower => value - lower,
             };
         }
+        self.b[rows..].fill(0.0);
     }
 
     /// Moves the entries of `step` (the last solution) onto the bounds the QP holds active: bound
@@ -468,17 +574,41 @@ impl ClarabelQp {
     }
 
     /// First-order residual at `d = 0` with the last solve's multipliers `z`:
-    /// `max(‖g + Aᵀz‖∞, max_r min(z_r, max(b_r, 0)))` over the inequality rows; `work` needs `n`
-    /// entries.
-    pub(crate) fn kkt_residual_at_origin(&self, gradient: &[f64], work: &mut [f64]) -> f64 {
+    /// `max(‖g + Cᵀz‖∞, max_r min(z_r, max(b_r, 0)))` over the inequality rows, `C` the rows on
+    /// the inputs (condensed); `work` needs `n` entries. In multiple-shooting form the rows on
+    /// states are condensed through the costates `λ` of `E_xᵀλ = −A_xᵀz` (`E_x` the dynamics
+    /// rows' state columns: unit block lower bidiagonal, solved backwards over the stages), and
+    /// `Cᵀz = A_uᵀz + E_uᵀλ`. No allocation.
+    pub(crate) fn kkt_residual_at_origin(&mut self, gradient: &[f64], work: &mut [f64]) -> f64 {
+        let Some(solver) = self.solver.as_ref() else {
+            return f64::INFINITY;
+        };
+        let z = &solver.solution.z;
+        let (n, rows) = (self.n, self.layout.len());
+        let a = &self.a;
+        let costates = &mut self.costates;
+        for col in (n..a.n).rev() {
+            let own = rows + col - n;
+            let mut sum = 0.0;
+            for k in a.colptr[col]..a.colptr[col + 1] {
+                let r = a.rowval[k];
+                if r < rows {
+                    sum += a.nzval[k] * z[r];
+                } else if r != own {
+                    sum += a.nzval[k] * costates[r - rows];
+                }
+            }
+            costates[own - rows] = -sum;
+        }
         work.copy_from_slice(gradient);
-        let z = self.multipliers();
         for (col, w) in work.iter_mut().enumerate() {
-            for k in self.a.colptr[col]..self.a.colptr[col + 1] {
-                *w += self.a.nzval[k] * z[self.a.rowval[k]];
+            for k in a.colptr[col]..a.colptr[col + 1] {
+                let r = a.rowval[k];
+                let multiplier = if r < rows { z[r] } else { costates[r - rows] };
+                *w += a.nzval[k] * multiplier;
             }
         }
-        let complementarity = z
+        let complementarity = z[..rows]
             .iter()
             .zip(&self.b)
             .skip(self.equalities)
@@ -511,6 +641,10 @@ mod tests {
     use super::*;
     use crate::test_problems::{simplex_equality, INF};
 
+    fn condensed(matrix: &[f64]) -> QpCurvature<'_> {
+        QpCurvature::Condensed { matrix, shift: 0.0 }
+    }
+
     fn solve_fresh(
         set: &Constraints,
         mu: &[f64],
@@ -519,7 +653,7 @@ mod tests {
     ) -> (Vec<f64>, ClarabelOutcome) {
         let mut qp = ClarabelQp::new();
         let settings = subproblem_settings(1e-10, 100);
-        let outcome = qp.solve(set, mu, curvature, 0.0, gradient, &settings);
+        let outcome = qp.solve(set, mu, condensed(curvature), gradient, &settings);
         (qp.solution().to_vec(), outcome)
     }
 
@@ -541,14 +675,13 @@ mod tests {
         let first = qp.solve(
             &set,
             &[0.2, 0.3],
-            &[2.0, 0.5, 0.5, 1.0],
-            0.0,
+            condensed(&[2.0, 0.5, 0.5, 1.0]),
             &[1.0, -1.0],
             &settings,
         );
         assert_eq!(first, ClarabelOutcome::Solved);
         let (mu, curvature, gradient) = ([0.6, 0.1], [3.0, -1.0, -1.0, 4.0], [-2.0, 0.5]);
-        let second = qp.solve(&set, &mu, &curvature, 0.0, &gradient, &settings);
+        let second = qp.solve(&set, &mu, condensed(&curvature), &gradient, &settings);
         assert_eq!(second, ClarabelOutcome::Solved);
         assert_eq!(qp.setups(), 1);
         let (fresh, outcome) = solve_fresh(&set, &mu, &curvature, &gradient);
@@ -588,14 +721,26 @@ mod tests {
         let mut qp = ClarabelQp::new();
         let sparse = rows(0.0);
         assert_eq!(
-            qp.solve(&sparse, &[0.0; 2], &curvature, 0.0, &gradient, &settings),
+            qp.solve(
+                &sparse,
+                &[0.0; 2],
+                condensed(&curvature),
+                &gradient,
+                &settings
+            ),
             ClarabelOutcome::Solved
         );
         // 4 bound rows, 1 + 2 entries of the linear rows (zeros left out).
         assert_eq!(qp.a.nzval.len(), 4 + 3);
         // A new nonzero rebuilds with the grown pattern, and the result matches a fresh solve.
         let dense = rows(0.5);
-        let outcome = qp.solve(&dense, &[0.0; 2], &curvature, 0.0, &gradient, &settings);
+        let outcome = qp.solve(
+            &dense,
+            &[0.0; 2],
+            condensed(&curvature),
+            &gradient,
+            &settings,
+        );
         assert_eq!(outcome, ClarabelOutcome::Solved);
         assert_eq!((qp.setups(), qp.a.nzval.len()), (2, 4 + 5));
         let (fresh, _) = solve_fresh(&dense, &[0.0; 2], &curvature, &gradient);
@@ -603,7 +748,13 @@ mod tests {
             assert!((a - b).abs() < 1e-8);
         }
         // Back to the zero entry: the grown pattern is kept (an explicit zero), no rebuild.
-        let outcome = qp.solve(&sparse, &[0.0; 2], &curvature, 0.0, &gradient, &settings);
+        let outcome = qp.solve(
+            &sparse,
+            &[0.0; 2],
+            condensed(&curvature),
+            &gradient,
+            &settings,
+        );
         assert_eq!(outcome, ClarabelOutcome::Solved);
         assert_eq!(qp.setups(), 2);
     }
@@ -629,7 +780,7 @@ mod tests {
         let (curvature, gradient) = ([2.0, 0.0, 0.0, 2.0], [-2.0, -2.0]);
         let mut qp = ClarabelQp::new();
         let far = set(0.5);
-        let outcome = qp.solve(&far, &[0.0; 2], &curvature, 0.0, &gradient, &settings);
+        let outcome = qp.solve(&far, &[0.0; 2], condensed(&curvature), &gradient, &settings);
         assert_eq!(outcome, ClarabelOutcome::Solved);
         assert_eq!(qp.layout.len(), 4 + 1);
         for d in qp.solution() {
@@ -641,7 +792,13 @@ mod tests {
         // Within reach, the side is a row again (a new layout, so a new solver), and it binds.
         let near = set(1.0 - 0.5e-4);
         let gradient = [-20.0, 2.0];
-        let outcome = qp.solve(&near, &[0.0; 2], &curvature, 0.0, &gradient, &settings);
+        let outcome = qp.solve(
+            &near,
+            &[0.0; 2],
+            condensed(&curvature),
+            &gradient,
+            &settings,
+        );
         assert_eq!(outcome, ClarabelOutcome::Solved);
         assert_eq!((qp.layout.len(), qp.setups()), (4 + 2, 2));
         let (fresh, _) = solve_fresh(&near, &[0.0; 2], &curvature, &gradient);
@@ -662,8 +819,7 @@ mod tests {
             let outcome = qp.solve(
                 &set,
                 &[0.0; 2],
-                &[2.0, 0.0, 0.0, 2.0],
-                0.0,
+                condensed(&[2.0, 0.0, 0.0, 2.0]),
                 &gradient,
                 &settings,
             );

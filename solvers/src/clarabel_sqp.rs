@@ -5,16 +5,18 @@ use std::time::Instant;
 use clarabel::solver::DefaultSettings;
 use mpc_core::{
     check_solve_arguments, interval_violation, Constraints, CoreError, Problem, SolveReport,
-    SolveStatus, Solver, SolverSettings,
+    SolveStatus, Solver, SolverSettings, StateEntry,
 };
 
-use crate::clarabel_qp::{subproblem_settings, ClarabelOutcome, ClarabelQp};
+use crate::clarabel_qp::{subproblem_settings, ClarabelOutcome, ClarabelQp, QpCurvature};
 use crate::curvature_model::CurvatureModel;
 use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
 use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
 use crate::linearized_constraints::worst_row;
 use crate::merit_sqp::{MeritRules, MeritSqp};
+use crate::multiple_shooting::{StageCurvature, StageDynamics};
 use crate::multiplier_estimate::{MultiplierEstimate, Multipliers, DEFAULT_ACTIVITY_TOLERANCE};
+use crate::stage_step::{step_is_feasible, StageStep};
 use crate::subproblem::ClarabelSubproblem;
 use crate::vectors::{all_finite, dot, norm_inf};
 use crate::{ClarabelSqpSettings, CurvatureSource};
@@ -33,6 +35,18 @@ use crate::{ClarabelSqpSettings, CurvatureSource};
 /// them by its tolerance, and a bound violation never lowers the merit). The warm start is used as given; iterates may
 /// violate the linear constraints (and, from an infeasible warm start, the bounds) until a full
 /// step is taken.
+///
+/// A QP whose unconstrained minimiser `−(B + δI)⁻¹g` satisfies every constraint is not passed to
+/// Clarabel: that minimiser is its solution, with zero multipliers
+/// ([`ClarabelSqpSettings::unconstrained_steps`]; a Riccati solve of the stage model, or the
+/// Cholesky factors of the condensed `B`); after the first minimiser that violates a constraint,
+/// Clarabel solves every remaining QP of the solve ([`ClarabelSqp::interior_point_solves`]
+/// counts them). For a problem with a [`mpc_core::StageStructure`] the QPs are written in
+/// multiple-shooting form from [`crate::QpForm::MULTIPLE_SHOOTING_MIN_STAGES`] stages
+/// ([`ClarabelSqpSettings::qp_form`]): the states as variables, the dynamics as equality rows,
+/// the stage model as the curvature, each linear row that bounds one state entry
+/// ([`mpc_core::StageStructure::state_row`]) on that variable, so that Clarabel's KKT matrix is
+/// banded instead of holding the dense condensed `B`.
 ///
 /// Sides of linear rows that no step within the bounds can reach are left out of the QP (they are
 /// redundant). The Clarabel solver and its CSC sparsity pattern are built once per row layout
@@ -100,6 +114,15 @@ pub struct ClarabelSqp {
     /// Boxed so that the variants of `AnySolver` have similar sizes.
     projection: Box<DualActiveSetQp>,
     curvature: CurvatureModel,
+    /// The stage model of the multiple-shooting form ([`crate::QpForm`]) and its Riccati
+    /// factors for unconstrained steps.
+    stage: StageStep,
+    /// Whether this solve still tries the unconstrained minimiser before Clarabel.
+    unconstrained_active: bool,
+    /// Clarabel solves of the last solve.
+    interior_point_solves: usize,
+    /// The state entry each linear row claims to bound ([`mpc_core::StageStructure::state_row`]).
+    state_rows: Vec<Option<StateEntry>>,
     gradient: Vec<f64>,
     previous_gradient: Vec<f64>,
     step: Vec<f64>,
@@ -140,6 +163,10 @@ impl ClarabelSqp {
             qp: ClarabelQp::new(),
             projection: Box::new(DualActiveSetQp::new()),
             curvature: CurvatureModel::new(),
+            stage: StageStep::new(),
+            unconstrained_active: false,
+            interior_point_solves: 0,
+            state_rows: Vec::new(),
             gradient: Vec::new(),
             previous_gradient: Vec::new(),
             step: Vec::new(),
@@ -228,6 +255,56 @@ impl ClarabelSqp {
         self.qp.setups()
     }
 
+    /// How many QP subproblems of the last solve Clarabel solved (the others were unconstrained
+    /// steps, [`ClarabelSqpSettings::unconstrained_steps`]). Problems with nonlinear
+    /// constraints: 0 (their subproblems are counted by the merit SQP).
+    pub fn interior_point_solves(&self) -> usize {
+        self.interior_point_solves
+    }
+
+    /// Writes the subproblem's unconstrained minimiser `d = −(B + δI)⁻¹ g` into `step` and returns
+    /// `true` when it satisfies every constraint to `projection_feasibility_tolerance` (relative):
+    /// it is then the QP's solution, with zero multipliers. The minimiser is a Riccati solve of
+    /// the stage model in multiple-shooting form, else a solve with the condensed `B`'s Cholesky
+    /// factors (not when they are of the reduced Hessian). After the first minimiser that
+    /// violates a constraint the constraints are active and Clarabel takes every remaining QP of
+    /// the solve.
+    fn unconstrained_step<P: Problem>(
+        &mut self,
+        problem: &P,
+        set: &Constraints,
+        mu: &[f64],
+    ) -> bool {
+        if !self.unconstrained_active {
+            return false;
+        }
+        let found = if self.stage.was_prepared() {
+            self.stage.unconstrained_step(
+                problem,
+                &self.settings.curvature,
+                &self.gradient,
+                &mut self.step,
+            )
+        } else if !self.curvature.is_reduced() {
+            self.step.copy_from_slice(&self.gradient);
+            self.curvature.cholesky().solve_in_place(&mut self.step);
+            self.step.iter_mut().for_each(|d| *d = -*d);
+            all_finite(&self.step)
+        } else {
+            false
+        };
+        let feasible = found
+            && step_is_feasible(
+                set,
+                mu,
+                &self.step,
+                &mut self.trial,
+                self.settings.projection_feasibility_tolerance,
+            );
+        self.unconstrained_active = feasible;
+        feasible
+    }
+
     fn resize(&mut self, n: usize, rows: usize) {
         for buffer in [
             &mut self.gradient,
@@ -272,6 +349,23 @@ impl ClarabelSqp {
             .solve(QpHessian::Identity, &self.gradient)
             .ok()?;
         Some(norm_inf(self.projection.solution()))
+    }
+}
+
+/// `f(µ)` (returned) and `∇f(µ)` into `gradient`, with the stage model when `stage` was prepared
+/// (the multiple-shooting form), else with the curvature model's `B`.
+fn evaluate<P: Problem>(
+    curvature: &mut CurvatureModel,
+    stage: &mut StageStep,
+    problem: &P,
+    workspace: &mut P::Workspace,
+    mu: &[f64],
+    gradient: &mut [f64],
+) -> f64 {
+    if stage.was_prepared() {
+        stage.evaluate(problem, workspace, mu, gradient)
+    } else {
+        curvature.evaluate(problem, workspace, mu, gradient)
     }
 }
 
@@ -338,12 +432,34 @@ impl Solver for ClarabelSqp {
         self.warm_start.copy_from_slice(mu);
         self.curvature
             .prepare(problem, self.settings.curvature.choice);
-        self.source = Some(self.curvature.source());
+        let multiple_shooting = self
+            .settings
+            .qp_form
+            .uses_multiple_shooting(problem, self.settings.curvature.choice);
+        self.stage.prepare(problem, multiple_shooting);
+        self.unconstrained_active = self.settings.unconstrained_steps;
+        self.interior_point_solves = 0;
+        self.state_rows.clear();
+        if let Some(stages) = problem
+            .stage_structure()
+            .filter(|_| self.stage.was_prepared())
+        {
+            self.state_rows
+                .extend((0..set.linear_rows()).map(|row| stages.state_row(row)));
+            self.source = Some(CurvatureSource::StageModel);
+        } else {
+            self.source = Some(self.curvature.source());
+        }
         let mut report = SolveReport::new(SolveStatus::Converged);
 
-        let mut cost = self
-            .curvature
-            .evaluate(problem, workspace, mu, &mut self.gradient);
+        let mut cost = evaluate(
+            &mut self.curvature,
+            &mut self.stage,
+            problem,
+            workspace,
+            mu,
+            &mut self.gradient,
+        );
         report.gradient_evaluations += 1;
         report.cost = cost;
         if !(cost.is_finite() && all_finite(&self.gradient)) {
@@ -372,39 +488,63 @@ impl Solver for ClarabelSqp {
                     break Exit::Status(SolveStatus::Converged);
                 }
             }
-            if !self
-                .curvature
-                .factor(&self.settings.curvature, set, mu, &self.gradient)
+            if !self.stage.was_prepared()
+                && !self
+                    .curvature
+                    .factor(&self.settings.curvature, set, mu, &self.gradient)
             {
                 break Exit::Status(SolveStatus::NumericalFailure);
             }
             if let Some(limit) = settings.time_limit {
                 qp_settings.time_limit = limit.saturating_sub(start.elapsed()).as_secs_f64();
             }
-            match self.qp.solve(
-                set,
-                mu,
-                self.curvature.factored_matrix(),
-                self.curvature.shift(),
-                &self.gradient,
-                &qp_settings,
-            ) {
-                ClarabelOutcome::Solved => {}
-                ClarabelOutcome::Infeasible if report.iterations == 0 && !polished => {
-                    break Exit::InfeasibleStart;
+            if self.unconstrained_step(problem, set, mu) {
+                // The QP's solution, with zero multipliers: the penalty stays.
+                report.optimality = norm_inf(&self.gradient);
+            } else {
+                let curvature = match (self.stage.model(), problem.stage_structure()) {
+                    (Some(model), Some(stages)) if self.stage.was_prepared() => {
+                        QpCurvature::Stages(StageCurvature {
+                            model,
+                            dynamics: if stages.time_varying() {
+                                StageDynamics::FromModel
+                            } else {
+                                StageDynamics::Constant(
+                                    stages.state_transition(),
+                                    stages.input_matrix(),
+                                )
+                            },
+                            state_rows: &self.state_rows,
+                            shift: self.stage.shift(&self.settings.curvature),
+                        })
+                    }
+                    _ => QpCurvature::Condensed {
+                        matrix: self.curvature.factored_matrix(),
+                        shift: self.curvature.shift(),
+                    },
+                };
+                self.interior_point_solves += 1;
+                match self
+                    .qp
+                    .solve(set, mu, curvature, &self.gradient, &qp_settings)
+                {
+                    ClarabelOutcome::Solved => {}
+                    ClarabelOutcome::Infeasible if report.iterations == 0 && !polished => {
+                        break Exit::InfeasibleStart;
+                    }
+                    ClarabelOutcome::TimeLimit => break Exit::Status(SolveStatus::TimeLimit),
+                    ClarabelOutcome::Infeasible | ClarabelOutcome::Failed => {
+                        break Exit::Status(SolveStatus::NumericalFailure);
+                    }
                 }
-                ClarabelOutcome::TimeLimit => break Exit::Status(SolveStatus::TimeLimit),
-                ClarabelOutcome::Infeasible | ClarabelOutcome::Failed => {
-                    break Exit::Status(SolveStatus::NumericalFailure);
-                }
+                self.step.copy_from_slice(self.qp.solution());
+                self.qp.snap_to_active_bounds(&mut self.step);
+                report.optimality = self
+                    .qp
+                    .kkt_residual_at_origin(&self.gradient, &mut self.work);
+                penalty = penalty.max(self.settings.penalty_factor * self.qp.multiplier_norm());
             }
-            self.step.copy_from_slice(self.qp.solution());
-            self.qp.snap_to_active_bounds(&mut self.step);
-            let optimality = self
-                .qp
-                .kkt_residual_at_origin(&self.gradient, &mut self.work);
-            report.optimality = optimality;
-            if optimality <= tolerance {
+            if report.optimality <= tolerance {
                 if set.max_violation(mu) <= settings.constraint_tolerance {
                     break Exit::Status(SolveStatus::Converged);
                 }
@@ -412,7 +552,9 @@ impl Solver for ClarabelSqp {
                     polished = true;
                     self.trial.copy_from_slice(mu);
                     if self.projection.project(set, &mut self.trial).is_ok() {
-                        let new_cost = self.curvature.evaluate(
+                        let new_cost = evaluate(
+                            &mut self.curvature,
+                            &mut self.stage,
                             problem,
                             workspace,
                             &self.trial,
@@ -441,7 +583,6 @@ impl Solver for ClarabelSqp {
                 break Exit::Status(SolveStatus::TimeLimit);
             }
 
-            penalty = penalty.max(self.settings.penalty_factor * self.qp.multiplier_norm());
             let violation = l1_violation(set, mu, &mut self.row_values);
             let slope = dot(&self.gradient, &self.step) - penalty * violation;
             let merit = cost + penalty * violation;
@@ -471,9 +612,14 @@ impl Solver for ClarabelSqp {
             }
 
             self.previous_gradient.copy_from_slice(&self.gradient);
-            let new_cost =
-                self.curvature
-                    .evaluate(problem, workspace, &self.trial, &mut self.gradient);
+            let new_cost = evaluate(
+                &mut self.curvature,
+                &mut self.stage,
+                problem,
+                workspace,
+                &self.trial,
+                &mut self.gradient,
+            );
             report.gradient_evaluations += 1;
             if !(new_cost.is_finite() && all_finite(&self.gradient)) {
                 self.gradient.copy_from_slice(&self.previous_gradient);
@@ -668,7 +814,8 @@ mod tests {
                     constraints: cube(2, -INF, hi),
                     offer,
                 };
-                let mut solver = ClarabelSqp::new();
+                let every_qp = ClarabelSqpSettings::default().with_unconstrained_steps(false);
+                let mut solver = ClarabelSqp::with_settings(every_qp).unwrap();
                 let settings = SolverSettings::default().with_tolerance(1e-10);
                 for _ in 0..2 {
                     let mut mu = [-1.2, 1.0];
@@ -679,8 +826,20 @@ mod tests {
                         "{offer:?} {hi}: {report:?}"
                     );
                     assert_close(&mu, &expected, 1e-6);
+                    assert!(solver.interior_point_solves() > 0);
                 }
                 assert_eq!(solver.qp_setups(), 1);
+                // With unconstrained steps, Clarabel runs only once a minimiser leaves the set.
+                let mut solver = ClarabelSqp::new();
+                let mut mu = [-1.2, 1.0];
+                let report = solver.solve(&problem, &mut (), &mut mu, &settings).unwrap();
+                assert!(report.status.is_converged(), "{offer:?} {hi}: {report:?}");
+                assert_close(&mu, &expected, 1e-6);
+                assert_eq!(
+                    solver.interior_point_solves() == 0,
+                    hi == INF,
+                    "{offer:?} {hi}"
+                );
             }
         }
     }

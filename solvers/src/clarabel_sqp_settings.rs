@@ -3,7 +3,7 @@
 use mpc_core::{positive, CoreError};
 use serde::{Deserialize, Serialize};
 
-use crate::{CurvatureSettings, LineSearchSettings};
+use crate::{CurvatureSettings, LineSearchSettings, QpForm};
 
 /// Settings of [`crate::ClarabelSqp`] beyond the common [`mpc_core::SolverSettings`].
 ///
@@ -36,6 +36,21 @@ pub struct ClarabelSqpSettings {
     /// Relative feasibility tolerance of that projection (see
     /// [`crate::PgSqpSettings::qp_feasibility_tolerance`]). Default `1e-12`.
     pub projection_feasibility_tolerance: f64,
+    /// The form of the QP subproblems. Default [`QpForm::Automatic`].
+    #[serde(default)]
+    pub qp_form: QpForm,
+    /// Whether a QP subproblem whose unconstrained minimiser satisfies every constraint takes
+    /// that minimiser without calling Clarabel (it is the QP's solution, with zero multipliers;
+    /// a Riccati solve of the stage model or a solve with the condensed curvature's Cholesky
+    /// factors), until the first one that does not in a solve. Off: Clarabel solves every QP.
+    /// Default `true`.
+    #[serde(default = "enabled")]
+    pub unconstrained_steps: bool,
+}
+
+/// The serde default of [`ClarabelSqpSettings::unconstrained_steps`].
+fn enabled() -> bool {
+    true
 }
 
 impl Default for ClarabelSqpSettings {
@@ -48,6 +63,8 @@ impl Default for ClarabelSqpSettings {
             max_qp_iterations: 100,
             max_projection_iterations: 1000,
             projection_feasibility_tolerance: 1e-12,
+            qp_form: QpForm::Automatic,
+            unconstrained_steps: true,
         }
     }
 }
@@ -92,6 +109,18 @@ impl ClarabelSqpSettings {
     /// Sets [`ClarabelSqpSettings::projection_feasibility_tolerance`].
     pub fn with_projection_feasibility_tolerance(mut self, tolerance: f64) -> Self {
         self.projection_feasibility_tolerance = tolerance;
+        self
+    }
+
+    /// Sets [`ClarabelSqpSettings::qp_form`].
+    pub fn with_qp_form(mut self, qp_form: QpForm) -> Self {
+        self.qp_form = qp_form;
+        self
+    }
+
+    /// Sets [`ClarabelSqpSettings::unconstrained_steps`].
+    pub fn with_unconstrained_steps(mut self, unconstrained_steps: bool) -> Self {
+        self.unconstrained_steps = unconstrained_steps;
         self
     }
 

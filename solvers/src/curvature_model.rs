@@ -29,6 +29,10 @@ pub enum CurvatureSource {
     /// Damped BFGS (Powell damping) from `max(1, ‖∇f(µ₀)‖∞) · I`, rescaled by `yᵀy / sᵀy`
     /// before the first update and restarted at every solve.
     Bfgs,
+    /// [`mpc_core::StageStructure::cost_gradient_stage_model`]: the positive semidefinite stage
+    /// model (e.g. Gauss-Newton) plus a tiny `δI`, in stage form: the curvature of
+    /// [`crate::ClarabelSqp`]'s multiple-shooting subproblems ([`crate::QpForm`]).
+    StageModel,
 }
 
 impl CurvatureSource {
@@ -57,6 +61,7 @@ impl fmt::Display for CurvatureSource {
             Self::SemidefiniteCurvature => "semidefinite curvature",
             Self::GaussNewton => "Gauss-Newton",
             Self::Bfgs => "damped BFGS",
+            Self::StageModel => "stage model",
         })
     }
 }
@@ -321,6 +326,11 @@ impl CurvatureModel {
         self.active_set.resize(self.n, rows);
     }
 
+    /// Whether the last successful factorisation is of the reduced Hessian (not of `B`).
+    pub(crate) fn is_reduced(&self) -> bool {
+        self.reduced
+    }
+
     /// The source chosen by the last [`CurvatureModel::prepare`].
     pub(crate) fn source(&self) -> CurvatureSource {
         self.source
@@ -351,7 +361,7 @@ impl CurvatureModel {
                     return self.gauss_newton_products(gradient) + gauss_newton.cost_offset();
                 }
             }
-            CurvatureSource::Bfgs => {}
+            CurvatureSource::Bfgs | CurvatureSource::StageModel => {}
         }
         problem.cost_gradient(workspace, mu, gradient)
     }
@@ -450,7 +460,9 @@ impl CurvatureModel {
         };
         let scale = relative_scale(diagonal_range(raw, self.n).0);
         let (base, min_pivot) = match source {
-            CurvatureSource::SemidefiniteCurvature | CurvatureSource::GaussNewton => (
+            CurvatureSource::SemidefiniteCurvature
+            | CurvatureSource::GaussNewton
+            | CurvatureSource::StageModel => (
                 settings.semidefinite_shift * scale,
                 settings.semidefinite_pivot_tolerance() * scale,
             ),

@@ -112,20 +112,17 @@ impl StageStep {
         }
     }
 
-    /// The minimiser `d = −(H + δI)⁻¹ g` of the QP without its constraints, into `step`, with
-    /// `δ = semidefinite_shift · (largest diagonal entry of the Q_k and R_k, 1 if 0)` and the
-    /// settings' semidefinite pivot tolerance for the stage blocks (the stage model is
-    /// Gauss-Newton). Returns `false` when the factorisation
-    /// fails.
-    pub(crate) fn unconstrained_step<P: Problem>(
-        &mut self,
-        problem: &P,
-        settings: &CurvatureSettings,
-        gradient: &[f64],
-        step: &mut [f64],
-    ) -> bool {
-        let (Some(stages), Some(model)) = (problem.stage_structure(), self.model.as_ref()) else {
-            return false;
+    /// The stage model of the last [`StageStep::evaluate`] (`None` before a problem with a stage
+    /// structure was prepared).
+    pub(crate) fn model(&self) -> Option<&StageModel> {
+        self.model.as_deref()
+    }
+
+    /// The shift `δ = semidefinite_shift · (largest diagonal entry of the Q_k and R_k, 1 if 0)`
+    /// added to the stage model's curvature (0 without a model).
+    pub(crate) fn shift(&self, settings: &CurvatureSettings) -> f64 {
+        let Some(model) = self.model.as_ref() else {
+            return 0.0;
         };
         let layout = model.layout();
         let (nx, nu) = (layout.state_dimension, layout.input_dimension);
@@ -138,7 +135,25 @@ impl StageStep {
                 scale = (0..nu).fold(scale, |m, i| m.max(r[i * nu + i].abs()));
             }
         }
-        let shift = settings.semidefinite_shift * crate::curvature_model::relative_scale(scale);
+        settings.semidefinite_shift * crate::curvature_model::relative_scale(scale)
+    }
+
+    /// The minimiser `d = −(H + δI)⁻¹ g` of the QP without its constraints, into `step`, with
+    /// `δ` of [`StageStep::shift`] and the
+    /// settings' semidefinite pivot tolerance for the stage blocks (the stage model is
+    /// Gauss-Newton). Returns `false` when the factorisation
+    /// fails.
+    pub(crate) fn unconstrained_step<P: Problem>(
+        &mut self,
+        problem: &P,
+        settings: &CurvatureSettings,
+        gradient: &[f64],
+        step: &mut [f64],
+    ) -> bool {
+        let shift = self.shift(settings);
+        let (Some(stages), Some(model)) = (problem.stage_structure(), self.model.as_ref()) else {
+            return false;
+        };
         self.factored = self
             .riccati
             .set_pivot_tolerance(settings.semidefinite_pivot_tolerance())

@@ -8,7 +8,7 @@ use clarabel::solver::DefaultSettings;
 use mpc_core::Constraints;
 
 use crate::cholesky::DenseCholesky;
-use crate::clarabel_qp::{ClarabelOutcome, ClarabelQp};
+use crate::clarabel_qp::{ClarabelOutcome, ClarabelQp, QpCurvature};
 use crate::curvature_model::CurvatureModel;
 use crate::dual_active_set_qp::{DualActiveSetQp, QpError, QpHessian};
 
@@ -60,7 +60,7 @@ pub(crate) trait SubproblemQp {
 
     /// The first-order residual at `x = 0` with the last solve's multipliers (`work`: one entry
     /// per variable).
-    fn kkt_residual_at_origin(&self, gradient: &[f64], work: &mut [f64]) -> f64;
+    fn kkt_residual_at_origin(&mut self, gradient: &[f64], work: &mut [f64]) -> f64;
 
     /// The largest multiplier magnitude of the last solve.
     fn multiplier_norm(&self) -> f64;
@@ -167,7 +167,7 @@ impl SubproblemQp for DualSubproblem {
 
     fn polish(&self, _step: &mut [f64]) {}
 
-    fn kkt_residual_at_origin(&self, gradient: &[f64], work: &mut [f64]) -> f64 {
+    fn kkt_residual_at_origin(&mut self, gradient: &[f64], work: &mut [f64]) -> f64 {
         self.qp.kkt_residual_at_origin(gradient, work)
     }
 
@@ -238,10 +238,13 @@ impl SubproblemQp for ClarabelSubproblem {
                 (self.matrix.as_slice(), 0.0)
             }
         };
-        match self
-            .qp
-            .solve(set, point, matrix, shift, gradient, &self.settings)
-        {
+        match self.qp.solve(
+            set,
+            point,
+            QpCurvature::Condensed { matrix, shift },
+            gradient,
+            &self.settings,
+        ) {
             ClarabelOutcome::Solved => SubproblemOutcome::Solved,
             ClarabelOutcome::Infeasible => SubproblemOutcome::Infeasible,
             ClarabelOutcome::TimeLimit => SubproblemOutcome::TimeLimit,
@@ -257,7 +260,7 @@ impl SubproblemQp for ClarabelSubproblem {
         self.qp.snap_to_active_bounds(step);
     }
 
-    fn kkt_residual_at_origin(&self, gradient: &[f64], work: &mut [f64]) -> f64 {
+    fn kkt_residual_at_origin(&mut self, gradient: &[f64], work: &mut [f64]) -> f64 {
         self.qp.kkt_residual_at_origin(gradient, work)
     }
 

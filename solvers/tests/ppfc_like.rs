@@ -12,7 +12,7 @@ use mpc_core::{
     Constraints, Curvature, CurvatureKind, DenseMatrix, GaussNewton, LinearConstraints, Problem,
     SolveReport, Solver, SolverSettings,
 };
-use mpc_solvers::{ClarabelSqp, PgSqp};
+use mpc_solvers::{ClarabelSqp, ClarabelSqpSettings, PgSqp};
 
 const HORIZON: usize = 8;
 const DOF: usize = 7;
@@ -263,10 +263,12 @@ fn clarabel_sqp_converges_well_within_a_real_time_limit() {
     let settings = SolverSettings::default()
         .with_tolerance(1e-6)
         .with_time_limit(Some(Duration::from_millis(200)));
-    let mut solver = ClarabelSqp::new();
+    let every_qp = ClarabelSqpSettings::default().with_unconstrained_steps(false);
+    let mut solver = ClarabelSqp::with_settings(every_qp).unwrap();
     for start in starts() {
         let (_, report) = solve(&mut solver, &start, &settings);
         assert!(report.iterations >= 1, "{report:?}");
+        assert!(solver.interior_point_solves() >= 1);
     }
     assert_eq!(solver.qp_setups(), 1, "the solver is reused across solves");
 }

@@ -7,7 +7,7 @@ use crate::ocp::{OcpDimensions, OcpModel, ShootingWorkspace, StageJacobians, Sta
 use crate::{
     Constraints, CoreError, CostTerms, DenseMatrix, DiscreteModes, GaussNewton, JacobianPattern,
     LinearConstraints, NonlinearConstraints, Problem, Shift, StageLayout, StageModel,
-    StageStructure,
+    StageStructure, StateEntry,
 };
 
 /// The [`OcpModel`] `M` under single shooting: the decision is µ = [u_0; …; u_{N−1}], the
@@ -760,6 +760,17 @@ impl<M: OcpModel> StageStructure for ShootingProblem<M> {
 
     fn time_varying(&self) -> bool {
         true
+    }
+
+    /// With linear dynamics, linear row (k − 1)·n_b + t bounds x_k at the t-th bounded state.
+    fn state_row(&self, row: usize) -> Option<StateEntry> {
+        self.linear_states.as_ref()?;
+        let nb = self.bounded_states.len();
+        let stage = row / nb + 1;
+        (stage <= self.dimensions.horizon).then(|| StateEntry {
+            stage,
+            component: self.bounded_states[row % nb],
+        })
     }
 
     fn cost_gradient_stage_model(

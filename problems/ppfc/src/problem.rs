@@ -5,7 +5,7 @@ use std::sync::Arc;
 use mpc_core::{
     Constraints, CoreError, CostTerms, Curvature, CurvatureKind, DenseMatrix, DiscreteModes,
     GaussNewton, LinearConstraints, NonlinearConstraints, Problem, Shift, StageLayout, StageModel,
-    StageStructure, TermSelection,
+    StageStructure, StateEntry, TermSelection,
 };
 use mpc_kinematics::{Chain, JointLimits, KinematicsWorkspace};
 use nalgebra::Vector3;
@@ -754,6 +754,17 @@ impl StageStructure for PpfcProblem {
 
     fn input_matrix(&self) -> &DenseMatrix {
         &self.input_matrix
+    }
+
+    /// The rows of [`Prediction::state_matrix`]: row i·n + l bounds q_{i+1}[l] and row
+    /// h_p·n + i·n + l bounds q̇_{i+1}[l] (components l and n + l of x_{i+1}).
+    fn state_row(&self, row: usize) -> Option<StateEntry> {
+        let (n, hp) = (self.dof(), self.horizon());
+        let (block, within) = (row / (hp * n), row % (hp * n));
+        (block < 2).then(|| StateEntry {
+            stage: within / n + 1,
+            component: block * n + within % n,
+        })
     }
 
     /// The Gauss-Newton matrix of [`Curvature`] in stage form: Q_{s+1} holds ZᵀZ of stage s's

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use mpc_core::{ModeLoop, ModeLoopSettings, Problem, Solver, SolverSettings};
 use mpc_kinematics::{Chain, PANDA_READY};
-use mpc_solvers::{ClarabelSqp, PgSqp};
+use mpc_solvers::{ClarabelSqp, ClarabelSqpSettings, CurvatureSource, PgSqp, QpForm};
 use nalgebra::{Isometry3, Vector3};
 use ppfc::{DesiredPath, PpfcParameters, PpfcProblem};
 
@@ -82,4 +82,56 @@ fn every_solver_finds_the_same_optimum_heading_along_the_path() {
         last_speed > 0.0 && last_speed < 6.0e-3,
         "speed {last_speed}"
     );
+}
+
+/// Clarabel-SQP's QP forms and unconstrained steps change how each subproblem is solved, not its
+/// solution: the same SQP iterations to the same optimum.
+#[test]
+fn clarabel_sqp_takes_the_same_steps_in_every_qp_form() {
+    let mut results = Vec::new();
+    for (form, unconstrained_steps) in [
+        (QpForm::Condensed, false),
+        (QpForm::MultipleShooting, false),
+        (QpForm::Condensed, true),
+        (QpForm::MultipleShooting, true),
+    ] {
+        let settings = ClarabelSqpSettings::default()
+            .with_qp_form(form)
+            .with_unconstrained_steps(unconstrained_steps);
+        let mut solver = ClarabelSqp::with_settings(settings).unwrap();
+        let (problem, _) = problem_on_a_line();
+        let mut ws = problem.workspace();
+        let mut mu = vec![0.0; problem.dimension()];
+        let report = solver
+            .solve(
+                &problem,
+                &mut ws,
+                &mut mu,
+                &SolverSettings::default().with_tolerance(1e-9),
+            )
+            .unwrap();
+        assert!(report.status.is_converged(), "{form:?}: {report:?}");
+        let expected_source = if form == QpForm::MultipleShooting {
+            CurvatureSource::StageModel
+        } else {
+            CurvatureSource::SemidefiniteCurvature
+        };
+        assert_eq!(solver.curvature_source(), Some(expected_source));
+        // No constraint is active on the line: an unconstrained step solves every QP.
+        assert_eq!(
+            solver.interior_point_solves() == 0,
+            unconstrained_steps,
+            "{form:?}"
+        );
+        results.push((mu, report.iterations));
+    }
+    for (mu, iterations) in &results[1..] {
+        assert_eq!(*iterations, results[0].1, "SQP iterations");
+        let gap = mu
+            .iter()
+            .zip(&results[0].0)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(gap < 1e-7, "solutions differ by {gap}");
+    }
 }

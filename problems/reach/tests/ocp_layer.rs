@@ -5,7 +5,10 @@
 use mpc_core::ocp::ShootingProblem;
 use mpc_core::{DiscreteModes, ModeLoop, ModeLoopSettings, Problem, SolverSettings};
 use mpc_reach::{Limits, ReachConfig, ReachOcp, ReachProblem, Weights};
-use mpc_solvers::{check_derivatives_with_modes, AnySolver, DerivativeSuite, SolverKind};
+use mpc_solvers::{
+    check_derivatives_with_modes, AnySolver, ClarabelSqp, ClarabelSqpSettings, DerivativeSuite,
+    QpForm, SolverKind,
+};
 
 fn config() -> ReachConfig {
     ReachConfig::new(vec![0.5, 0.4, 0.3], vec![[0.75, 0.8], [-0.8, 0.6]])
@@ -162,4 +165,48 @@ fn reach_on_the_layer_passes_the_derivative_suite_with_random_modes() {
     let mut workspace = layer.workspace();
     let error = check_derivatives_with_modes(&mut layer, &mut workspace, &centre, 0, &suite);
     assert!(error.is_err(), "no mode value to draw");
+}
+
+/// The layer's linear state rows claim their state entries ([`mpc_core::StageStructure::state_row`]):
+/// Clarabel-SQP with every QP in multiple-shooting form (the rows on the state variables) reaches
+/// the optimum of the condensed form.
+#[test]
+fn clarabel_sqp_in_multiple_shooting_form_reaches_the_condensed_optimum() {
+    let solve = |form: QpForm, q: &[f64], qd: &[f64]| {
+        let (_, mut layer) = pair(q, qd);
+        let settings = ClarabelSqpSettings::default()
+            .with_qp_form(form)
+            .with_unconstrained_steps(false);
+        let mut solver = ClarabelSqp::with_settings(settings).unwrap();
+        let mut workspace = layer.workspace();
+        let mut mu = vec![0.0; layer.dimension()];
+        let report = ModeLoop::new()
+            .run(
+                &mut layer,
+                &mut workspace,
+                &mut solver,
+                &mut mu,
+                &SolverSettings::default(),
+                &ModeLoopSettings::default(),
+            )
+            .unwrap();
+        assert!(report.solve.status.is_converged(), "{form:?}: {report:?}");
+        (mu, report.solve.cost, report.solve.max_violation)
+    };
+    for (q, qd) in STATES {
+        let (condensed, condensed_cost, _) = solve(QpForm::Condensed, &q, &qd);
+        let (shooting, cost, violation) = solve(QpForm::MultipleShooting, &q, &qd);
+        // Both stop at the default optimality tolerance 1e-8; along the input weight's flat
+        // directions (curvature of order 1e-3) that leaves the inputs ~1e-5 apart.
+        let gap = condensed
+            .iter()
+            .zip(&shooting)
+            .fold(0.0_f64, |g, (a, b)| g.max((a - b).abs()));
+        assert!(
+            (cost - condensed_cost).abs() <= 1e-9 * condensed_cost.abs().max(1.0)
+                && gap <= 1e-5
+                && violation <= 1e-9,
+            "at {q:?}, {qd:?}: costs {cost} vs {condensed_cost}, gap {gap}, violation {violation}"
+        );
+    }
 }

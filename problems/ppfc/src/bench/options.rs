@@ -26,7 +26,7 @@ pub struct BenchOptions {
           allow_negative_numbers = true,
           value_parser = integer_in("horizon", 1, PpfcParameters::MAX_HORIZON))]
     pub horizons: Vec<usize>,
-    /// Solvers to benchmark (pg-sqp, pg-sqp-dense, clarabel-sqp, rti and, with the `panoc`
+    /// Solvers to benchmark (pg-sqp, pg-sqp-dense, clarabel-sqp, clarabel-sqp-ipm, rti and, with the `panoc`
     /// feature, panoc).
     #[arg(long, value_delimiter = ',', default_values_t = BenchSolver::ALL.to_vec())]
     pub solvers: Vec<BenchSolver>,

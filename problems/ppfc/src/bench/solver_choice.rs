@@ -4,7 +4,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use mpc_core::{CoreError, Problem, SolveReport, Solver, SolverSettings};
-use mpc_solvers::{AnySolver, PgSqp, PgSqpSettings, SolverKind};
+use mpc_solvers::{AnySolver, ClarabelSqp, ClarabelSqpSettings, PgSqp, PgSqpSettings, SolverKind};
 use serde::{Deserialize, Serialize};
 
 use crate::bench::BenchError;
@@ -31,8 +31,15 @@ pub enum BenchSolver {
     /// [`mpc_solvers::PgSqp`] with [`PgSqpSettings::stage_structure`] off, `"pg-sqp-dense"`:
     /// every QP dense (condensed curvature, Cholesky, dual active set).
     PgSqpDense,
-    /// [`mpc_solvers::ClarabelSqp`], `"clarabel-sqp"`.
+    /// [`mpc_solvers::ClarabelSqp`], `"clarabel-sqp"` (default settings: unconstrained steps,
+    /// QPs in multiple-shooting form on the PPFC's stage structure from
+    /// [`mpc_solvers::QpForm::MULTIPLE_SHOOTING_MIN_STAGES`] stages).
     ClarabelSqp,
+    /// [`mpc_solvers::ClarabelSqp`] without unconstrained steps, `"clarabel-sqp-ipm"`: Clarabel's
+    /// interior point solves every QP, in the form [`mpc_solvers::QpForm::Automatic`] picks (condensed below
+    /// [`mpc_solvers::QpForm::MULTIPLE_SHOOTING_MIN_STAGES`] stages, multiple shooting from there) — the cost
+    /// of the QPs whose constraints are active.
+    ClarabelSqpIpm,
     /// [`mpc_solvers::RealTimeIteration`] around PG-SQP, `"rti"`: one Gauss-Newton iteration
     /// from the warm start on the modes of its prediction, timed as its two phases (the
     /// preparation, then the feedback at the same state).
@@ -49,6 +56,7 @@ impl BenchSolver {
         BenchSolver::PgSqp,
         BenchSolver::PgSqpDense,
         BenchSolver::ClarabelSqp,
+        BenchSolver::ClarabelSqpIpm,
         BenchSolver::Rti,
         BenchSolver::Panoc,
     ];
@@ -59,6 +67,7 @@ impl BenchSolver {
         BenchSolver::PgSqp,
         BenchSolver::PgSqpDense,
         BenchSolver::ClarabelSqp,
+        BenchSolver::ClarabelSqpIpm,
         BenchSolver::Rti,
     ];
 
@@ -68,6 +77,7 @@ impl BenchSolver {
             BenchSolver::PgSqp => SolverKind::PgSqp.name(),
             BenchSolver::PgSqpDense => "pg-sqp-dense",
             BenchSolver::ClarabelSqp => SolverKind::ClarabelSqp.name(),
+            BenchSolver::ClarabelSqpIpm => "clarabel-sqp-ipm",
             BenchSolver::Rti => SolverKind::Rti.name(),
             #[cfg(feature = "panoc")]
             BenchSolver::Panoc => PanocSolver::NAME,
@@ -91,6 +101,12 @@ impl BenchSolver {
             }
             BenchSolver::ClarabelSqp => {
                 BenchSolverInstance::Sqp(Box::new(AnySolver::new(SolverKind::ClarabelSqp)))
+            }
+            BenchSolver::ClarabelSqpIpm => {
+                let every_qp = ClarabelSqpSettings::default().with_unconstrained_steps(false);
+                BenchSolverInstance::Sqp(Box::new(AnySolver::ClarabelSqp(
+                    ClarabelSqp::with_settings(every_qp)?,
+                )))
             }
             BenchSolver::Rti => BenchSolverInstance::Sqp(Box::new(AnySolver::new(SolverKind::Rti))),
             #[cfg(feature = "panoc")]
