@@ -17,6 +17,11 @@
 //! pattern (as explicit zeros when they vanish), so a matrix that changes its values but not its
 //! sparsity keeps the solver.
 //!
+//! With a stage model ([`QpCurvature::Stages`]) the same QP is written in multiple-shooting form
+//! instead ([`crate::multiple_shooting`]): the states join the variables, the dynamics join the
+//! rows (after every constraint row, so the multipliers of the constraint rows keep their
+//! indices), and `P` holds the stage blocks.
+//!
 //! Clarabel 0.11 allows `update_P`, `update_q`, `update_A`, `update_b` on an existing solver when
 //! presolve is off and structural zeros are kept; the solver is therefore built once per row
 //! layout and pattern and updated in place afterwards.
@@ -639,7 +644,7 @@ pub(crate) fn subproblem_settings(tolerance: f64, max_iterations: u32) -> Defaul
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_problems::{simplex_equality, INF};
+    use mpc_test_problems::constraint_sets::{simplex_equality, INF};
 
     fn condensed(matrix: &[f64]) -> QpCurvature<'_> {
         QpCurvature::Condensed { matrix, shift: 0.0 }
@@ -848,7 +853,7 @@ mod tests {
         );
 
         let (_, outcome) = solve_fresh(
-            &crate::test_problems::empty_set(),
+            &mpc_test_problems::constraint_sets::empty_set(),
             &[0.0, 0.0],
             &[1.0, 0.0, 0.0, 1.0],
             &[0.0, 0.0],

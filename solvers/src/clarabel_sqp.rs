@@ -688,10 +688,10 @@ mod tests {
     use std::time::Duration;
 
     use super::*;
-    use crate::test_problems::{
-        cube, empty_set, redundant_rows, simplex_equality, Offer, Poisoned, Quadratic, Rosenbrock,
-        INF,
+    use mpc_test_problems::constraint_sets::{
+        cube, empty_set, redundant_rows, simplex_equality, INF,
     };
+    use mpc_test_problems::{Offer, Poisoned, Quadratic, Rosenbrock};
 
     fn solve<P: Problem<Workspace = ()>>(
         problem: &P,
@@ -712,7 +712,7 @@ mod tests {
     #[test]
     fn active_bounds_with_every_curvature_source() {
         for (offer, source) in [
-            (Offer::GradientOnly, CurvatureSource::Bfgs),
+            (Offer::Gradient, CurvatureSource::Bfgs),
             (Offer::ExactHessian, CurvatureSource::ExactHessian),
             (Offer::GaussNewton, CurvatureSource::GaussNewton),
         ] {
@@ -785,10 +785,10 @@ mod tests {
 
     #[test]
     fn time_and_iteration_limits_return_a_feasible_iterate() {
-        let problem = Rosenbrock {
-            constraints: cube(2, -2.0, 0.5),
-            offer: Offer::GradientOnly,
-        };
+        let problem = Rosenbrock::new(2)
+            .and_then(|r| r.with_bounds(vec![-2.0; 2], vec![0.5; 2]))
+            .unwrap()
+            .offering(Offer::Gradient);
         let mut mu = [-1.2, 1.0];
         let settings = SolverSettings::default().with_time_limit(Some(Duration::from_nanos(1)));
         let report = solve(&problem, &mut mu, &settings);
@@ -808,12 +808,9 @@ mod tests {
 
     #[test]
     fn rosenbrock_with_each_curvature_source_reusing_the_qp() {
-        for offer in [Offer::GradientOnly, Offer::ExactHessian, Offer::GaussNewton] {
+        for offer in [Offer::Gradient, Offer::ExactHessian, Offer::GaussNewton] {
             for (hi, expected) in [(INF, [1.0, 1.0]), (0.5, [0.5, 0.25])] {
-                let problem = Rosenbrock {
-                    constraints: cube(2, -INF, hi),
-                    offer,
-                };
+                let problem = Rosenbrock::bounded(2, hi).unwrap().offering(offer);
                 let every_qp = ClarabelSqpSettings::default().with_unconstrained_steps(false);
                 let mut solver = ClarabelSqp::with_settings(every_qp).unwrap();
                 let settings = SolverSettings::default().with_tolerance(1e-10);

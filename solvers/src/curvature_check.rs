@@ -250,7 +250,7 @@ pub fn check_curvature<P: Problem>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::check_test_problem::{Fault, SumOfSquares, POINTS};
+    use mpc_test_problems::sum_of_squares::{Fault, SumOfSquares, POINTS};
 
     fn problem(kind: CurvatureKind, fault: Fault) -> SumOfSquares {
         let mut problem = SumOfSquares::new(4);

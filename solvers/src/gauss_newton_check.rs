@@ -200,7 +200,7 @@ mod tests {
     use mpc_core::Constraints;
 
     use super::*;
-    use crate::check_test_problem::{Fault, SumOfSquares, POINTS};
+    use mpc_test_problems::sum_of_squares::{Fault, SumOfSquares, POINTS};
 
     fn check(problem: &SumOfSquares, mu: &[f64]) -> GaussNewtonCheckReport {
         check_gauss_newton(problem, &mut (), mu, &GradientCheckOptions::default())

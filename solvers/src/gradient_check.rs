@@ -512,7 +512,7 @@ mod tests {
     use mpc_core::Constraints;
 
     use super::*;
-    use crate::check_test_problem::{Fault, SumOfSquares, POINTS};
+    use mpc_test_problems::sum_of_squares::{Fault, SumOfSquares, POINTS};
 
     fn check(
         problem: &SumOfSquares,

@@ -76,8 +76,6 @@
 // --- finite differences and gradient checking (owned by the finite-difference work) ---
 
 mod check_support;
-#[cfg(test)]
-mod check_test_problem;
 mod comparison;
 mod constraint_check;
 mod curvature_check;
@@ -124,8 +122,6 @@ mod riccati;
 mod solver_kind;
 mod stage_step;
 mod subproblem;
-#[cfg(test)]
-mod test_problems;
 mod vectors;
 
 pub use clarabel_sqp::ClarabelSqp;

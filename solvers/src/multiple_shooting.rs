@@ -612,6 +612,40 @@ mod tests {
         (qp.solution().to_vec(), multipliers, residual)
     }
 
+    /// The double integrator, its constraints and gradient, and the condensed QP's step,
+    /// multipliers and KKT residual.
+    struct Fixture {
+        a: DenseMatrix,
+        b: DenseMatrix,
+        model: StageModel,
+        set: Constraints,
+        gradient: [f64; STAGES],
+        condensed: (Vec<f64>, Vec<f64>, f64),
+    }
+
+    fn fixture() -> Fixture {
+        let (a, b, model) = double_integrator();
+        let phi = sensitivities(&a, &b);
+        let hessian = condensed_hessian(&model, &phi);
+        let set = constraints(&phi);
+        let gradient = [-3.0, 1.0, -2.0, 0.5];
+        let matrix = &hessian;
+        let curvature = QpCurvature::Condensed { matrix, shift: 0.0 };
+        let condensed = solve(&mut ClarabelQp::new(), &set, curvature, &gradient);
+        Fixture {
+            a,
+            b,
+            model,
+            set,
+            gradient,
+            condensed,
+        }
+    }
+
+    fn entry(stage: usize, component: usize) -> Option<StateEntry> {
+        Some(StateEntry { stage, component })
+    }
+
     fn assert_close(actual: &[f64], expected: &[f64], tolerance: f64) {
         for (a, e) in actual.iter().zip(expected) {
             assert!((a - e).abs() <= tolerance, "{actual:?} vs {expected:?}");
@@ -620,31 +654,15 @@ mod tests {
 
     #[test]
     fn the_multiple_shooting_qp_is_the_condensed_one() {
-        let (a, b, model) = double_integrator();
-        let phi = sensitivities(&a, &b);
-        let hessian = condensed_hessian(&model, &phi);
-        let set = constraints(&phi);
-        let gradient = [-3.0, 1.0, -2.0, 0.5];
-        let claims = [
-            Some(StateEntry {
-                stage: 2,
-                component: 0,
-            }),
-            Some(StateEntry {
-                stage: 4,
-                component: 1,
-            }),
-            None,
-        ];
-        let (step, multipliers, residual) = solve(
-            &mut ClarabelQp::new(),
-            &set,
-            QpCurvature::Condensed {
-                matrix: &hessian,
-                shift: 0.0,
-            },
-            &gradient,
-        );
+        let Fixture {
+            a,
+            b,
+            model,
+            set,
+            gradient,
+            condensed: (step, multipliers, residual),
+        } = fixture();
+        let claims = [entry(2, 0), entry(4, 1), None];
         assert!(
             multipliers.iter().all(|y| y.abs() > 1e-3),
             "every row active: {multipliers:?}"
@@ -677,34 +695,15 @@ mod tests {
 
     #[test]
     fn a_wrong_state_row_claim_is_an_ordinary_row() {
-        let (a, b, model) = double_integrator();
-        let phi = sensitivities(&a, &b);
-        let hessian = condensed_hessian(&model, &phi);
-        let set = constraints(&phi);
-        let gradient = [-3.0, 1.0, -2.0, 0.5];
-        let wrong = [
-            Some(StateEntry {
-                stage: 3,
-                component: 0,
-            }),
-            Some(StateEntry {
-                stage: 4,
-                component: 1,
-            }),
-            Some(StateEntry {
-                stage: 9,
-                component: 0,
-            }),
-        ];
-        let (step, ..) = solve(
-            &mut ClarabelQp::new(),
-            &set,
-            QpCurvature::Condensed {
-                matrix: &hessian,
-                shift: 0.0,
-            },
-            &gradient,
-        );
+        let Fixture {
+            a,
+            b,
+            model,
+            set,
+            gradient,
+            condensed: (step, ..),
+        } = fixture();
+        let wrong = [entry(3, 0), entry(4, 1), entry(9, 0)];
         let mut qp = ClarabelQp::new();
         let stages = StageCurvature {
             model: &model,

@@ -187,7 +187,8 @@ impl Solver for AnySolver {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_problems::{cube, Quadratic};
+    use mpc_test_problems::constraint_sets::cube;
+    use mpc_test_problems::Quadratic;
 
     #[test]
     fn names_round_trip_and_unknown_names_list_the_valid_ones() {

@@ -2,10 +2,12 @@
 
 pub mod corridor;
 pub mod gradient_suite;
-pub mod hock_schittkowski;
 pub mod ppfc_cases;
 pub mod ppfc_gradient_case;
-pub mod rosenbrock;
+
+/// The Hock–Schittkowski problems and the chained Rosenbrock function live in
+/// `mpc-test-problems` (their one home); re-exported here for the integration tests and the book.
+pub use mpc_test_problems::{hock_schittkowski, rosenbrock};
 
 /// The book (`book/src/`): every Rust block of its chapters runs as a doctest of this crate.
 #[cfg(doctest)]

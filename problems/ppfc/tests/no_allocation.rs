@@ -1,8 +1,7 @@
 //! The PPFC's hot paths allocate nothing after setup: cost, gradient, curvature, residuals,
 //! modes, state updates, and a whole control cycle with PG-SQP.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+use mpc_test_problems::{allocations, CountingAllocator};
 use std::sync::Arc;
 
 use mpc_core::{Curvature, DenseMatrix, DiscreteModes, GaussNewton, Problem};
@@ -14,31 +13,13 @@ use ppfc::{
     PpfcProblem,
 };
 
-/// Counts the allocations of each thread, so that tests running in parallel do not see each
-/// other's allocations.
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|count| count.set(count.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn allocations_during(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(Cell::get);
+    let before = allocations();
     f();
-    ALLOCATIONS.with(Cell::get) - before
+    allocations() - before
 }
 
 fn problem() -> PpfcProblem {

@@ -2,28 +2,12 @@
 //!
 //! This file holds a single test, so no other test allocates concurrently.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use mpc_core::{DenseMatrix, DiscreteModes, Problem};
 use mpc_reach::{Limits, ReachConfig};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use mpc_test_problems::{allocations, CountingAllocator};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn evaluations_do_not_allocate() {
@@ -43,7 +27,7 @@ fn evaluations_do_not_allocate() {
     let mut modes = vec![0; problem.mode_count()];
     let goals = [[0.1, 0.8], [0.7, 0.0]];
 
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     problem
         .set_state(&[0.1, 0.2, 0.3], &[0.5, -0.5, 0.0])
         .unwrap();
@@ -62,7 +46,7 @@ fn evaluations_do_not_allocate() {
     problem.set_modes(&modes).unwrap();
     problem.predict(&mu, &mut q, &mut qd);
     problem.shift_warm_start(&mut mu_shift);
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let after = allocations();
 
     assert!(sum.is_finite());
     assert_eq!(after - before, 0, "allocations during evaluation");

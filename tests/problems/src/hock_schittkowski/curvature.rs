@@ -11,7 +11,7 @@
 //! # Example
 //! ```
 //! use mpc_core::Problem;
-//! use mpc_tests::hock_schittkowski::{curvature, Offer};
+//! use mpc_test_problems::hock_schittkowski::{curvature, Offer};
 //!
 //! for case in curvature::all() {
 //!     assert!(case.offers().contains(&Offer::ExactHessian), "{}", case.name());

@@ -22,7 +22,7 @@
 //! # Example
 //! ```
 //! use mpc_core::Problem;
-//! use mpc_tests::hock_schittkowski;
+//! use mpc_test_problems::hock_schittkowski;
 //!
 //! for case in hock_schittkowski::all() {
 //!     let mut workspace = case.workspace();
@@ -97,16 +97,7 @@ struct Residuals {
     evaluate: ResidualFn,
 }
 
-/// Which derivative capability a problem offers the solvers, and so which curvature they use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Offer {
-    /// The gradient only: the solvers use damped BFGS.
-    Gradient,
-    /// [`Problem::curvature`] with the exact Hessian.
-    ExactHessian,
-    /// [`Problem::gauss_newton`] with the residuals of a sum-of-squares cost.
-    GaussNewton,
-}
+pub use crate::Offer;
 
 /// One Hock–Schittkowski problem: a [`Problem`] (with an empty workspace) plus its reference data.
 #[derive(Debug, Clone)]

@@ -1,4 +1,5 @@
-//! A test problem for the derivative checkers, with every capability and switchable faults.
+//! A test problem for the derivative checkers, with every capability and switchable faults
+//! (each fault a deliberate mistake the checkers must catch).
 //!
 //! `f(µ) = ½ Σₖ rₖ(µ)² + c` with `rₖ = sin(µₖ) + µₖ₊₁²` (k < m − 1) and `r_{m−1} = µ₀ − 1`, split
 //! into the terms "waves" (the first m − 1 residuals), "anchor" (the last) and "offset" (c).
@@ -9,7 +10,7 @@ use mpc_core::{
 
 /// A deliberate mistake in one derivative.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Fault {
+pub enum Fault {
     /// Everything correct.
     None,
     /// The gradient of term `.0` is off in component `.1` (and so is the total gradient).
@@ -26,20 +27,27 @@ pub(crate) enum Fault {
     TermSum,
 }
 
-pub(crate) struct SumOfSquares {
-    pub(crate) constraints: Constraints,
-    pub(crate) fault: Fault,
-    pub(crate) expose_terms: bool,
-    pub(crate) curvature: Option<CurvatureKind>,
+/// `f(µ) = ½ Σₖ rₖ(µ)² + c` of the module documentation, with a planted [`Fault`].
+pub struct SumOfSquares {
+    /// The bounds and linear rows.
+    pub constraints: Constraints,
+    /// The planted mistake.
+    pub fault: Fault,
+    /// Whether [`Problem::cost_terms`] is offered.
+    pub expose_terms: bool,
+    /// The [`Problem::curvature`] offered (`None`: none).
+    pub curvature: Option<CurvatureKind>,
     /// Whether the PSD kind returns the full (possibly indefinite) Hessian instead of `JᵀJ`.
-    pub(crate) claim_indefinite_psd: bool,
+    pub claim_indefinite_psd: bool,
 }
 
 const OFFSET: f64 = 0.75;
 const TERM_NAMES: [&str; 3] = ["waves", "anchor", "offset"];
 
 impl SumOfSquares {
-    pub(crate) fn new(dimension: usize) -> Self {
+    /// The problem in `dimension` variables, unconstrained, without faults or optional
+    /// capabilities but Gauss-Newton.
+    pub fn new(dimension: usize) -> Self {
         Self {
             constraints: Constraints::unconstrained(dimension),
             fault: Fault::None,
@@ -230,7 +238,7 @@ impl CostTerms for SumOfSquares {
 }
 
 /// Points that exercise every component (none special, some large).
-pub(crate) const POINTS: [[f64; 4]; 4] = [
+pub const POINTS: [[f64; 4]; 4] = [
     [0.3, -0.7, 1.1, 0.2],
     [-2.0, 0.5, 0.0, 3.0],
     [10.0, -4.0, 2.5, -0.1],

@@ -16,7 +16,7 @@
 //! # Example
 //! ```
 //! use mpc_core::Problem;
-//! use mpc_tests::rosenbrock::Rosenbrock;
+//! use mpc_test_problems::rosenbrock::Rosenbrock;
 //!
 //! let free = Rosenbrock::new(4)?;
 //! assert_eq!(free.start(), vec![-1.2, 1.0, -1.2, 1.0]);
@@ -32,6 +32,8 @@
 use mpc_core::{
     Constraints, CoreError, CostTerms, Curvature, CurvatureKind, DenseMatrix, GaussNewton, Problem,
 };
+
+use crate::Offer;
 
 const VALLEY: f64 = 100.0;
 
@@ -128,6 +130,14 @@ impl Rosenbrock {
     /// The same problem without the Gauss-Newton capability.
     pub fn without_gauss_newton(mut self) -> Self {
         self.gauss_newton = false;
+        self
+    }
+
+    /// The same problem offering exactly `offer`: the gradient only, the exact Hessian (no
+    /// residuals), or the Gauss-Newton residuals (no Hessian).
+    pub fn offering(mut self, offer: Offer) -> Self {
+        self.gauss_newton = offer == Offer::GaussNewton;
+        self.exact_hessian = offer == Offer::ExactHessian;
         self
     }
 
