@@ -5,7 +5,7 @@ Usage: lateral_error.py OUT_DIR   (the --out directory: path.csv and log.csv)
 
 For every logged cycle, d = |nu_k . (p - p_d,k)| with k the segment the
 controller tracked, p the true nozzle position and nu_k = e_k x n_m,k the
-normal of the plane Pi_k of eqs. (9)-(11), built as problems/ppfc/src/path.rs
+normal of the plane Pi_k of eqs. (9)-(11), built as problems/ppfc-ocp/src/path.rs
 builds it. The first second (the start from rest) is left out.
 """
 import csv

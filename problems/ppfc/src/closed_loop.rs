@@ -7,7 +7,6 @@ use mpc_core::Solver;
 use mpc_kinematics::KinematicsWorkspace;
 use nalgebra::Vector3;
 
-use crate::error::PpfcError;
 use crate::events::{EventKind, EventLog};
 use crate::experiment::{DistanceSensor, ForearmSurface};
 use crate::limit_stage::LimitAction;
@@ -16,6 +15,7 @@ use crate::stop_rule::{ProgressMonitor, StopReason, StopRule};
 use crate::surface_contact::{Contact, SurfaceContactRule};
 use crate::surface_shift::SurfaceShift;
 use crate::{PpfcController, SimulatedRobot};
+use ppfc_ocp::PpfcError;
 
 /// Longest controlled stop (s) before the run ends anyway (`stopped_safely` stays false); braking
 /// from the Panda's top speed within its acceleration limits takes well under a second.

@@ -9,13 +9,13 @@ use mpc_core::{
 use mpc_kinematics::{JointLimits, KinematicsWorkspace};
 
 use crate::decoupling::{normal_translation, remove_normal_translation};
-use crate::error::PpfcError;
 use crate::external_controller::ExternalController;
 use crate::limit_stage::{LimitAction, LimitStage};
 use crate::measurement_guard::{Implausible, MeasurementGuard, MeasurementGuardSettings};
-use crate::path_progress::{PathProgress, PathProgressSettings};
 use crate::reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
 use crate::{PpfcProblem, PpfcWorkspace};
+use ppfc_ocp::PpfcError;
+use ppfc_ocp::{PathProgress, PathProgressSettings};
 
 /// Settings of the control scheme around the OCP.
 #[derive(Debug, Clone, Copy, PartialEq)]

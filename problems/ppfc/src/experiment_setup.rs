@@ -5,12 +5,12 @@ use std::sync::Arc;
 use mpc_kinematics::Chain;
 use nalgebra::{Isometry3, Vector3};
 
-use crate::error::PpfcError;
 use crate::experiment::{apply_to_path, ForearmSurface};
 use crate::initial_configuration::{place_tool_from_seeds, start_seeds};
-use crate::problem::check_joint_count;
 use crate::robot_chain::RobotChain;
 use crate::{DesiredPath, PathError, ScenarioConfig};
+use ppfc_ocp::check_joint_count;
+use ppfc_ocp::PpfcError;
 
 /// What a scenario describes before anything runs (SI units, base frame).
 #[derive(Debug, Clone)]

@@ -2,8 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::PpfcError;
 use crate::scenario::{count_within, setting, within};
+use ppfc_ocp::PpfcError;
 
 /// An external controller: from its feedback signal, the tool speed along the tool axis n (m/s,
 /// positive along n). The scheme turns it into joint velocities that translate the tool along n

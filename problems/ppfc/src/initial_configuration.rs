@@ -9,7 +9,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::decoupling::pseudo_inverse_apply;
-use crate::error::PpfcError;
+use ppfc_ocp::PpfcError;
 
 /// Start seeds drawn for a robot without a known ready pose, besides the middle of its ranges.
 pub const DRAWN_SEEDS: usize = 31;

@@ -40,12 +40,19 @@
 
 #![warn(missing_docs)]
 
+/// The OCP of the paper ([`ppfc_ocp`]), re-exported: the path and Algorithm 1, the prediction,
+/// `PpfcProblem`, Table I's parameters and the error types.
+pub use ppfc_ocp::{
+    check_joint_count, rotate, CostTerm, DesiredPath, PathError, PathProgress,
+    PathProgressSettings, PathValidation, PpfcError, PpfcParameters, PpfcProblem, PpfcWorkspace,
+    Prediction, ProgressUpdate, Segment, TermMask, DUPLICATE_DISTANCE, MAX_CSV_BYTES, MAX_JOINTS,
+    MAX_VARIABLES,
+};
+
 pub mod cli_values;
 mod closed_loop;
 mod controller;
-mod cost_term;
 mod decoupling;
-mod error;
 mod events;
 mod experiment_setup;
 mod external_controller;
@@ -54,35 +61,24 @@ mod limit_stage;
 mod measurement_guard;
 mod metric_floor;
 mod metrics;
-mod parameters;
-mod path;
-mod path_csv;
-mod path_progress;
 mod plant;
 mod plots;
-mod prediction;
-mod problem;
 mod reading_gate;
 mod report;
 mod robot_chain;
-mod rotation;
 mod run_outcome;
 mod scenario;
 mod soak;
 mod stop_rule;
 mod surface_contact;
 mod surface_shift;
-mod tilt_cone;
-mod workspace;
 
 pub mod bench;
 pub mod experiment;
 
 pub use closed_loop::{run_closed_loop, run_closed_loop_into, ClosedLoopLog, CycleRecord, Plant};
 pub use controller::{ControllerSettings, PpfcController, StepReport};
-pub use cost_term::{CostTerm, TermMask};
 pub use decoupling::{normal_translation, pseudo_inverse_apply, remove_normal_translation};
-pub use error::{PathError, PpfcError};
 pub use events::{Event, EventKind, EventLog};
 pub use experiment_setup::ExperimentSetup;
 pub use external_controller::{ExternalController, LayerHeightController};
@@ -97,21 +93,14 @@ pub use metric_floor::metric_floor;
 pub use metrics::{
     evaluate_run, LimitViolations, RegistrationQuality, RunMetrics, SolveTimeStatistics,
 };
-pub use parameters::PpfcParameters;
-pub use path::{DesiredPath, PathValidation, Segment, DUPLICATE_DISTANCE};
-pub use path_csv::MAX_CSV_BYTES;
-pub use path_progress::{PathProgress, PathProgressSettings, ProgressUpdate};
 pub use plant::{PlantConfig, SimulatedRobot};
 pub use plots::{write_plots, PlotSeries};
-pub use prediction::Prediction;
-pub use problem::{check_joint_count, PpfcProblem, MAX_JOINTS, MAX_VARIABLES};
 pub use reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
 pub use report::{
     events_csv, log_csv, paper, table_one, table_two, IterationBudget, RegistrationSummary, RmsMax,
     RmsStdMax, Summary, TiltCone,
 };
 pub use robot_chain::RobotChain;
-pub use rotation::rotate;
 pub use run_outcome::RunOutcome;
 pub use scenario::{
     run_scenario, run_scenario_reusing, RobotConfig, RunConfig, ScenarioConfig, ScenarioOutcome,
@@ -121,4 +110,3 @@ pub use soak::{resident_memory_kib, run_soak, MemorySample, RunTiming, SoakRepor
 pub use stop_rule::{ProgressMonitor, StopReason, StopRule};
 pub use surface_contact::{Contact, SurfaceContactRule};
 pub use surface_shift::SurfaceShift;
-pub use workspace::PpfcWorkspace;

@@ -2,7 +2,7 @@
 
 use mpc_kinematics::JointLimits;
 
-use crate::error::PpfcError;
+use ppfc_ocp::PpfcError;
 
 /// What the limit stage had to do to a command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -6,8 +6,8 @@ use std::f64::consts::{PI, TAU};
 use mpc_kinematics::JointLimits;
 use serde::{Deserialize, Serialize};
 
-use crate::error::PpfcError;
 use crate::scenario::{setting, within};
+use ppfc_ocp::PpfcError;
 
 /// Largest reading (rad) accepted from a joint with no position limit: 159,155 turns. Beyond it
 /// the reading has lost the precision a command needs (its ulp grows with its size), so it is

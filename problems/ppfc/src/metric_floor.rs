@@ -2,10 +2,10 @@
 
 use nalgebra::Vector3;
 
-use crate::error::PpfcError;
 use crate::experiment::{apply_to_path, icp, ErrorStatistics};
 use crate::metrics::nearest_on_window;
 use crate::DesiredPath;
+use ppfc_ocp::PpfcError;
 
 /// The positioning error of Table II for an ideal tracker: a tool that follows the desired path
 /// exactly in the five DoFs the PPFC controls and whose position along the path's normal n is

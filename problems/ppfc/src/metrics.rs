@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use mpc_kinematics::JointLimits;
 use nalgebra::{Isometry3, Vector3};
 
-use crate::error::PpfcError;
+use ppfc_ocp::PpfcError;
 use serde::Serialize;
 
 use crate::closed_loop::ClosedLoopLog;

@@ -5,8 +5,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
-use crate::error::PpfcError;
 use crate::scenario::{count_within, setting, shown, within};
+use ppfc_ocp::PpfcError;
 
 /// Parameters of the simulated robot (the `[plant]` section).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

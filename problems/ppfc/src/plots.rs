@@ -7,9 +7,9 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::closed_loop::ClosedLoopLog;
-use crate::error::PpfcError;
 use crate::experiment::percentile;
 use crate::report::paper;
+use ppfc_ocp::PpfcError;
 
 /// Percentile of the solve times at which the histogram's range ends.
 const HISTOGRAM_PERCENTILE: f64 = 99.5;

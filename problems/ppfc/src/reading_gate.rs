@@ -2,8 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::PpfcError;
 use crate::scenario::{above, count_within, setting};
+use ppfc_ocp::PpfcError;
 
 /// Settings of the [`ReadingGate`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use mpc_kinematics::{Chain, EndChoice, KinematicsError, PANDA_BASE_LINK, PANDA_TIP_LINK};
 use serde::Serialize;
 
-use crate::error::PpfcError;
 use crate::scenario::RobotConfig;
+use ppfc_ocp::PpfcError;
 
 /// The chain a scenario's robot was reduced to, and how its links were chosen (printed by
 /// `simulate` and recorded in `summary.json`).

@@ -5,9 +5,9 @@
 use serde::Serialize;
 
 use crate::closed_loop::ClosedLoopLog;
-use crate::error::PpfcError;
 use crate::metrics::LimitViolations;
 use crate::scenario::{run_scenario_reusing, ScenarioConfig};
+use ppfc_ocp::PpfcError;
 
 /// Shortest run of a soak (cycles): a last run cut shorter would leave too few points for the
 /// metrics' registration.

@@ -2,8 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::PpfcError;
 use crate::scenario::{setting, within};
+use ppfc_ocp::PpfcError;
 
 /// The simulated run's contact rule: the nozzle inside the true surface (penetration) or closer to
 /// it along the tool axis than `min_layer_height` is a violation, recorded as an event, that stops

@@ -3,8 +3,8 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::error::PpfcError;
 use crate::scenario::{setting, within};
+use ppfc_ocp::PpfcError;
 
 /// From `time` on, the true surface (the one the distance sensor sees) is translated by
 /// `translation`; the controller's path stays where it was (the camera estimate is stale), so only

@@ -7,9 +7,10 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::error::{invalid, ExperimentError};
-use crate::path::DesiredPath;
+use super::checks::invalid;
+use super::ExperimentError;
 use crate::scenario::within;
+use ppfc_ocp::DesiredPath;
 
 /// The configuration name used in error messages.
 const SECTION: &str = "calibration";

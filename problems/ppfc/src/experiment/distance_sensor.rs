@@ -6,8 +6,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use super::error::{invalid, ExperimentError};
+use super::checks::invalid;
 use super::surface::{ForearmSurface, MAX_RAY_RANGE};
+use super::ExperimentError;
 use crate::scenario::{above, within};
 
 /// The configuration name used in error messages.

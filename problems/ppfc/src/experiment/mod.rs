@@ -14,8 +14,8 @@
 //! Units: SI (m, rad); every vector is in the robot's base frame.
 
 mod calibration;
+mod checks;
 mod distance_sensor;
-mod error;
 mod print_path;
 mod registration;
 mod statistics;
@@ -23,7 +23,7 @@ mod surface;
 
 pub use calibration::{apply_to_path, CalibrationError};
 pub use distance_sensor::{DistanceSensor, DistanceSensorConfig};
-pub use error::ExperimentError;
+pub use ppfc_ocp::ExperimentError;
 pub use print_path::{PrintPath, RasterConfig};
 pub use registration::{icp, IcpResult, PolylineDistance, PolylineQuery};
 pub use statistics::{percentile, ErrorStatistics};

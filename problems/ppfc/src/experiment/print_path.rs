@@ -5,10 +5,11 @@ use std::f64::consts::PI;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use super::error::{invalid, ExperimentError};
+use super::checks::invalid;
 use super::surface::ForearmSurface;
-use crate::path::DesiredPath;
+use super::ExperimentError;
 use crate::scenario::{above, within};
+use ppfc_ocp::DesiredPath;
 
 /// The configuration name used in error messages.
 const SECTION: &str = "raster";

@@ -4,8 +4,9 @@
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
-use super::error::{invalid, ExperimentError};
-use crate::path::DesiredPath;
+use super::checks::invalid;
+use super::ExperimentError;
+use ppfc_ocp::DesiredPath;
 
 /// The outcome of [`icp`].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,6 +1,7 @@
 //! Error statistics of Table II: RMS, standard deviation, maximum, mean and percentiles.
 
-use super::error::{invalid, ExperimentError};
+use super::checks::invalid;
+use super::ExperimentError;
 
 /// Summary statistics of a set of errors (in the values' unit, e.g. m or rad).
 ///

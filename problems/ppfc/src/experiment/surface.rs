@@ -5,7 +5,8 @@ use nalgebra::{
 };
 use serde::{Deserialize, Serialize};
 
-use super::error::{check_finite, invalid, ExperimentError};
+use super::checks::{check_finite, invalid};
+use super::ExperimentError;
 use crate::scenario::within;
 
 /// Range (m) searched by [`ForearmSurface::ray_distance`].

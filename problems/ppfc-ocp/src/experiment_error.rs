@@ -1,4 +1,5 @@
-//! Typed errors of the simulated experiment.
+//! Typed errors of the simulated experiment (in `ppfc`), defined here so that [`crate::PpfcError`],
+//! the one error type of the PPFC crates, can carry them.
 
 use thiserror::Error;
 
@@ -55,33 +56,4 @@ pub enum ExperimentError {
     /// A generated or transformed path is not a valid desired path.
     #[error(transparent)]
     Path(#[from] PathError),
-}
-
-/// Shorthand for [`ExperimentError::InvalidParameter`].
-pub(crate) fn invalid(
-    section: &'static str,
-    field: &'static str,
-    reason: String,
-) -> ExperimentError {
-    ExperimentError::InvalidParameter {
-        section,
-        field,
-        reason,
-    }
-}
-
-/// Checks that every entry of `values` is finite.
-pub(crate) fn check_finite(
-    section: &'static str,
-    field: &'static str,
-    values: &[f64],
-) -> Result<(), ExperimentError> {
-    match values.iter().find(|v| !v.is_finite()) {
-        None => Ok(()),
-        Some(bad) => Err(invalid(
-            section,
-            field,
-            format!("must be finite, got {bad}"),
-        )),
-    }
 }

@@ -160,7 +160,7 @@ impl Segment {
 /// # Example
 /// ```
 /// use nalgebra::Vector3;
-/// use ppfc::DesiredPath;
+/// use ppfc_ocp::DesiredPath;
 /// let up = Vector3::z();
 /// let path = DesiredPath::new(
 ///     vec![Vector3::zeros(), Vector3::new(0.01, 0.0, 0.0), Vector3::new(0.02, 0.0, 0.0)],
@@ -171,7 +171,7 @@ impl Segment {
 /// let (k, lambda) = path.closest_segment(&Vector3::new(0.012, 0.001, 0.0), 0);
 /// assert_eq!(k, 1);
 /// assert!((lambda - 0.002).abs() < 1e-12);
-/// # Ok::<(), ppfc::PathError>(())
+/// # Ok::<(), ppfc_ocp::PathError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct DesiredPath {

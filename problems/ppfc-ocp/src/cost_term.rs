@@ -51,7 +51,7 @@ impl CostTerm {
 /// A set of [`CostTerm`]s to evaluate; combine terms with `|`.
 ///
 /// ```
-/// use ppfc::{CostTerm, TermMask};
+/// use ppfc_ocp::{CostTerm, TermMask};
 ///
 /// let geometric = CostTerm::PlaneDistance.bit() | CostTerm::Alignment.bit();
 /// assert!(geometric.contains(CostTerm::Alignment) && !geometric.contains(CostTerm::Input));

@@ -215,7 +215,7 @@ impl PpfcProblem {
     /// the inputs within `±acceleration_max` (rad/s²); `jerk_max` is not used by the OCP. The
     /// chain's own limits are unchanged: a controller's limit stage and measurement checks keep
     /// them, so to change the limits of a running controller use
-    /// [`crate::PpfcController::set_joint_limits`], which changes all three. Allocates the new
+    /// `ppfc::PpfcController::set_joint_limits`, which changes all three. Allocates the new
     /// bound vectors: a set-up call, not one per cycle.
     ///
     /// # Errors
@@ -756,8 +756,8 @@ impl StageStructure for PpfcProblem {
         &self.input_matrix
     }
 
-    /// The rows of [`Prediction::state_matrix`]: row i·n + l bounds q_{i+1}[l] and row
-    /// h_p·n + i·n + l bounds q̇_{i+1}[l] (components l and n + l of x_{i+1}).
+    /// The rows of [`Prediction::state_matrix`]: row `i·n + l` bounds `q_{i+1}[l]` and row
+    /// `h_p·n + i·n + l` bounds `q̇_{i+1}[l]` (components `l` and `n + l` of `x_{i+1}`).
     fn state_row(&self, row: usize) -> Option<StateEntry> {
         let (n, hp) = (self.dof(), self.horizon());
         let (block, within) = (row / (hp * n), row % (hp * n));

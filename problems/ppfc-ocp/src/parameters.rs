@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::PpfcError;
-use crate::scenario::{count_within, setting, shown, within};
+use crate::validation::{count_within, setting, shown, within};
 
 /// Parameters of the OCP (14), defaults from Table I of the paper (SI units).
 ///

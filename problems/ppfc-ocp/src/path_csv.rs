@@ -24,9 +24,9 @@ impl DesiredPath {
     /// # Example
     /// ```
     /// let text = "x,y,z,nx,ny,nz\n0,0,0,0,0,1\n0.001,0,0,0,0,1\n";
-    /// let path = ppfc::DesiredPath::from_csv_str(text, "example.csv")?;
+    /// let path = ppfc_ocp::DesiredPath::from_csv_str(text, "example.csv")?;
     /// assert_eq!(path.segment_count(), 1);
-    /// # Ok::<(), ppfc::PathError>(())
+    /// # Ok::<(), ppfc_ocp::PathError>(())
     /// ```
     pub fn from_csv_str(text: &str, source_name: &str) -> Result<Self, PathError> {
         Self::from_csv_str_with_options(text, source_name, &PathValidation::default())

@@ -212,7 +212,7 @@ pub enum PpfcError {
     Path(#[from] PathError),
     /// The simulated experiment's set-up or evaluation failed.
     #[error(transparent)]
-    Experiment(#[from] crate::experiment::ExperimentError),
+    Experiment(#[from] crate::experiment_error::ExperimentError),
     /// A framework error (dimensions, constraints).
     #[error(transparent)]
     Core(#[from] mpc_core::CoreError),
