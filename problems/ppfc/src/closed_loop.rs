@@ -9,12 +9,12 @@ use nalgebra::Vector3;
 
 use crate::events::{EventKind, EventLog};
 use crate::experiment::{DistanceSensor, ForearmSurface};
-use crate::limit_stage::LimitAction;
-use crate::reading_gate::GateDecision;
-use crate::stop_rule::{ProgressMonitor, StopReason, StopRule};
 use crate::surface_contact::{Contact, SurfaceContactRule};
 use crate::surface_shift::SurfaceShift;
 use crate::{PpfcController, SimulatedRobot};
+use ppfc_control::GateDecision;
+use ppfc_control::LimitAction;
+use ppfc_control::{ProgressMonitor, StopReason, StopRule};
 use ppfc_ocp::PpfcError;
 
 /// Longest controlled stop (s) before the run ends anyway (`stopped_safely` stays false); braking

@@ -8,7 +8,7 @@ use nalgebra::{Vector3, Vector6};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::decoupling::pseudo_inverse_apply;
+use ppfc_control::pseudo_inverse_apply;
 use ppfc_ocp::PpfcError;
 
 /// Start seeds drawn for a robot without a known ready pose, besides the middle of its ranges.

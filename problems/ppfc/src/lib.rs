@@ -40,6 +40,15 @@
 
 #![warn(missing_docs)]
 
+/// The Fig. 4 control scheme ([`ppfc_control`]), re-exported: the controller, the decoupling,
+/// the external controller, the limit stage, the measurement guard, the reading gate and the
+/// stop rule.
+pub use ppfc_control::{
+    normal_translation, pseudo_inverse_apply, remove_normal_translation, ControllerSettings,
+    ExternalController, GateDecision, Implausible, LayerHeightController, LimitAction, LimitStage,
+    MeasurementGuard, MeasurementGuardSettings, PpfcController, ProgressMonitor, ReadingGate,
+    ReadingGateSettings, StepReport, StopReason, StopRule, MAX_CONTINUOUS_ANGLE,
+};
 /// The OCP of the paper ([`ppfc_ocp`]), re-exported: the path and Algorithm 1, the prediction,
 /// `PpfcProblem`, Table I's parameters and the error types.
 pub use ppfc_ocp::{
@@ -51,25 +60,18 @@ pub use ppfc_ocp::{
 
 pub mod cli_values;
 mod closed_loop;
-mod controller;
-mod decoupling;
 mod events;
 mod experiment_setup;
-mod external_controller;
 mod initial_configuration;
-mod limit_stage;
-mod measurement_guard;
 mod metric_floor;
 mod metrics;
 mod plant;
 mod plots;
-mod reading_gate;
 mod report;
 mod robot_chain;
 mod run_outcome;
 mod scenario;
 mod soak;
-mod stop_rule;
 mod surface_contact;
 mod surface_shift;
 
@@ -77,17 +79,10 @@ pub mod bench;
 pub mod experiment;
 
 pub use closed_loop::{run_closed_loop, run_closed_loop_into, ClosedLoopLog, CycleRecord, Plant};
-pub use controller::{ControllerSettings, PpfcController, StepReport};
-pub use decoupling::{normal_translation, pseudo_inverse_apply, remove_normal_translation};
 pub use events::{Event, EventKind, EventLog};
 pub use experiment_setup::ExperimentSetup;
-pub use external_controller::{ExternalController, LayerHeightController};
 pub use initial_configuration::{
     limit_margin, place_tool, place_tool_from_seeds, start_seeds, DRAWN_SEEDS,
-};
-pub use limit_stage::{LimitAction, LimitStage};
-pub use measurement_guard::{
-    Implausible, MeasurementGuard, MeasurementGuardSettings, MAX_CONTINUOUS_ANGLE,
 };
 pub use metric_floor::metric_floor;
 pub use metrics::{
@@ -95,7 +90,6 @@ pub use metrics::{
 };
 pub use plant::{PlantConfig, SimulatedRobot};
 pub use plots::{write_plots, PlotSeries};
-pub use reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
 pub use report::{
     events_csv, log_csv, paper, table_one, table_two, IterationBudget, RegistrationSummary, RmsMax,
     RmsStdMax, Summary, TiltCone,
@@ -107,6 +101,5 @@ pub use scenario::{
     SchemeConfig, SolverConfig,
 };
 pub use soak::{resident_memory_kib, run_soak, MemorySample, RunTiming, SoakReport};
-pub use stop_rule::{ProgressMonitor, StopReason, StopRule};
 pub use surface_contact::{Contact, SurfaceContactRule};
 pub use surface_shift::SurfaceShift;

@@ -10,8 +10,8 @@ use serde::Serialize;
 
 use crate::closed_loop::ClosedLoopLog;
 use crate::experiment::{apply_to_path, icp, percentile, ErrorStatistics, PolylineQuery};
-use crate::stop_rule::StopReason;
 use crate::DesiredPath;
+use ppfc_control::StopReason;
 
 /// Solve-time statistics (µs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

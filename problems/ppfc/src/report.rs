@@ -10,8 +10,8 @@ use crate::closed_loop::ClosedLoopLog;
 use crate::metrics::{LimitViolations, SolveTimeStatistics};
 use crate::robot_chain::RobotChain;
 use crate::run_outcome::RunOutcome;
-use crate::stop_rule::StopReason;
 use crate::{LayerHeightController, PpfcParameters, ScenarioConfig, ScenarioOutcome};
+use ppfc_control::StopReason;
 
 /// The paper's Table II and solve-time figures (real robot, i7-7820HQ).
 pub mod paper {

@@ -16,8 +16,6 @@ use crate::experiment::{
 use crate::experiment_setup::ExperimentSetup;
 use crate::metric_floor::metric_floor;
 use crate::metrics::{evaluate_run, RunMetrics};
-use crate::reading_gate::ReadingGateSettings;
-use crate::stop_rule::StopRule;
 use crate::surface_contact::SurfaceContactRule;
 use crate::surface_shift::SurfaceShift;
 use crate::MeasurementGuardSettings;
@@ -25,6 +23,8 @@ use crate::{
     ControllerSettings, DesiredPath, LayerHeightController, PlantConfig, PpfcController,
     PpfcParameters, PpfcProblem, SimulatedRobot,
 };
+use ppfc_control::ReadingGateSettings;
+use ppfc_control::StopRule;
 pub(crate) use ppfc_ocp::validation::{above, count_within, setting, shown, within};
 use ppfc_ocp::PpfcError;
 

@@ -8,11 +8,11 @@ use mpc_solvers::{AnySolver, SolverKind};
 
 use crate::bench::OcpSnapshot;
 use crate::experiment::DistanceSensor;
-use crate::stop_rule::ProgressMonitor;
 use crate::{
     ControllerSettings, DesiredPath, ExperimentSetup, PpfcController, PpfcError, PpfcParameters,
     PpfcProblem, ScenarioConfig, SimulatedRobot, StopReason,
 };
+use ppfc_control::ProgressMonitor;
 
 /// The OCP data of every cycle of a closed-loop run of a scenario with PG-SQP, and what is needed
 /// to rebuild its problem (at the scenario's horizon).

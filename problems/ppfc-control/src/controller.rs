@@ -13,9 +13,9 @@ use crate::external_controller::ExternalController;
 use crate::limit_stage::{LimitAction, LimitStage};
 use crate::measurement_guard::{Implausible, MeasurementGuard, MeasurementGuardSettings};
 use crate::reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
-use crate::{PpfcProblem, PpfcWorkspace};
 use ppfc_ocp::PpfcError;
 use ppfc_ocp::{PathProgress, PathProgressSettings};
+use ppfc_ocp::{PpfcProblem, PpfcWorkspace};
 
 /// Settings of the control scheme around the OCP.
 #[derive(Debug, Clone, Copy, PartialEq)]

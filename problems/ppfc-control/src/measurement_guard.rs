@@ -6,7 +6,7 @@ use std::f64::consts::{PI, TAU};
 use mpc_kinematics::JointLimits;
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{setting, within};
+use ppfc_ocp::validation::{setting, within};
 use ppfc_ocp::PpfcError;
 
 /// Largest reading (rad) accepted from a joint with no position limit: 159,155 turns. Beyond it

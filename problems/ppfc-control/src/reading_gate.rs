@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{above, count_within, setting};
+use ppfc_ocp::validation::{above, count_within, setting};
 use ppfc_ocp::PpfcError;
 
 /// Settings of the [`ReadingGate`].

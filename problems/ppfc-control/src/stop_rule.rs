@@ -2,9 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{above, count_within, setting, within};
-use crate::PpfcParameters;
+use ppfc_ocp::validation::{above, count_within, setting, within};
 use ppfc_ocp::PpfcError;
+use ppfc_ocp::PpfcParameters;
 
 /// When the run stops with a controlled stop (brake to rest within the joint limits) instead of
 /// following the path: no path progress of at least `min_progress` for `no_progress_time`,

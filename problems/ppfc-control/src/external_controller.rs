@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{count_within, setting, within};
+use ppfc_ocp::validation::{count_within, setting, within};
 use ppfc_ocp::PpfcError;
 
 /// An external controller: from its feedback signal, the tool speed along the tool axis n (m/s,
