@@ -165,7 +165,7 @@ fn bench_example<M: OcpModel>(
     }
     #[cfg(feature = "panoc")]
     {
-        let solver = ppfc::bench::PanocSolver::new;
+        let solver = mpc_benches::bench::PanocSolver::new;
         let outcome = solve_recorded(&mut problem, &mut workspace, recorded, &set_time, solver);
         print_agreement(name, horizon, "panoc", &outcome, &reference);
         bench_solver(

@@ -12,10 +12,10 @@ use std::time::{Duration, Instant};
 
 use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion};
+use mpc_benches::bench::{BenchOptions, BenchSolver, GradientKind};
 use mpc_benches::{Fixture, HorizonStates};
 use mpc_core::{Curvature, DenseMatrix, DiscreteModes, ModeLoop, Problem};
 use mpc_solvers::{FiniteDifference, FiniteDifferenceScheme};
-use ppfc::bench::{BenchOptions, BenchSolver, GradientKind};
 
 const HORIZONS: [usize; 4] = [4, 8, 16, 32];
 const STATES: usize = 16;

@@ -1,7 +1,7 @@
 //! The recorded states every benchmark runs on.
 
+use crate::bench::{BenchError, BenchOptions, HorizonCase};
 use mpc_core::{ModeLoopSettings, SolverSettings};
-use ppfc::bench::{BenchError, BenchOptions, HorizonCase};
 use ppfc::PpfcProblem;
 
 /// The OCP at one horizon, set to each benchmarked state, with the state's warm start.

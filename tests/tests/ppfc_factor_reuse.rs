@@ -2,9 +2,9 @@
 //! the default closed loop: the same solutions as factoring at every iterate, with fewer
 //! factorisations.
 
+use mpc_benches::bench::StateRecording;
 use mpc_core::{DiscreteModes, Problem, SolveStatus, Solver};
 use mpc_solvers::{PgSqp, PgSqpSettings};
-use ppfc::bench::StateRecording;
 use ppfc::ScenarioConfig;
 
 /// Solves snapshot `index` of `recording` from its warm start, with the segment indices

@@ -75,7 +75,6 @@ mod soak;
 mod surface_contact;
 mod surface_shift;
 
-pub mod bench;
 pub mod experiment;
 
 pub use closed_loop::{run_closed_loop, run_closed_loop_into, ClosedLoopLog, CycleRecord, Plant};

@@ -29,7 +29,7 @@ enum Command {
     /// Restart the scenario until N control cycles have run; report memory and time per cycle.
     Soak(SoakArgs),
     /// Compare solvers × horizons × analytic/finite-difference gradients on recorded states.
-    Bench(ppfc::bench::BenchOptions),
+    Bench(mpc_benches::bench::BenchOptions),
 }
 
 #[derive(Debug, clap::Args)]
@@ -152,8 +152,8 @@ fn say(text: impl std::fmt::Display) -> Result<(), String> {
     }
 }
 
-fn bench(options: &ppfc::bench::BenchOptions) -> Result<(), String> {
-    let report = ppfc::bench::run_bench(options, &mut |line| eprintln!("{line}"))
+fn bench(options: &mpc_benches::bench::BenchOptions) -> Result<(), String> {
+    let report = mpc_benches::bench::run_bench(options, &mut |line| eprintln!("{line}"))
         .map_err(|e| e.to_string())?;
     say(&report)?;
     if let Some(file) = &options.json {

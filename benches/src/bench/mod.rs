@@ -14,7 +14,7 @@
 //!
 //! # Example
 //! ```no_run
-//! use ppfc::bench::{run_bench, BenchOptions, BenchSolver, GradientKind};
+//! use mpc_benches::bench::{run_bench, BenchOptions, BenchSolver, GradientKind};
 //!
 //! let options = BenchOptions {
 //!     horizons: vec![8],
@@ -25,7 +25,7 @@
 //! };
 //! let report = run_bench(&options, &mut |line| eprintln!("{line}"))?;
 //! println!("{report}");
-//! # Ok::<(), ppfc::bench::BenchError>(())
+//! # Ok::<(), mpc_benches::bench::BenchError>(())
 //! ```
 
 mod case;

@@ -8,7 +8,7 @@ use std::process::{Command, Output};
 
 use mpc_kinematics::PANDA_URDF;
 
-#[path = "support/scratch_files.rs"]
+#[path = "../../ppfc/tests/support/scratch_files.rs"]
 mod scratch_files;
 use scratch_files::{scratch, write};
 

@@ -11,11 +11,11 @@ use crate::bench::BenchError;
 ///
 /// # Example
 /// ```
-/// use ppfc::bench::GradientKind;
+/// use mpc_benches::bench::GradientKind;
 /// let kind: GradientKind = "finite-difference".parse()?;
 /// assert_eq!(kind, GradientKind::FiniteDifference);
 /// assert_eq!(GradientKind::Analytic.to_string(), "analytic");
-/// # Ok::<(), ppfc::bench::BenchError>(())
+/// # Ok::<(), mpc_benches::bench::BenchError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

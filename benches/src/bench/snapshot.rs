@@ -1,7 +1,7 @@
 //! The OCP data of one control cycle.
 
 /// Everything the OCP of one control cycle was solved from, as the controller set it
-/// ([`crate::PpfcProblem::set_state`] and the warm start), plus the controller's solution.
+/// ([`ppfc::PpfcProblem::set_state`] and the warm start), plus the controller's solution.
 ///
 /// Units: rad, rad/s, rad/s² (the horizon of `warm_start` and `solution` is the recording's).
 #[derive(Debug, Clone, PartialEq)]

@@ -7,17 +7,17 @@ use mpc_kinematics::Chain;
 use mpc_solvers::{AnySolver, SolverKind};
 
 use crate::bench::OcpSnapshot;
-use crate::experiment::DistanceSensor;
-use crate::{
+use ppfc::experiment::DistanceSensor;
+use ppfc::ProgressMonitor;
+use ppfc::{
     ControllerSettings, DesiredPath, ExperimentSetup, PpfcController, PpfcError, PpfcParameters,
     PpfcProblem, ScenarioConfig, SimulatedRobot, StopReason,
 };
-use ppfc_control::ProgressMonitor;
 
 /// The OCP data of every cycle of a closed-loop run of a scenario with PG-SQP, and what is needed
 /// to rebuild its problem (at the scenario's horizon).
 ///
-/// The run is the one [`crate::run_scenario`] performs (same set-up, same order of measurement,
+/// The run is the one [`ppfc::run_scenario`] performs (same set-up, same order of measurement,
 /// control and plant update, same seeds, same stop rule; the braking after a stop is not
 /// recorded) except that the solves have no wall-time budget, so the recorded states do not
 /// depend on the machine's load. It is driven cycle by cycle so each

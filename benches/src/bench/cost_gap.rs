@@ -13,7 +13,7 @@
 ///
 /// # Example
 /// ```
-/// use ppfc::bench::mean_cost_gaps;
+/// use mpc_benches::bench::mean_cost_gaps;
 /// // Two solvers, two states; the shift of 10 makes the costs 2, 4 and 2, 2.
 /// let gaps = mean_cost_gaps(&[vec![-8.0, -6.0], vec![-8.0, -8.0]], 10.0);
 /// assert_eq!(gaps, [0.5, 0.0]);

@@ -16,12 +16,12 @@ use crate::bench::PanocSolver;
 ///
 /// # Example
 /// ```
-/// use ppfc::bench::BenchSolver;
+/// use mpc_benches::bench::BenchSolver;
 /// let solver: BenchSolver = "clarabel-sqp".parse()?;
 /// assert_eq!(solver, BenchSolver::ClarabelSqp);
 /// assert_eq!(BenchSolver::PgSqp.to_string(), "pg-sqp");
 /// assert!("ipopt".parse::<BenchSolver>().is_err());
-/// # Ok::<(), ppfc::bench::BenchError>(())
+/// # Ok::<(), mpc_benches::bench::BenchError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

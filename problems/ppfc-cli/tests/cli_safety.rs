@@ -5,7 +5,7 @@
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-#[path = "support/scratch_files.rs"]
+#[path = "../../ppfc/tests/support/scratch_files.rs"]
 mod scratch_files;
 use scratch_files::{scratch, write};
 

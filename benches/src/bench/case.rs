@@ -3,7 +3,7 @@
 use mpc_core::{DiscreteModes, Problem};
 
 use crate::bench::{BenchError, StateRecording};
-use crate::{PpfcProblem, PpfcWorkspace};
+use ppfc::{PpfcProblem, PpfcWorkspace};
 
 /// The recorded run's OCP, at the recording's horizon, on the selected states, each with the
 /// warm start the controller had (its previous solution shifted by one stage), identical for
@@ -94,7 +94,7 @@ impl HorizonCase {
     /// [`HorizonCase::problem`]).
     ///
     /// # Errors
-    /// [`crate::PpfcError::InvalidState`] when `problem` does not belong to the recording.
+    /// [`ppfc::PpfcError::InvalidState`] when `problem` does not belong to the recording.
     pub fn set_state(
         &self,
         recording: &StateRecording,

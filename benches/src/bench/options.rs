@@ -6,8 +6,8 @@ use std::time::Duration;
 use mpc_core::{ModeLoopSettings, SolverSettings};
 
 use crate::bench::{BenchError, BenchSolver, GradientKind, StateRecording};
-use crate::cli_values::{integer_in, seed};
-use crate::{PpfcParameters, ScenarioConfig};
+use ppfc::cli_values::{integer_in, seed};
+use ppfc::{PpfcParameters, ScenarioConfig};
 
 /// Most recorded states a benchmark solves (per horizon, with every solver and gradient).
 const MAX_STATES: usize = 100_000;
@@ -135,7 +135,7 @@ impl BenchOptions {
     /// `--tilt-cone-deg` to the controller.
     ///
     /// # Errors
-    /// [`crate::PpfcError::InvalidParameter`] for an unreadable or invalid file.
+    /// [`ppfc::PpfcError::InvalidParameter`] for an unreadable or invalid file.
     pub fn scenario(&self) -> Result<ScenarioConfig, BenchError> {
         let mut config = match &self.config {
             Some(file) => ScenarioConfig::from_toml_file(file)?,

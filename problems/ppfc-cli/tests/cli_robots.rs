@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-#[path = "support/scratch_files.rs"]
+#[path = "../../ppfc/tests/support/scratch_files.rs"]
 mod scratch_files;
 use scratch_files::{scratch, write};
 
@@ -22,7 +22,7 @@ fn ppfc(args: &[&str]) -> Output {
 /// A fixture of `tests/data/`.
 fn fixture(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
+        .join("../ppfc/tests/data")
         .join(name)
         .display()
         .to_string()

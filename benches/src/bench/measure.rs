@@ -6,7 +6,7 @@ use mpc_core::{DiscreteModes, ModeLoop, ModeLoopSettings, Solver, SolverSettings
 use mpc_solvers::{FiniteDifference, FiniteDifferenceScheme};
 
 use crate::bench::{BenchError, BenchSolver, GradientKind, HorizonCase, StateRecording};
-use crate::PpfcProblem;
+use ppfc::PpfcProblem;
 
 /// What one benchmarked solve produced.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 ///
 /// # Example
 /// ```
-/// use ppfc::bench::TimeSummary;
+/// use mpc_benches::bench::TimeSummary;
 /// let summary = TimeSummary::of(&[4.0, 1.0, 3.0, 2.0]);
 /// assert_eq!((summary.mean, summary.p50, summary.p99, summary.max), (2.5, 2.0, 4.0, 4.0));
 /// ```

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
-use crate::PpfcError;
+use ppfc::PpfcError;
 
 /// Why a benchmark run could not be set up or its report not written.
 ///
