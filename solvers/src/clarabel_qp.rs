@@ -489,10 +489,12 @@ impl ClarabelQp {
                             Side::Upper => 1.0,
                             Side::Lower => -1.0,
                         };
-                        if row.index == col {
-                            sign
-                        } else if let Some(form) = form.filter(|_| col >= n) {
+                        // A state column holds only state rows (whose index may equal the
+                        // column's); an input column its bound row and dense rows.
+                        if let Some(form) = form.filter(|_| col >= n) {
                             sign * form.state_scale(col)
+                        } else if row.index == col {
+                            sign
                         } else {
                             let coefficient = set
                                 .linear()

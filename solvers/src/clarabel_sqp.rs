@@ -39,8 +39,9 @@ use crate::{ClarabelSqpSettings, CurvatureSource};
 /// A QP whose unconstrained minimiser `−(B + δI)⁻¹g` satisfies every constraint is not passed to
 /// Clarabel: that minimiser is its solution, with zero multipliers
 /// ([`ClarabelSqpSettings::unconstrained_steps`]; a Riccati solve of the stage model, or the
-/// Cholesky factors of the condensed `B`); after the first minimiser that violates a constraint,
-/// Clarabel solves every remaining QP of the solve ([`ClarabelSqp::interior_point_solves`]
+/// Cholesky factors of the condensed `B`); after the first minimiser that violates a constraint
+/// (or cannot be computed: a failed factorisation, a reduced Hessian), Clarabel solves every
+/// remaining QP of the solve ([`ClarabelSqp::interior_point_solves`]
 /// counts them). For a problem with a [`mpc_core::StageStructure`] the QPs are written in
 /// multiple-shooting form from [`crate::QpForm::MULTIPLE_SHOOTING_MIN_STAGES`] stages
 /// ([`ClarabelSqpSettings::qp_form`]): the states as variables, the dynamics as equality rows,
@@ -267,8 +268,8 @@ impl ClarabelSqp {
     /// it is then the QP's solution, with zero multipliers. The minimiser is a Riccati solve of
     /// the stage model in multiple-shooting form, else a solve with the condensed `B`'s Cholesky
     /// factors (not when they are of the reduced Hessian). After the first minimiser that
-    /// violates a constraint the constraints are active and Clarabel takes every remaining QP of
-    /// the solve.
+    /// violates a constraint (or cannot be computed) the constraints are active and Clarabel
+    /// takes every remaining QP of the solve.
     fn unconstrained_step<P: Problem>(
         &mut self,
         problem: &P,
@@ -399,6 +400,7 @@ impl Solver for ClarabelSqp {
         settings: &SolverSettings,
     ) -> Result<SolveReport, CoreError> {
         check_solve_arguments(problem, mu, settings)?;
+        self.interior_point_solves = 0;
         if problem.nonlinear_constraints().is_some() {
             let qp_settings = subproblem_settings(
                 self.settings.qp_tolerance.min(0.1 * settings.tolerance),
@@ -438,7 +440,6 @@ impl Solver for ClarabelSqp {
             .uses_multiple_shooting(problem, self.settings.curvature.choice);
         self.stage.prepare(problem, multiple_shooting);
         self.unconstrained_active = self.settings.unconstrained_steps;
-        self.interior_point_solves = 0;
         self.state_rows.clear();
         if let Some(stages) = problem
             .stage_structure()

@@ -42,7 +42,8 @@ pub struct ClarabelSqpSettings {
     /// Whether a QP subproblem whose unconstrained minimiser satisfies every constraint takes
     /// that minimiser without calling Clarabel (it is the QP's solution, with zero multipliers;
     /// a Riccati solve of the stage model or a solve with the condensed curvature's Cholesky
-    /// factors), until the first one that does not in a solve. Off: Clarabel solves every QP.
+    /// factors), until the first one that does not (or cannot be computed) in a solve. Off:
+    /// Clarabel solves every QP.
     /// Default `true`.
     #[serde(default = "enabled")]
     pub unconstrained_steps: bool,

@@ -137,9 +137,9 @@ impl MultipleShooting {
         self.layout.stages * self.layout.state_dimension
     }
 
-    /// Sets the state scales for `curvature`: `σ_i = √(r / max_k Q_k[i,i])` (1 where that
-    /// diagonal is zero), `r` the largest diagonal entry of the `R_k` (1 if zero), so that every
-    /// scaled state has at most the inputs' curvature. An MPC stage cost weighs positions
+    /// Sets the state scales for `curvature`: `σ_i = min(1, √(r / max_k Q_k[i,i]))` (1 where
+    /// that diagonal is not finite), `r` the largest diagonal entry of the `R_k` (1 if zero), so
+    /// that every scaled state has at most the inputs' curvature. An MPC stage cost weighs positions
     /// heavily (PPFC: `Q` entries up to 10⁶ against `R` of order 1), and unscaled the KKT
     /// system's large state block limits the accuracy of the input step. No allocation after the
     /// first call for a layout.
@@ -568,6 +568,30 @@ mod tests {
             .unwrap()
     }
 
+    /// The rows of `set` in the order `order` (row `i` of the result is row `order[i]`).
+    fn reordered(set: &Constraints, order: [usize; 3]) -> Constraints {
+        let linear = set.linear().unwrap();
+        let rows: Vec<Vec<f64>> = order
+            .iter()
+            .map(|&r| (0..STAGES).map(|j| linear.matrix().get(r, j)).collect())
+            .collect();
+        let matrix =
+            DenseMatrix::from_rows(&rows.iter().map(Vec::as_slice).collect::<Vec<_>>(), STAGES)
+                .unwrap();
+        let pick = |values: &[f64]| order.iter().map(|&r| values[r]).collect::<Vec<_>>();
+        let linear = LinearConstraints::new(
+            matrix,
+            pick(linear.offset()),
+            pick(linear.lower()),
+            pick(linear.upper()),
+        )
+        .unwrap();
+        Constraints::with_bounds(set.lower().to_vec(), set.upper().to_vec())
+            .unwrap()
+            .with_linear(linear)
+            .unwrap()
+    }
+
     /// `model` with the dynamics `A`, `B` at every stage ([`StageModel::with_dynamics`]).
     fn with_dynamics(model: &StageModel, a: &DenseMatrix, b: &DenseMatrix) -> StageModel {
         let mut copy = StageModel::with_dynamics(model.layout());
@@ -691,6 +715,41 @@ mod tests {
             assert_eq!(form.state_row(0), claims[0]);
             assert_eq!(form.state_row(1), claims[1]);
         }
+    }
+
+    /// A state row whose index equals its variable's offset among the states (here row 2 and
+    /// `x_2[0]`, offset (2 − 1)·2 + 0) is still written with its state scale.
+    #[test]
+    fn a_state_row_whose_index_matches_its_variable_is_scaled() {
+        let Fixture {
+            a,
+            b,
+            model,
+            set,
+            gradient,
+            condensed: (step, multipliers, _),
+        } = fixture();
+        let order = [2, 1, 0];
+        let set = reordered(&set, order);
+        let claims = [None, entry(4, 1), entry(2, 0)];
+        let mut qp = ClarabelQp::new();
+        let stages = StageCurvature {
+            model: &model,
+            dynamics: StageDynamics::Constant(&a, &b),
+            state_rows: &claims,
+            shift: 0.0,
+        };
+        let (ms_step, ms_multipliers, _) =
+            solve(&mut qp, &set, QpCurvature::Stages(stages), &gradient);
+        assert_close(&ms_step, &step, 1e-8);
+        let expected: Vec<f64> = order.iter().map(|&r| multipliers[r]).collect();
+        assert_close(&ms_multipliers, &expected, 1e-6);
+        let form = qp.multiple_shooting().expect("multiple-shooting form");
+        assert_eq!(form.state_row(2), claims[2]);
+        assert!(
+            form.state_scale(form.inputs() + 2) < 1.0,
+            "the state is scaled"
+        );
     }
 
     #[test]

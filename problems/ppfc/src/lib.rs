@@ -5,12 +5,18 @@
 //! manipulator follows a path on a surface with 5 DoFs under MPC while an external controller
 //! owns the translation along the tool axis n.
 //!
+//! This crate is the simulated bioprinting experiment of Section V ([`experiment`],
+//! [`SimulatedRobot`], [`run_closed_loop`], [`run_scenario`], metrics, reports, plots, soak) on
+//! top of the OCP (`ppfc-ocp`) and the Fig. 4 control scheme (`ppfc-control`), both re-exported
+//! here:
+//!
 //! - [`DesiredPath`]: P_d, N_d with the per-segment data of eqs. (5)–(11) and Algorithm 1;
 //! - [`PpfcProblem`]: the OCP (14) as an [`mpc_core::Problem`] with the analytic gradient of
 //!   Section IV-B (corrected per the errata), Gauss-Newton residuals and curvature, named cost
 //!   terms, and the segment indices K̂ as discrete modes for Algorithm 2
 //!   ([`mpc_core::ModeLoop`]);
-//! - [`PpfcParameters`]: Table I.
+//! - [`PpfcParameters`]: Table I;
+//! - [`PpfcController`]: one control cycle of Fig. 4.
 //!
 //! Units: SI (m, rad, s); every vector is in the robot's base frame.
 //!
