@@ -191,12 +191,13 @@ impl ClarabelQp {
         if !reuse {
             std::mem::swap(&mut self.layout, &mut self.scratch_layout);
             self.n = n;
-            self.stages = match curvature {
-                QpCurvature::Condensed { .. } => None,
-                QpCurvature::Stages(stages) => {
-                    Some(Box::new(MultipleShooting::new(&stages, set.linear())))
+            match (curvature, self.stages.as_mut()) {
+                (QpCurvature::Condensed { .. }, _) => self.stages = None,
+                (QpCurvature::Stages(stages), Some(form)) => form.rebuild(&stages, set.linear()),
+                (QpCurvature::Stages(stages), None) => {
+                    self.stages = Some(Box::new(MultipleShooting::new(&stages, set.linear())));
                 }
-            };
+            }
             self.build_patterns(set, same_size);
         }
         if let (Some(form), QpCurvature::Stages(stages)) = (self.stages.as_mut(), &curvature) {

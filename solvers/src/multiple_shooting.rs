@@ -90,6 +90,19 @@ enum Block {
     State,
 }
 
+/// Sets `pattern` to the nonzero flags of `values`, or'ed into the old flags when `keep` (the
+/// same layout, so the same number of values).
+fn merge_pattern<'v>(pattern: &mut Vec<bool>, values: impl Iterator<Item = &'v f64>, keep: bool) {
+    if keep {
+        for (flag, v) in pattern.iter_mut().zip(values) {
+            *flag |= *v != 0.0;
+        }
+    } else {
+        pattern.clear();
+        pattern.extend(values.map(|v| *v != 0.0));
+    }
+}
+
 /// Every entry of the curvature blocks of `model`, column-major: `R_0 … R_{N−1}`, then
 /// `S_0 … S_{N−1}`, then `Q_1 … Q_N`.
 fn hessian_entries(model: &StageModel) -> impl Iterator<Item = &f64> {
@@ -108,7 +121,11 @@ impl MultipleShooting {
     /// A pattern for `curvature` and `linear` (none checked yet).
     pub(crate) fn new(curvature: &StageCurvature<'_>, linear: Option<&LinearConstraints>) -> Self {
         let mut form = Self {
-            layout: curvature.model.layout(),
+            layout: StageLayout {
+                stages: 0,
+                state_dimension: 0,
+                input_dimension: 0,
+            },
             state_rows: Vec::new(),
             claimed_rows: Vec::new(),
             dynamics_pattern: Vec::new(),
@@ -190,22 +207,8 @@ impl MultipleShooting {
         curvature: &StageCurvature<'_>,
         linear: Option<&LinearConstraints>,
     ) -> bool {
-        if curvature.model.layout() != self.layout || curvature.state_rows != self.claimed_rows {
+        if !self.claims_hold(curvature, linear) {
             return false;
-        }
-        if !self.checked_matrix.is_empty() {
-            let matrix = linear.map_or(&[][..], |l| l.matrix().as_slice());
-            let mut checked = self.checked_dynamics.iter();
-            let same_dynamics = (0..self.layout.stages).all(|k| {
-                curvature
-                    .transition(k)
-                    .iter()
-                    .chain(curvature.input(k))
-                    .all(|v| checked.next() == Some(v))
-            });
-            if matrix != self.checked_matrix.as_slice() || !same_dynamics {
-                return false;
-            }
         }
         let mut pattern = self.dynamics_pattern.iter();
         let dynamics_covered = (0..self.layout.stages).all(|k| {
@@ -221,22 +224,66 @@ impl MultipleShooting {
                 .all(|(v, &kept)| kept || *v == 0.0)
     }
 
-    /// Rebuilds the dynamics pattern (the nonzero entries) and checks the claimed state rows.
-    fn prepare(&mut self, curvature: &StageCurvature<'_>, linear: Option<&LinearConstraints>) {
-        self.layout = curvature.model.layout();
-        self.dynamics_pattern.clear();
-        for k in 0..self.layout.stages {
-            self.dynamics_pattern.extend(
-                curvature
-                    .transition(k)
-                    .iter()
-                    .chain(curvature.input(k))
-                    .map(|v| *v != 0.0),
-            );
+    /// Whether the checked state rows still hold for `curvature` and `linear`: same layout and
+    /// claims and, when any is claimed, the same matrix and dynamics they were checked with.
+    fn claims_hold(
+        &self,
+        curvature: &StageCurvature<'_>,
+        linear: Option<&LinearConstraints>,
+    ) -> bool {
+        if curvature.model.layout() != self.layout || curvature.state_rows != self.claimed_rows {
+            return false;
         }
-        self.hessian_pattern.clear();
-        self.hessian_pattern
-            .extend(hessian_entries(curvature.model).map(|v| *v != 0.0));
+        if self.checked_matrix.is_empty() {
+            return true;
+        }
+        let matrix = linear.map_or(&[][..], |l| l.matrix().as_slice());
+        let mut checked = self.checked_dynamics.iter();
+        let same_dynamics = (0..self.layout.stages).all(|k| {
+            curvature
+                .transition(k)
+                .iter()
+                .chain(curvature.input(k))
+                .all(|v| checked.next() == Some(v))
+        });
+        matrix == self.checked_matrix.as_slice() && same_dynamics
+    }
+
+    /// Rebuilds the pattern for `curvature` and `linear`: the nonzero entries of the dynamics and
+    /// curvature blocks — with the entries that were nonzero before when the layout is the same,
+    /// so that an entry passing through zero does not make every other solve rebuild Clarabel's
+    /// solver — and checks the claimed state rows unless they still hold. Allocates only when the
+    /// layout grows or the claims are checked again.
+    pub(crate) fn rebuild(
+        &mut self,
+        curvature: &StageCurvature<'_>,
+        linear: Option<&LinearConstraints>,
+    ) {
+        if self.claims_hold(curvature, linear) {
+            self.merge_patterns(curvature);
+        } else {
+            self.prepare(curvature, linear);
+        }
+    }
+
+    /// The nonzero flags of the dynamics and curvature blocks, or'ed into the current ones when
+    /// the layout is the same (else replacing them).
+    fn merge_patterns(&mut self, curvature: &StageCurvature<'_>) {
+        let keep = self.layout == curvature.model.layout();
+        self.layout = curvature.model.layout();
+        let dynamics = (0..self.layout.stages)
+            .flat_map(|k| curvature.transition(k).iter().chain(curvature.input(k)));
+        merge_pattern(&mut self.dynamics_pattern, dynamics, keep);
+        merge_pattern(
+            &mut self.hessian_pattern,
+            hessian_entries(curvature.model),
+            keep,
+        );
+    }
+
+    /// As [`MultipleShooting::rebuild`], with the claims checked whatever held before.
+    fn prepare(&mut self, curvature: &StageCurvature<'_>, linear: Option<&LinearConstraints>) {
+        self.merge_patterns(curvature);
         self.claimed_rows.clear();
         self.claimed_rows.extend_from_slice(curvature.state_rows);
         self.state_rows.clear();
@@ -750,6 +797,33 @@ mod tests {
             form.state_scale(form.inputs() + 2) < 1.0,
             "the state is scaled"
         );
+    }
+
+    /// A rebuild (for a new row layout, say) keeps the entries that were nonzero before, so an
+    /// entry that passes through zero does not make the next solve rebuild again.
+    #[test]
+    fn a_rebuilt_pattern_keeps_earlier_nonzeros() {
+        let Fixture {
+            a, b, model, set, ..
+        } = fixture();
+        let claims = [entry(2, 0), entry(4, 1), None];
+        let curvature = |model| StageCurvature {
+            model,
+            dynamics: StageDynamics::Constant(&a, &b),
+            state_rows: &claims,
+            shift: 0.0,
+        };
+        let mut sparser = model.clone();
+        sparser.state_hessian_mut(2)[1] = 0.0;
+        sparser.state_hessian_mut(2)[2] = 0.0;
+        let mut form = MultipleShooting::new(&curvature(&model), set.linear());
+        form.rebuild(&curvature(&sparser), set.linear());
+        assert!(form.covers(&curvature(&model), set.linear()));
+        let mut fresh = MultipleShooting::new(&curvature(&sparser), set.linear());
+        assert!(!fresh.covers(&curvature(&model), set.linear()));
+        fresh.rebuild(&curvature(&model), set.linear());
+        assert!(fresh.covers(&curvature(&sparser), set.linear()));
+        assert_eq!(fresh.state_row(0), claims[0]);
     }
 
     #[test]
