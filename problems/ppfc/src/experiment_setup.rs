@@ -3,13 +3,12 @@
 use std::sync::Arc;
 
 use mpc_kinematics::Chain;
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::Vector3;
 
 use crate::experiment::{apply_to_path, ForearmSurface};
 use crate::initial_configuration::{place_tool_from_seeds, start_seeds};
 use crate::robot_chain::RobotChain;
 use crate::{DesiredPath, PathError, ScenarioConfig};
-use ppfc_ocp::check_joint_count;
 use ppfc_ocp::PpfcError;
 
 /// What a scenario describes before anything runs (SI units, base frame).
@@ -37,25 +36,7 @@ impl ExperimentSetup {
     pub fn new(config: &ScenarioConfig) -> Result<Self, PpfcError> {
         config.validate()?;
         let robot = &config.robot;
-        let (chain, _) = RobotChain::load(robot)?;
-        if !(robot.tool_length.is_finite() && robot.tool_length >= 0.0) {
-            return Err(PpfcError::InvalidParameter {
-                field: "robot.tool_length",
-                reason: format!("must be finite and ≥ 0 m, got {}", robot.tool_length),
-            });
-        }
-        check_joint_count(chain.dof())?;
-        let chain = if chain.has_unknown_rate_limits() {
-            chain
-                .with_default_rate_limits(robot.default_acceleration_max, robot.default_jerk_max)
-                .map_err(|e| PpfcError::InvalidParameter {
-                    field: "robot.default_acceleration_max",
-                    reason: e.to_string(),
-                })?
-        } else {
-            chain
-        };
-        let chain = chain.with_tool(Isometry3::translation(0.0, 0.0, robot.tool_length));
+        let (chain, _) = RobotChain::build(robot)?;
         let surface = ForearmSurface::new(&config.surface)?;
         let path = match &config.run.path_csv {
             Some(file) => DesiredPath::from_csv_file(file).map_err(|e| match e {

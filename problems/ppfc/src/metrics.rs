@@ -127,6 +127,9 @@ pub struct RunMetrics {
     pub position_errors: Vec<f64>,
     /// Angular error of every cycle (rad).
     pub angle_errors: Vec<f64>,
+    /// The desired normal n_{d,t}(p) of (7) at the measured tool position of every cycle, the
+    /// N_d that [`RunMetrics::angle_errors`] compares n with (unit, base frame).
+    pub desired_normals: Vec<Vector3<f64>>,
 }
 
 /// Computes [`RunMetrics`] as in Section V: the executed tool path P (forward kinematics of the
@@ -159,6 +162,7 @@ pub fn evaluate_run(
     let mut position_errors = Vec::with_capacity(executed.len());
     let mut unregistered_errors = Vec::with_capacity(executed.len());
     let mut angle_errors = Vec::with_capacity(executed.len());
+    let mut desired_normals = Vec::with_capacity(executed.len());
     for record in &log.cycles {
         let nearest = nearest_on_window(&registered, &record.tool_position, record.tracked_segment);
         position_errors.push(nearest.distance);
@@ -168,6 +172,7 @@ pub fn evaluate_run(
         let segment = path.segment(k);
         let normal = segment.interpolated_normal(lambda.clamp(0.0, segment.length));
         angle_errors.push(record.tool_axis.angle(&normal));
+        desired_normals.push(normal);
     }
     let settle = (1.0 / log.dt).round() as usize;
     let tracking: Vec<(f64, f64)> = log
@@ -239,6 +244,7 @@ pub fn evaluate_run(
         registered_path: registered,
         position_errors,
         angle_errors,
+        desired_normals,
     })
 }
 

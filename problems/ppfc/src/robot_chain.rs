@@ -7,7 +7,8 @@ use mpc_kinematics::{Chain, EndChoice, KinematicsError, PANDA_BASE_LINK, PANDA_T
 use serde::Serialize;
 
 use crate::scenario::RobotConfig;
-use ppfc_ocp::PpfcError;
+use nalgebra::Isometry3;
+use ppfc_ocp::{check_joint_count, PpfcError};
 
 /// The chain a scenario's robot was reduced to, and how its links were chosen (printed by
 /// `simulate` and recorded in `summary.json`).
@@ -26,6 +27,38 @@ pub struct RobotChain {
 }
 
 impl RobotChain {
+    /// The chain the controller drives: [`RobotChain::load`], the `[robot]` default acceleration
+    /// and jerk limits for a robot that publishes none, and the print head `tool_length` (m)
+    /// along the tip link's z axis.
+    ///
+    /// # Errors
+    /// As [`RobotChain::load`]; [`PpfcError::InvalidParameter`] naming `robot.tool_length` for a
+    /// negative or non-finite length, `robot.default_acceleration_max` for invalid default
+    /// limits; [`PpfcError::TooFewJoints`] / [`PpfcError::TooManyJoints`] for a chain the PPFC
+    /// cannot drive.
+    pub fn build(robot: &RobotConfig) -> Result<(Chain, RobotChain), PpfcError> {
+        let (chain, description) = Self::load(robot)?;
+        if !(robot.tool_length.is_finite() && robot.tool_length >= 0.0) {
+            return Err(PpfcError::InvalidParameter {
+                field: "robot.tool_length",
+                reason: format!("must be finite and ≥ 0 m, got {}", robot.tool_length),
+            });
+        }
+        check_joint_count(chain.dof())?;
+        let chain = if chain.has_unknown_rate_limits() {
+            chain
+                .with_default_rate_limits(robot.default_acceleration_max, robot.default_jerk_max)
+                .map_err(|e| PpfcError::InvalidParameter {
+                    field: "robot.default_acceleration_max",
+                    reason: e.to_string(),
+                })?
+        } else {
+            chain
+        };
+        let chain = chain.with_tool(Isometry3::translation(0.0, 0.0, robot.tool_length));
+        Ok((chain, description))
+    }
+
     /// Loads the chain `robot` describes (identity tool, the URDF's limits) and says how its
     /// links were chosen: given in `[robot] base_link` / `tip_link`; for the embedded Panda
     /// and for a URDF with the Panda's links `panda_link0` and `panda_link8`, those; otherwise
