@@ -12,7 +12,8 @@ use crate::errors::{bench_error, invalid};
 /// Runs the bench and returns its JSON report (the `--json` file of `ppfc bench`) as a dict.
 /// `solvers` and `gradients` name the bench's rows (`None`: all of them), `config` is a scenario
 /// TOML file; `progress` (a callable or `None`) receives a line per step. Nothing is asserted
-/// about the times; quote them as the ratios the report gives (e.g. `mean_per_eval`).
+/// about the times; quote them as ratios measured in the same run (a record's
+/// `solve_time_us["mean"]` over `eval_time_us[str(horizon)]`, one cost + gradient evaluation).
 #[pyfunction]
 #[pyo3(signature = (horizons=vec![4, 8, 16, 32], solvers=None, gradients=None, states=50, *, cycles=None, seed=None, config=None, time_limit_ms=1000.0, progress=None))]
 #[allow(clippy::too_many_arguments)]

@@ -109,3 +109,21 @@ fn nothing_below_the_cli_imports_it_or_the_bench() {
         );
     }
 }
+
+#[test]
+fn nothing_imports_the_python_bindings() {
+    for path in [
+        "mpc-core",
+        "solvers",
+        "tests/problems",
+        "problems/kinematics",
+        "problems/ppfc-ocp",
+        "problems/ppfc-control",
+        "problems/ppfc",
+        "problems/ppfc-cli",
+        "benches",
+        "tests",
+    ] {
+        assert_without(path, &["ppfc-python", "pyo3", "numpy"]);
+    }
+}
