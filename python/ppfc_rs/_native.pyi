@@ -11,7 +11,7 @@ ArrayLike = npt.ArrayLike
 Vector = npt.NDArray[np.float64]
 
 class Problem:
-    """A nonlinear program min f(x) s.t. lower ≤ x ≤ upper, linear_lower ≤ A x ≤ linear_upper,
+    """A nonlinear program (at most 5000 variables) min f(x) s.t. lower ≤ x ≤ upper, linear_lower ≤ A x ≤ linear_upper,
     constraints_lower ≤ g(x) ≤ constraints_upper, every function a Python callable of x (a
     read-only 1-D array; with `modes`, also the frozen modes as a tuple of ints).
 
@@ -307,13 +307,15 @@ class Controller:
         self,
         robot: Robot,
         path: Path,
-        scenario: Scenario | None = None,
+        scenario: Scenario | dict[str, Any] | None = None,
         *,
         solver: str | None = None,
         external: Callable[[float | None, float], float] | None = None,
     ) -> None: ...
     @staticmethod
-    def from_scenario(scenario: Scenario | None = None) -> tuple[Controller, Robot, Path, Vector]:
+    def from_scenario(
+        scenario: Scenario | dict[str, Any] | None = None,
+    ) -> tuple[Controller, Robot, Path, Vector]:
         """(controller, robot, path, q_start) of the simulated experiment."""
     def step(self, q: npt.NDArray[np.float64], feedback: float | None = None) -> StepResult: ...
     def brake(self, q: npt.NDArray[np.float64]) -> Vector: ...

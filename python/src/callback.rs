@@ -188,6 +188,24 @@ impl CallbackState {
     }
 }
 
+/// `failure` back, unless its exception is a `KeyboardInterrupt` or `SystemExit` (not an
+/// `Exception`): that one is raised again, as Python would, once the solve has returned.
+pub fn interrupt_or(py: Python<'_>, failure: CallbackFailure) -> PyResult<CallbackFailure> {
+    let CallbackFailure {
+        callback,
+        message,
+        exception,
+    } = failure;
+    match exception {
+        Some(e) if !e.is_instance_of::<pyo3::exceptions::PyException>(py) => Err(e),
+        exception => Ok(CallbackFailure {
+            callback,
+            message,
+            exception,
+        }),
+    }
+}
+
 /// `values` as a fresh read-only numpy array (a copy: a callback may keep it).
 pub fn array<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyArray1<f64>> {
     let array = PyArray1::from_slice(py, values);

@@ -10,6 +10,7 @@ use pyo3::types::PyTuple;
 
 use crate::callback::{array, as_matrix, as_vector, CallbackState};
 use crate::errors::{core_error, invalid};
+use crate::limits::{check_rows, check_variables};
 
 /// Gauss-Newton residuals `r(x)` with Jacobian `∂r/∂x`; the cost is `½‖r‖² + offset`.
 struct Residuals {
@@ -351,7 +352,7 @@ impl DiscreteModes for CallbackProblem {
 /// constraints_upper`, each function a Python callable taking `x` (a read-only 1-D float array;
 /// with `modes`, also the frozen modes as a tuple of ints).
 ///
-/// Solve it with `ppfc_rs.solve(problem, x0, solver=...)`, check its derivatives with
+/// At most [`crate::limits::MAX_VARIABLES`] variables. Solve it with `ppfc_rs.solve(problem, x0, solver=...)`, check its derivatives with
 /// `ppfc_rs.check_derivatives(problem, x)`.
 #[pyclass(name = "Problem", module = "ppfc_rs._native", frozen)]
 pub struct PyProblem {
@@ -429,9 +430,7 @@ impl PyProblem {
         modes: Option<&Bound<'_, PyAny>>,
         initial_modes: Option<Vec<usize>>,
     ) -> PyResult<Self> {
-        if dimension == 0 {
-            return Err(invalid("dimension", "must be at least 1"));
-        }
+        check_variables("dimension", dimension)?;
         let lower = data_vector("lower", lower, dimension, f64::NEG_INFINITY)?;
         let upper = data_vector("upper", upper, dimension, f64::INFINITY)?;
         let mut set = Constraints::with_bounds(lower, upper).map_err(core_error)?;
@@ -473,6 +472,7 @@ impl PyProblem {
                             "give constraints_lower and/or constraints_upper (one entry per row)",
                         )),
                     };
+                check_rows("constraints", count, dimension)?;
                 let l = data_vector(
                     "constraints_lower",
                     constraints_lower,
@@ -505,6 +505,7 @@ impl PyProblem {
         };
         let residuals = match (residuals, residuals_jacobian, residual_count) {
             (Some(r), Some(j), Some(count)) if count > 0 => {
+                check_rows("residual_count", count, dimension)?;
                 if !cost_offset.is_finite() {
                     return Err(invalid("cost_offset", "must be finite"));
                 }

@@ -338,6 +338,24 @@ pub struct PyController {
     external_failure: Rc<RefCell<Option<PyErr>>>,
 }
 
+/// The scenario a controller is built from: a `Scenario`, a dict of sections merged onto the
+/// default one, or `None` for the default.
+fn scenario_config(scenario: Option<&Bound<'_, PyAny>>) -> PyResult<ScenarioConfig> {
+    let Some(scenario) = scenario else {
+        return Ok(ScenarioConfig::default());
+    };
+    if let Ok(given) = scenario.downcast::<PyScenario>() {
+        return Ok(given.borrow().config.clone());
+    }
+    match scenario.downcast::<PyDict>() {
+        Ok(values) => Ok(PyScenario::from_dict(values)?.config),
+        Err(_) => Err(invalid(
+            "scenario",
+            "give a Scenario, a dict of sections or None",
+        )),
+    }
+}
+
 fn build_controller(
     chain: Chain,
     path: Arc<DesiredPath>,
@@ -391,7 +409,8 @@ fn step_result(py: Python<'_>, report: &StepReport, command: &[f64]) -> StepResu
 #[pymethods]
 impl PyController {
     /// The controller for `robot` on `path` with the `controller` (Table I), `layer_height`,
-    /// `solver` and `scheme` sections of `scenario` (default: the default scenario's), the solver
+    /// `solver` and `scheme` sections of `scenario` (a `Scenario`, a dict of sections merged onto
+    /// the default one, or `None` for the default), the solver
     /// named `solver` if given, and as block (d) either the layer-height law (22) or `external`,
     /// a Python callable `(feedback, dt) -> speed along n (m/s)`.
     #[new]
@@ -399,11 +418,11 @@ impl PyController {
     fn new(
         robot: &PyRobot,
         path: &PyPath,
-        scenario: Option<&PyScenario>,
+        scenario: Option<&Bound<'_, PyAny>>,
         solver: Option<String>,
         external: Option<Py<PyAny>>,
     ) -> PyResult<Self> {
-        let mut config = scenario.map_or_else(ScenarioConfig::default, |s| s.config.clone());
+        let mut config = scenario_config(scenario)?;
         if let Some(name) = solver {
             config.solver.name = name;
         }
@@ -417,9 +436,9 @@ impl PyController {
     #[pyo3(signature = (scenario=None))]
     fn from_scenario<'py>(
         py: Python<'py>,
-        scenario: Option<&PyScenario>,
+        scenario: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(Self, PyRobot, PyPath, Bound<'py, PyArray1<f64>>)> {
-        let config = scenario.map_or_else(ScenarioConfig::default, |s| s.config.clone());
+        let config = scenario_config(scenario)?;
         let setup = ExperimentSetup::new(&config).map_err(ppfc_error)?;
         let (_, description) = RobotChain::load(&config.robot).map_err(ppfc_error)?;
         let controller = build_controller(setup.chain.clone(), setup.path.clone(), &config, None)?;

@@ -12,6 +12,7 @@ mod check;
 mod controller;
 mod errors;
 mod experiment;
+mod limits;
 mod ocp;
 mod scenario;
 mod solve;

@@ -13,6 +13,7 @@ use pyo3::prelude::*;
 use crate::callback::{array, as_vector, CallbackState};
 use crate::errors::{core_error, invalid};
 use crate::experiment::matrix;
+use crate::limits::{check_rows, check_variables};
 use crate::solve::{solver_named, solver_settings};
 
 /// A stage function `f(k, x, u)` with its optional Jacobian callable `(k, x, u) -> (∂f/∂x, ∂f/∂u)`.
@@ -381,6 +382,32 @@ impl PyOcp {
         state_lower: Option<&Bound<'_, PyAny>>,
         state_upper: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let variables = horizon.saturating_mul(input_dimension);
+        check_variables("horizon × input_dimension", variables)?;
+        if state_dimension == 0 {
+            return Err(invalid("state_dimension", "must be at least 1"));
+        }
+        let per_stage = |count: usize| horizon.saturating_mul(count);
+        check_rows(
+            "stage_residual_count",
+            per_stage(stage_residual_count),
+            variables,
+        )?;
+        check_rows(
+            "terminal_residual_count",
+            terminal_residual_count,
+            variables,
+        )?;
+        check_rows(
+            "horizon × state_dimension",
+            per_stage(state_dimension),
+            variables,
+        )?;
+        check_rows(
+            "path_constraint_count",
+            per_stage(path_constraint_count),
+            variables,
+        )?;
         let required = |what: &str, v: &Bound<'_, PyAny>| {
             function(what, Some(v))?.ok_or_else(|| invalid(what, "is required"))
         };
@@ -506,7 +533,10 @@ impl PyOcp {
             .map_err(core_error)?;
         problem.rollout(&mut ws, &mu, false);
         let states = matrix(py, ws.states(), n + 1, self.dimensions.state).unbind();
-        let failure = ws.model.state.failure.take();
+        let failure = match ws.model.state.failure.take() {
+            Some(f) => Some(crate::callback::interrupt_or(py, f)?),
+            None => None,
+        };
         let (status, error, exception) = match failure {
             Some(f) => (
                 "callback failed".to_owned(),

@@ -91,7 +91,7 @@ impl PyScenario {
     /// A scenario from a dict of sections (e.g. `{"controller": {"horizon": 4}}`); missing keys
     /// take their defaults.
     #[staticmethod]
-    fn from_dict(values: &Bound<'_, PyDict>) -> PyResult<Self> {
+    pub fn from_dict(values: &Bound<'_, PyDict>) -> PyResult<Self> {
         let mut base = Self::new().json()?;
         merge(&mut base, dict_to_json(values)?);
         Self::from_json(base)

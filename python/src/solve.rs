@@ -198,6 +198,10 @@ pub fn solve(
         None
     };
     let callback_calls = workspace.state.calls;
+    let failure = match failure {
+        Some(f) => Some(crate::callback::interrupt_or(py, f)?),
+        None => None,
+    };
     let (status, error, exception) = match failure {
         Some(failure) => (
             "callback failed".to_owned(),

@@ -39,7 +39,7 @@ def test_stepping_from_measured_states_gives_safe_commands():
 def test_a_controller_built_from_arrays_matches_the_experiments():
     scenario = ppfc_rs.Scenario.from_dict(SMALL)
     reference, robot, path, q0 = ppfc_rs.Controller.from_scenario(scenario)
-    rebuilt = ppfc_rs.Controller(robot, ppfc_rs.Path(path.points, path.normals), scenario)
+    rebuilt = ppfc_rs.Controller(robot, ppfc_rs.Path(path.points, path.normals), SMALL)
     a, _ = step_loop(reference, q0, 10)
     b, _ = step_loop(rebuilt, q0, 10)
     np.testing.assert_array_equal(a, b)
@@ -105,3 +105,7 @@ def test_implausible_readings_brake_and_bad_input_raises():
         ppfc_rs.Robot.panda(tool_length=-1.0)
     with pytest.raises(ppfc_rs.InvalidInput, match="unknown solver"):
         ppfc_rs.Controller(robot, path, solver="ipopt")
+    with pytest.raises(ppfc_rs.ConfigError, match="horizon"):
+        ppfc_rs.Controller(robot, path, {"controller": {"horizon": 0}})
+    with pytest.raises(ppfc_rs.InvalidInput, match="scenario: give a Scenario"):
+        ppfc_rs.Controller(robot, path, 42)

@@ -161,3 +161,23 @@ def test_bad_arguments_raise_value_errors_naming_them():
     with pytest.raises(ppfc_rs.ConfigError, match="tolerance"):
         ppfc_rs.solve(quadratic(), [1.0, 2.0], tolerance=-1.0)
     assert issubclass(ppfc_rs.ConfigError, ppfc_rs.Error)
+
+
+def test_an_interrupt_in_a_callback_is_raised_again():
+    def interrupted(x):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        ppfc_rs.solve(quadratic(gradient=interrupted), [1.0, 2.0])
+
+
+def test_absurd_sizes_raise_instead_of_allocating():
+    with pytest.raises(ppfc_rs.InvalidInput, match="1 to 5000"):
+        ppfc_rs.Problem(10**12, lambda x: 0.0, lambda x: x)
+    with pytest.raises(ppfc_rs.InvalidInput, match="residual_count"):
+        ppfc_rs.Problem(
+            2, lambda x: 0.0, lambda x: x, residuals=lambda x: x,
+            residuals_jacobian=lambda x: x, residual_count=10**12,
+        )
+    with pytest.raises(ppfc_rs.InvalidInput, match="horizon × input_dimension"):
+        ppfc_rs.Ocp(10**9, 2, 1, lambda k, x, u: x, lambda k, x, u: x, 2)
