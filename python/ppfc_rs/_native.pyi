@@ -299,6 +299,7 @@ class StepResult:
     limited: bool
     implausible: str | None
     feedback: str
+    """accepted, rejected, reacquired or missing (what the reading gate did)."""
 
 class Controller:
     """The PPFC of Fig. 4 around any solver; call `step(q, feedback)` once per `dt`."""

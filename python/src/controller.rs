@@ -322,7 +322,9 @@ pub struct StepResult {
     pub limited: bool,
     /// Why the measured joints were refused (`None`: accepted; the cycle braked otherwise).
     pub implausible: Option<String>,
-    /// What the reading gate did with the feedback (`accepted`, `rejected`, `dropout`, …).
+    /// What the reading gate did with the feedback: `accepted`, `rejected` (a jump beyond
+    /// `max_jump`), `reacquired` (a consistent run of rejections became the reference) or
+    /// `missing` (no finite reading).
     pub feedback: String,
 }
 

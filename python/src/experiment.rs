@@ -55,7 +55,8 @@ impl Experiment {
     /// `lateral_distance` (m), `tracked_segment`, `arc_length` (m), `solve_time_us`,
     /// `preparation_time_us`, `cycle_time_us`, `outer_iterations`, `iterations`, `normal_speed`
     /// (m/s), the flags `converged`, `fallback`, `limited`, `braking`, `implausible`, and
-    /// `joint_positions`, `joint_commands` ((n, dof), rad and rad/s).
+    /// `joint_positions`, `joint_commands` ((n, dof), rad and rad/s). Built on each access:
+    /// keep a reference rather than reading the property in a loop.
     #[getter]
     fn log<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let log = &self.outcome.log;

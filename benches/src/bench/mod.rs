@@ -8,7 +8,7 @@
 //!   gradients, each solve timed;
 //! - [`run_bench`]: the whole run [`BenchOptions`] describes, as a [`BenchReport`] (a table and
 //!   JSON), with each configuration's [`mean_cost_gaps`] to the best cost found per state;
-//! - with the `panoc` feature (off by default): [`PanocSolver`], OpEn's PANOC as a peer solver.
+//! - with the `panoc` feature (off by default): `PanocSolver`, OpEn's PANOC as a peer solver.
 //!
 //! Nothing here asserts anything about times: the numbers are reported, not judged.
 //!

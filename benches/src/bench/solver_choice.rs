@@ -44,7 +44,7 @@ pub enum BenchSolver {
     /// from the warm start on the modes of its prediction, timed as its two phases (the
     /// preparation, then the feedback at the same state).
     Rti,
-    /// [`PanocSolver`] (OpEn's PANOC inside its augmented Lagrangian method), `"panoc"`.
+    /// `PanocSolver` (OpEn's PANOC inside its augmented Lagrangian method), `"panoc"`.
     #[cfg(feature = "panoc")]
     Panoc,
 }
