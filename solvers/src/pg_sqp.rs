@@ -418,6 +418,9 @@ impl Solver for PgSqp {
         settings: &SolverSettings,
     ) -> Result<SolveReport, CoreError> {
         check_solve_arguments(problem, mu, settings)?;
+        self.dense_qps = 0;
+        self.reused_factorisations = 0;
+        self.stages.reset();
         if problem.nonlinear_constraints().is_some() {
             let (qp, elastic) = self.nonlinear.subproblems_mut();
             for subproblem in [qp, elastic] {
@@ -453,12 +456,9 @@ impl Solver for PgSqp {
         );
         self.qp.load_matrix(set.linear());
         self.source = None;
-        self.dense_qps = 0;
         self.direction_evaluations = 0;
-        self.reused_factorisations = 0;
         self.reuse_factors = false;
         self.riccati_direction = false;
-        self.stages.reset();
         let mut report = SolveReport::new(SolveStatus::Converged);
 
         self.trial.copy_from_slice(mu);
