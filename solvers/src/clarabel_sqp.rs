@@ -1,24 +1,23 @@
 //! SQP with QP subproblems solved by Clarabel's interior-point method and an ℓ1 merit function.
-
-use std::time::Instant;
+//! The driver ([`crate::sqp_driver`]) runs the iterations; this file holds the QP step
+//! (unconstrained minimisers, Clarabel's QP in condensed or multiple-shooting form, the polish
+//! onto the feasible set) and the ℓ1 merit.
 
 use clarabel::solver::DefaultSettings;
 use mpc_core::{
-    check_solve_arguments, interval_violation, Constraints, CoreError, Problem, SolveReport,
-    SolveStatus, Solver, SolverSettings, StateEntry,
+    interval_violation, Constraints, CoreError, Problem, SolveReport, SolveStatus, Solver,
+    SolverSettings, StateEntry,
 };
 
 use crate::clarabel_qp::{subproblem_settings, ClarabelOutcome, ClarabelQp, QpCurvature};
-use crate::curvature_model::CurvatureModel;
 use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
-use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
 use crate::linearized_constraints::worst_row;
-use crate::merit_sqp::{MeritRules, MeritSqp};
 use crate::multiple_shooting::{StageCurvature, StageDynamics};
-use crate::multiplier_estimate::{MultiplierEstimate, Multipliers, DEFAULT_ACTIVITY_TOLERANCE};
-use crate::stage_step::{step_is_feasible, StageStep};
+use crate::multiplier_estimate::Multipliers;
+use crate::sqp_driver::{evaluate, Iterate, Run, SqpDriver, SqpRules, SqpStep};
+use crate::stage_step::step_is_feasible;
 use crate::subproblem::ClarabelSubproblem;
-use crate::vectors::{all_finite, dot, norm_inf};
+use crate::vectors::{all_finite, norm_inf};
 use crate::{ClarabelSqpSettings, CurvatureSource};
 
 /// SQP whose QP subproblems are solved by Clarabel, globalised by the ℓ1 merit function.
@@ -110,44 +109,38 @@ use crate::{ClarabelSqpSettings, CurvatureSource};
 /// # Ok::<(), mpc_core::CoreError>(())
 /// ```
 pub struct ClarabelSqp {
+    step: InteriorPointStep,
+    driver: SqpDriver<ClarabelSubproblem>,
+}
+
+/// The QP step of [`ClarabelSqp`]: the unconstrained minimiser while it is feasible, else
+/// Clarabel's QP, with the ℓ1 merit and the polish onto the feasible set.
+struct InteriorPointStep {
     settings: ClarabelSqpSettings,
     qp: ClarabelQp,
+    /// Clarabel's settings of this solve's QPs (boxed so that the variants of `AnySolver` have
+    /// similar sizes).
+    qp_settings: Box<DefaultSettings<f64>>,
     /// Boxed so that the variants of `AnySolver` have similar sizes.
     projection: Box<DualActiveSetQp>,
-    curvature: CurvatureModel,
-    /// The stage model of the multiple-shooting form ([`crate::QpForm`]) and its Riccati
-    /// factors for unconstrained steps.
-    stage: StageStep,
     /// Whether this solve still tries the unconstrained minimiser before Clarabel.
     unconstrained_active: bool,
     /// Clarabel solves of the last solve.
     interior_point_solves: usize,
     /// The state entry each linear row claims to bound ([`mpc_core::StageStructure::state_row`]).
     state_rows: Vec<Option<StateEntry>>,
-    gradient: Vec<f64>,
-    previous_gradient: Vec<f64>,
-    step: Vec<f64>,
-    trial: Vec<f64>,
+    /// The ℓ1 merit's penalty `ν`.
+    penalty: f64,
+    /// The iteration whose iterate was last polished onto the feasible set (`None`: none yet).
+    polished_at: Option<usize>,
     warm_start: Vec<f64>,
-    work: Vec<f64>,
     row_values: Vec<f64>,
-    source: Option<CurvatureSource>,
-    /// The SQP for problems with nonlinear constraints.
-    nonlinear: Box<MeritSqp<ClarabelSubproblem>>,
-    /// The multiplier estimate of [`Self::multipliers`] (boxed: it is rarely used).
-    multiplier_estimate: Box<MultiplierEstimate>,
 }
 
 impl Default for ClarabelSqp {
     fn default() -> Self {
         Self::new()
     }
-}
-
-/// Why the SQP loop stopped, before the final polish.
-enum Exit {
-    Status(SolveStatus),
-    InfeasibleStart,
 }
 
 impl ClarabelSqp {
@@ -160,27 +153,23 @@ impl ClarabelSqp {
     /// None; buffers are sized by the first solve.
     pub fn new() -> Self {
         Self {
-            settings: ClarabelSqpSettings::default(),
-            qp: ClarabelQp::new(),
-            projection: Box::new(DualActiveSetQp::new()),
-            curvature: CurvatureModel::new(),
-            stage: StageStep::new(),
-            unconstrained_active: false,
-            interior_point_solves: 0,
-            state_rows: Vec::new(),
-            gradient: Vec::new(),
-            previous_gradient: Vec::new(),
-            step: Vec::new(),
-            trial: Vec::new(),
-            warm_start: Vec::new(),
-            work: Vec::new(),
-            row_values: Vec::new(),
-            source: None,
-            nonlinear: Box::new(MeritSqp::new(
+            step: InteriorPointStep {
+                settings: ClarabelSqpSettings::default(),
+                qp: ClarabelQp::new(),
+                qp_settings: Box::new(subproblem_settings(1e-10, 100)),
+                projection: Box::new(DualActiveSetQp::new()),
+                unconstrained_active: false,
+                interior_point_solves: 0,
+                state_rows: Vec::new(),
+                penalty: 0.0,
+                polished_at: None,
+                warm_start: Vec::new(),
+                row_values: Vec::new(),
+            },
+            driver: SqpDriver::new(
                 ClarabelSubproblem::new(subproblem_settings(1e-10, 100)),
                 ClarabelSubproblem::new(subproblem_settings(1e-10, 100)),
-            )),
-            multiplier_estimate: Box::new(MultiplierEstimate::new()),
+            ),
         }
     }
 
@@ -196,7 +185,7 @@ impl ClarabelSqp {
 
     /// The solver-specific settings.
     pub fn settings(&self) -> &ClarabelSqpSettings {
-        &self.settings
+        &self.step.settings
     }
 
     /// Replaces the solver-specific settings.
@@ -205,139 +194,168 @@ impl ClarabelSqp {
     /// [`CoreError::InvalidSetting`] when `settings` do not validate (the old ones are kept).
     pub fn set_settings(&mut self, settings: ClarabelSqpSettings) -> Result<(), CoreError> {
         settings.validate()?;
-        self.settings = settings;
+        self.step.settings = settings;
         Ok(())
     }
 
     /// The curvature source of the last solve (`None` before the first solve).
     pub fn curvature_source(&self) -> Option<CurvatureSource> {
-        self.source
+        self.driver.curvature_source()
     }
 
     /// The Lagrange multipliers of every bound, linear row and nonlinear row at `mu` (the point
-    /// the last solve returned), estimated on the constraints active there, with the KKT
-    /// residual computed from them ([`MultiplierEstimate`], activity tolerance
-    /// [`crate::DEFAULT_ACTIVITY_TOLERANCE`]); in the convention `∇f = Σ yᵢ∇cᵢ` (`yᵢ > 0` at a
-    /// lower side, `< 0` at an upper side). Allocates on first use; not for a hot path.
+    /// the last solve returned), as [`crate::PgSqp::multipliers`]. Allocates on first use; not
+    /// for a hot path.
     ///
     /// # Errors
-    /// As [`MultiplierEstimate::at`].
+    /// As [`crate::MultiplierEstimate::at`].
     pub fn multipliers<P: Problem>(
         &mut self,
         problem: &P,
         workspace: &mut P::Workspace,
         mu: &[f64],
     ) -> Result<&Multipliers, CoreError> {
-        self.multiplier_estimate
-            .at(problem, workspace, mu, DEFAULT_ACTIVITY_TOLERANCE)
+        self.driver.multipliers(problem, workspace, mu)
     }
 
     /// The multipliers of the nonlinear constraints at the iterate the last solve returned, as
     /// [`crate::PgSqp::nonlinear_multipliers`] (empty when the problem has none).
     pub fn nonlinear_multipliers(&self) -> &[f64] {
-        self.nonlinear.nonlinear_multipliers()
+        self.driver.nonlinear().nonlinear_multipliers()
     }
 
     /// The multipliers of the linear rows at the iterate the last solve of a problem with
-    /// nonlinear constraints returned, in the same convention as the nonlinear ones.
+    /// nonlinear constraints returned, as [`crate::PgSqp::linear_multipliers`].
     pub fn linear_multipliers(&self) -> &[f64] {
-        self.nonlinear.linear_multipliers()
+        self.driver.nonlinear().linear_multipliers()
     }
 
     /// Iterations of the last solve whose step came from the elastic QP, as
     /// [`crate::PgSqp::elastic_steps`].
     pub fn elastic_steps(&self) -> usize {
-        self.nonlinear.elastic_steps()
+        self.driver.nonlinear().elastic_steps()
     }
 
     /// How many times a Clarabel solver has been constructed (data updates reuse it while the
     /// problem size and the set of finite, reachable constraint sides stay the same).
     pub fn qp_setups(&self) -> usize {
-        self.qp.setups()
+        self.step.qp.setups()
     }
 
     /// How many QP subproblems of the last solve Clarabel solved (the others were unconstrained
     /// steps, [`ClarabelSqpSettings::unconstrained_steps`]). Problems with nonlinear
     /// constraints: 0 (their subproblems are counted by the merit SQP).
     pub fn interior_point_solves(&self) -> usize {
-        self.interior_point_solves
+        self.step.interior_point_solves
     }
+}
 
-    /// Writes the subproblem's unconstrained minimiser `d = −(B + δI)⁻¹ g` into `step` and returns
-    /// `true` when it satisfies every constraint to `projection_feasibility_tolerance` (relative):
-    /// it is then the QP's solution, with zero multipliers. The minimiser is a Riccati solve of
-    /// the stage model in multiple-shooting form, else a solve with the condensed `B`'s Cholesky
-    /// factors (not when they are of the reduced Hessian). After the first minimiser that
-    /// violates a constraint (or cannot be computed) the constraints are active and Clarabel
-    /// takes every remaining QP of the solve.
+impl InteriorPointStep {
+    /// Writes the subproblem's unconstrained minimiser `d = −(B + δI)⁻¹ g` into `iterate.step`
+    /// and returns `true` when it satisfies every constraint to
+    /// `projection_feasibility_tolerance` (relative): it is then the QP's solution, with zero
+    /// multipliers. The minimiser is a Riccati solve of the stage model in multiple-shooting
+    /// form, else a solve with the condensed `B`'s Cholesky factors (not when they are of the
+    /// reduced Hessian). After the first minimiser that violates a constraint (or cannot be
+    /// computed) the constraints are active and Clarabel takes every remaining QP of the solve.
     fn unconstrained_step<P: Problem>(
         &mut self,
+        iterate: &mut Iterate,
         problem: &P,
-        set: &Constraints,
         mu: &[f64],
     ) -> bool {
         if !self.unconstrained_active {
             return false;
         }
-        let found = if self.stage.was_prepared() {
-            self.stage.unconstrained_step(
+        let found = if iterate.stages.was_prepared() {
+            iterate.stages.unconstrained_step(
                 problem,
                 &self.settings.curvature,
-                &self.gradient,
-                &mut self.step,
+                &iterate.gradient,
+                &mut iterate.step,
             )
-        } else if !self.curvature.is_reduced() {
-            self.step.copy_from_slice(&self.gradient);
-            self.curvature.cholesky().solve_in_place(&mut self.step);
-            self.step.iter_mut().for_each(|d| *d = -*d);
-            all_finite(&self.step)
+        } else if !iterate.curvature.is_reduced() {
+            iterate.step.copy_from_slice(&iterate.gradient);
+            iterate
+                .curvature
+                .cholesky()
+                .solve_in_place(&mut iterate.step);
+            iterate.step.iter_mut().for_each(|d| *d = -*d);
+            all_finite(&iterate.step)
         } else {
             false
         };
         let feasible = found
             && step_is_feasible(
-                set,
+                problem.constraints(),
                 mu,
-                &self.step,
-                &mut self.trial,
+                &iterate.step,
+                &mut iterate.trial,
                 self.settings.projection_feasibility_tolerance,
             );
         self.unconstrained_active = feasible;
         feasible
     }
 
-    fn resize(&mut self, n: usize, rows: usize) {
-        for buffer in [
-            &mut self.gradient,
-            &mut self.previous_gradient,
-            &mut self.step,
-            &mut self.trial,
-            &mut self.warm_start,
-            &mut self.work,
-        ] {
-            if buffer.len() != n {
-                buffer.clear();
-                buffer.resize(n, 0.0);
+    /// Clarabel's QP at `mu`: the step into `iterate.step`, its KKT residual, and the penalty
+    /// raised to `ρ` times its largest multiplier.
+    fn interior_point_step<P: Problem>(
+        &mut self,
+        iterate: &mut Iterate,
+        problem: &P,
+        mu: &[f64],
+        iteration: usize,
+    ) -> Result<f64, SolveStatus> {
+        let set = problem.constraints();
+        let curvature = match (iterate.stages.model(), problem.stage_structure()) {
+            (Some(model), Some(stages)) if iterate.stages.was_prepared() => {
+                QpCurvature::Stages(StageCurvature {
+                    model,
+                    dynamics: if stages.time_varying() {
+                        StageDynamics::FromModel
+                    } else {
+                        StageDynamics::Constant(stages.state_transition(), stages.input_matrix())
+                    },
+                    state_rows: &self.state_rows,
+                    shift: iterate.stages.shift(&self.settings.curvature),
+                })
+            }
+            _ => QpCurvature::Condensed {
+                matrix: iterate.curvature.factored_matrix(),
+                shift: iterate.curvature.shift(),
+            },
+        };
+        self.interior_point_solves += 1;
+        match self
+            .qp
+            .solve(set, mu, curvature, &iterate.gradient, &self.qp_settings)
+        {
+            ClarabelOutcome::Solved => {}
+            ClarabelOutcome::Infeasible if iteration == 0 && self.polished_at != Some(0) => {
+                return Err(SolveStatus::InfeasibleStart);
+            }
+            ClarabelOutcome::TimeLimit => return Err(SolveStatus::TimeLimit),
+            ClarabelOutcome::Infeasible | ClarabelOutcome::Failed => {
+                return Err(SolveStatus::NumericalFailure);
             }
         }
-        if self.row_values.len() != rows {
-            self.row_values.clear();
-            self.row_values.resize(rows, 0.0);
-        }
-        self.projection.resize(n, rows);
-        self.projection.configure(
-            self.settings.projection_feasibility_tolerance,
-            self.settings.max_projection_iterations,
-        );
+        iterate.step.copy_from_slice(self.qp.solution());
+        self.qp.snap_to_active_bounds(&mut iterate.step);
+        let optimality = self
+            .qp
+            .kkt_residual_at_origin(&iterate.gradient, &mut iterate.work);
+        self.penalty = self
+            .penalty
+            .max(self.settings.penalty_factor * self.qp.multiplier_norm());
+        Ok(optimality)
     }
-}
 
-impl ClarabelSqp {
     /// The projected-gradient residual `‖P(µ − ∇f) − µ‖∞` (the first-order measure of
     /// [`crate::PgSqp`] without a QP), computed by the dual active-set projection; `None` when `µ`
     /// violates the constraints by more than `constraint_tolerance` or the projection fails.
     fn projected_gradient_residual(
         &mut self,
+        gradient: &[f64],
         set: &Constraints,
         mu: &[f64],
         settings: &SolverSettings,
@@ -346,27 +364,8 @@ impl ClarabelSqp {
             return None;
         }
         self.projection.load_shifted(set, mu);
-        self.projection
-            .solve(QpHessian::Identity, &self.gradient)
-            .ok()?;
+        self.projection.solve(QpHessian::Identity, gradient).ok()?;
         Some(norm_inf(self.projection.solution()))
-    }
-}
-
-/// `f(µ)` (returned) and `∇f(µ)` into `gradient`, with the stage model when `stage` was prepared
-/// (the multiple-shooting form), else with the curvature model's `B`.
-fn evaluate<P: Problem>(
-    curvature: &mut CurvatureModel,
-    stage: &mut StageStep,
-    problem: &P,
-    workspace: &mut P::Workspace,
-    mu: &[f64],
-    gradient: &mut [f64],
-) -> f64 {
-    if stage.was_prepared() {
-        stage.evaluate(problem, workspace, mu, gradient)
-    } else {
-        curvature.evaluate(problem, workspace, mu, gradient)
     }
 }
 
@@ -387,6 +386,211 @@ fn l1_violation(set: &Constraints, mu: &[f64], rows: &mut [f64]) -> f64 {
     bounds + linear
 }
 
+impl SqpStep for InteriorPointStep {
+    type Subproblem = ClarabelSubproblem;
+
+    const STAGE_MODEL_IS_CURVATURE: bool = true;
+
+    fn rules(&self) -> SqpRules {
+        SqpRules {
+            line_search: self.settings.line_search,
+            curvature: self.settings.curvature,
+            penalty_factor: self.settings.penalty_factor,
+        }
+    }
+
+    fn reset(&mut self) {
+        self.interior_point_solves = 0;
+    }
+
+    fn configure_nonlinear(
+        &self,
+        (qp, elastic): (&mut ClarabelSubproblem, &mut ClarabelSubproblem),
+        settings: &SolverSettings,
+    ) -> (f64, usize) {
+        let qp_settings = subproblem_settings(
+            self.settings.qp_tolerance.min(0.1 * settings.tolerance),
+            self.settings.max_qp_iterations,
+        );
+        qp.set_settings(qp_settings.clone());
+        elastic.set_settings(qp_settings);
+        (1e-12, self.settings.max_projection_iterations)
+    }
+
+    /// Keeps the warm start as it is (to return it after an infeasible first QP).
+    fn begin<P: Problem>(&mut self, _iterate: &mut Iterate, run: &mut Run<'_, P>) -> bool {
+        let set = run.problem.constraints();
+        let (n, rows) = (run.mu.len(), set.linear_rows());
+        if self.warm_start.len() != n {
+            self.warm_start.clear();
+            self.warm_start.resize(n, 0.0);
+        }
+        if self.row_values.len() != rows {
+            self.row_values.clear();
+            self.row_values.resize(rows, 0.0);
+        }
+        self.projection.resize(n, rows);
+        self.projection.configure(
+            self.settings.projection_feasibility_tolerance,
+            self.settings.max_projection_iterations,
+        );
+        self.projection.load_matrix(set.linear());
+        self.warm_start.copy_from_slice(run.mu);
+        true
+    }
+
+    fn uses_stages<P: Problem>(&self, problem: &P, _source: CurvatureSource) -> bool {
+        self.settings
+            .qp_form
+            .uses_multiple_shooting(problem, self.settings.curvature.choice)
+    }
+
+    fn start<P: Problem>(&mut self, iterate: &Iterate, run: &Run<'_, P>) {
+        self.unconstrained_active = self.settings.unconstrained_steps;
+        self.state_rows.clear();
+        if let Some(stages) = run
+            .problem
+            .stage_structure()
+            .filter(|_| iterate.stages.was_prepared())
+        {
+            self.state_rows.extend(
+                (0..run.problem.constraints().linear_rows()).map(|row| stages.state_row(row)),
+            );
+        }
+        *self.qp_settings = subproblem_settings(
+            self.settings.qp_tolerance.min(0.1 * run.tolerance),
+            self.settings.max_qp_iterations,
+        );
+        self.penalty = 0.0;
+        self.polished_at = None;
+    }
+
+    /// A feasible iterate whose projected gradient already meets the tolerance needs no
+    /// interior-point solve to certify it (the final check costs one QP per solve otherwise,
+    /// often a third of the solve time).
+    fn converged_without_qp<P: Problem>(
+        &mut self,
+        iterate: &Iterate,
+        run: &Run<'_, P>,
+    ) -> Option<f64> {
+        let set = run.problem.constraints();
+        self.projected_gradient_residual(&iterate.gradient, set, run.mu, run.settings)
+            .filter(|residual| *residual <= run.tolerance)
+    }
+
+    /// The unconstrained minimiser while it is feasible (the QP's solution, with zero
+    /// multipliers: the penalty stays), else Clarabel's QP.
+    fn direction<P: Problem>(
+        &mut self,
+        iterate: &mut Iterate,
+        run: &mut Run<'_, P>,
+    ) -> Result<f64, SolveStatus> {
+        let (problem, mu) = (run.problem, &*run.mu);
+        if !iterate.stages.was_prepared()
+            && !iterate.curvature.factor(
+                &self.settings.curvature,
+                problem.constraints(),
+                mu,
+                &iterate.gradient,
+            )
+        {
+            return Err(SolveStatus::NumericalFailure);
+        }
+        if let Some(limit) = run.settings.time_limit {
+            self.qp_settings.time_limit = limit.saturating_sub(run.start.elapsed()).as_secs_f64();
+        }
+        if self.unconstrained_step(iterate, problem, mu) {
+            return Ok(norm_inf(&iterate.gradient));
+        }
+        self.interior_point_step(iterate, problem, mu, run.report.iterations)
+    }
+
+    /// The Euclidean projection of `µ` onto the feasible set, once per iteration.
+    fn polish<P: Problem>(&mut self, iterate: &mut Iterate, run: &mut Run<'_, P>) -> bool {
+        if self.polished_at == Some(run.report.iterations) {
+            return false;
+        }
+        self.polished_at = Some(run.report.iterations);
+        iterate.trial.copy_from_slice(run.mu);
+        if self
+            .projection
+            .project(run.problem.constraints(), &mut iterate.trial)
+            .is_err()
+        {
+            return false;
+        }
+        let cost = evaluate(
+            &mut iterate.stages,
+            &mut iterate.curvature,
+            run.problem,
+            run.workspace,
+            &iterate.trial,
+            &mut iterate.work,
+        );
+        run.report.gradient_evaluations += 1;
+        if !(cost.is_finite() && all_finite(&iterate.work)) {
+            return false;
+        }
+        run.mu.copy_from_slice(&iterate.trial);
+        iterate.gradient.copy_from_slice(&iterate.work);
+        run.report.cost = cost;
+        true
+    }
+
+    /// `φ(µ) = f(µ) + ν · ‖violation(µ)‖₁`, with the directional derivative
+    /// `∇fᵀd − ν‖violation(µ)‖₁`.
+    fn merit(&mut self, set: &Constraints, mu: &[f64], cost: f64, slope: f64) -> (f64, f64) {
+        let violation = l1_violation(set, mu, &mut self.row_values);
+        (
+            cost + self.penalty * violation,
+            slope - self.penalty * violation,
+        )
+    }
+
+    /// From an iterate within the bounds (a bound violation never lowers the merit).
+    fn clamps(&self, set: &Constraints, mu: &[f64]) -> bool {
+        set.bound_violation(mu) == 0.0
+    }
+
+    fn trial_merit(&mut self, set: &Constraints, trial: &[f64], cost: f64) -> f64 {
+        cost + self.penalty * l1_violation(set, trial, &mut self.row_values)
+    }
+
+    /// An infeasible first QP returns the warm start; a usable iterate that violates the
+    /// constraints is projected onto them.
+    fn finish<P: Problem>(&mut self, iterate: &mut Iterate, run: &mut Run<'_, P>) {
+        let set = run.problem.constraints();
+        let report = &mut run.report;
+        report.status = match report.status {
+            SolveStatus::InfeasibleStart => {
+                run.mu.copy_from_slice(&self.warm_start);
+                report.worst_constraint = worst_row::<P::Workspace>(set, None, run.mu, &[]);
+                SolveStatus::InfeasibleStart
+            }
+            status
+                if status.is_usable()
+                    && set.max_violation(run.mu) > run.settings.constraint_tolerance =>
+            {
+                iterate.trial.copy_from_slice(run.mu);
+                let projected_cost = if self.projection.project(set, &mut iterate.trial).is_ok() {
+                    report.cost_evaluations += 1;
+                    run.problem.cost(run.workspace, &iterate.trial)
+                } else {
+                    f64::NAN
+                };
+                if projected_cost.is_finite() {
+                    run.mu.copy_from_slice(&iterate.trial);
+                    report.cost = projected_cost;
+                    status
+                } else {
+                    SolveStatus::NumericalFailure
+                }
+            }
+            status => status,
+        };
+    }
+}
+
 impl Solver for ClarabelSqp {
     fn name(&self) -> &'static str {
         Self::NAME
@@ -399,288 +603,8 @@ impl Solver for ClarabelSqp {
         mu: &mut [f64],
         settings: &SolverSettings,
     ) -> Result<SolveReport, CoreError> {
-        check_solve_arguments(problem, mu, settings)?;
-        self.interior_point_solves = 0;
-        if problem.nonlinear_constraints().is_some() {
-            let qp_settings = subproblem_settings(
-                self.settings.qp_tolerance.min(0.1 * settings.tolerance),
-                self.settings.max_qp_iterations,
-            );
-            let (qp, elastic) = self.nonlinear.subproblems_mut();
-            qp.set_settings(qp_settings.clone());
-            elastic.set_settings(qp_settings);
-            let rules = MeritRules {
-                line_search: self.settings.line_search,
-                curvature: self.settings.curvature,
-                penalty_factor: self.settings.penalty_factor,
-            };
-            let report = self.nonlinear.solve(
-                problem,
-                workspace,
-                mu,
-                settings,
-                &rules,
-                1e-12,
-                self.settings.max_projection_iterations,
-            );
-            self.source = self.nonlinear.curvature_source();
-            return report;
-        }
-        let start = Instant::now();
-        let set = problem.constraints();
-        let n = problem.dimension();
-        self.resize(n, set.linear_rows());
-        self.projection.load_matrix(set.linear());
-        self.warm_start.copy_from_slice(mu);
-        self.curvature
-            .prepare(problem, self.settings.curvature.choice);
-        let multiple_shooting = self
-            .settings
-            .qp_form
-            .uses_multiple_shooting(problem, self.settings.curvature.choice);
-        self.stage.prepare(problem, multiple_shooting);
-        self.unconstrained_active = self.settings.unconstrained_steps;
-        self.state_rows.clear();
-        if let Some(stages) = problem
-            .stage_structure()
-            .filter(|_| self.stage.was_prepared())
-        {
-            self.state_rows
-                .extend((0..set.linear_rows()).map(|row| stages.state_row(row)));
-            self.source = Some(CurvatureSource::StageModel);
-        } else {
-            self.source = Some(self.curvature.source());
-        }
-        let mut report = SolveReport::new(SolveStatus::Converged);
-
-        let mut cost = evaluate(
-            &mut self.curvature,
-            &mut self.stage,
-            problem,
-            workspace,
-            mu,
-            &mut self.gradient,
-        );
-        report.gradient_evaluations += 1;
-        report.cost = cost;
-        if !(cost.is_finite() && all_finite(&self.gradient)) {
-            report.status = SolveStatus::NumericalFailure;
-            report.max_violation = set.max_violation(mu);
-            report.elapsed = start.elapsed();
-            return Ok(report);
-        }
-        self.curvature.start(&self.gradient);
-        let tolerance = settings.tolerance * norm_inf(&self.gradient).max(1.0);
-        let mut qp_settings: DefaultSettings<f64> = subproblem_settings(
-            self.settings.qp_tolerance.min(0.1 * tolerance),
-            self.settings.max_qp_iterations,
-        );
-        let mut penalty: f64 = 0.0;
-        let mut stalled = false;
-        let mut polished = false;
-
-        let exit = loop {
-            // A feasible iterate whose projected gradient already meets the tolerance needs no
-            // interior-point solve to certify it (the final check costs one QP per solve
-            // otherwise, often a third of the solve time).
-            if let Some(residual) = self.projected_gradient_residual(set, mu, settings) {
-                if residual <= tolerance {
-                    report.optimality = residual;
-                    break Exit::Status(SolveStatus::Converged);
-                }
-            }
-            if !self.stage.was_prepared()
-                && !self
-                    .curvature
-                    .factor(&self.settings.curvature, set, mu, &self.gradient)
-            {
-                break Exit::Status(SolveStatus::NumericalFailure);
-            }
-            if let Some(limit) = settings.time_limit {
-                qp_settings.time_limit = limit.saturating_sub(start.elapsed()).as_secs_f64();
-            }
-            if self.unconstrained_step(problem, set, mu) {
-                // The QP's solution, with zero multipliers: the penalty stays.
-                report.optimality = norm_inf(&self.gradient);
-            } else {
-                let curvature = match (self.stage.model(), problem.stage_structure()) {
-                    (Some(model), Some(stages)) if self.stage.was_prepared() => {
-                        QpCurvature::Stages(StageCurvature {
-                            model,
-                            dynamics: if stages.time_varying() {
-                                StageDynamics::FromModel
-                            } else {
-                                StageDynamics::Constant(
-                                    stages.state_transition(),
-                                    stages.input_matrix(),
-                                )
-                            },
-                            state_rows: &self.state_rows,
-                            shift: self.stage.shift(&self.settings.curvature),
-                        })
-                    }
-                    _ => QpCurvature::Condensed {
-                        matrix: self.curvature.factored_matrix(),
-                        shift: self.curvature.shift(),
-                    },
-                };
-                self.interior_point_solves += 1;
-                match self
-                    .qp
-                    .solve(set, mu, curvature, &self.gradient, &qp_settings)
-                {
-                    ClarabelOutcome::Solved => {}
-                    ClarabelOutcome::Infeasible if report.iterations == 0 && !polished => {
-                        break Exit::InfeasibleStart;
-                    }
-                    ClarabelOutcome::TimeLimit => break Exit::Status(SolveStatus::TimeLimit),
-                    ClarabelOutcome::Infeasible | ClarabelOutcome::Failed => {
-                        break Exit::Status(SolveStatus::NumericalFailure);
-                    }
-                }
-                self.step.copy_from_slice(self.qp.solution());
-                self.qp.snap_to_active_bounds(&mut self.step);
-                report.optimality = self
-                    .qp
-                    .kkt_residual_at_origin(&self.gradient, &mut self.work);
-                penalty = penalty.max(self.settings.penalty_factor * self.qp.multiplier_norm());
-            }
-            if report.optimality <= tolerance {
-                if set.max_violation(mu) <= settings.constraint_tolerance {
-                    break Exit::Status(SolveStatus::Converged);
-                }
-                if !polished {
-                    polished = true;
-                    self.trial.copy_from_slice(mu);
-                    if self.projection.project(set, &mut self.trial).is_ok() {
-                        let new_cost = evaluate(
-                            &mut self.curvature,
-                            &mut self.stage,
-                            problem,
-                            workspace,
-                            &self.trial,
-                            &mut self.work,
-                        );
-                        report.gradient_evaluations += 1;
-                        if new_cost.is_finite() && all_finite(&self.work) {
-                            mu.copy_from_slice(&self.trial);
-                            self.gradient.copy_from_slice(&self.work);
-                            cost = new_cost;
-                            continue;
-                        }
-                    }
-                }
-            }
-            if stalled {
-                break Exit::Status(SolveStatus::Stalled);
-            }
-            if report.iterations >= settings.max_iterations {
-                break Exit::Status(SolveStatus::IterationLimit);
-            }
-            if settings
-                .time_limit
-                .is_some_and(|limit| start.elapsed() >= limit)
-            {
-                break Exit::Status(SolveStatus::TimeLimit);
-            }
-
-            let violation = l1_violation(set, mu, &mut self.row_values);
-            let slope = dot(&self.gradient, &self.step) - penalty * violation;
-            let merit = cost + penalty * violation;
-            if slope.is_nan() || slope > noise_allowance(&self.settings.line_search, merit) {
-                break Exit::Status(SolveStatus::Stalled);
-            }
-            let clamp = set.bound_violation(mu) == 0.0;
-            let (trial, step, rows) = (&mut self.trial, &self.step, &mut self.row_values);
-            let mut cost_evaluations = 0;
-            let outcome = backtrack(&self.settings.line_search, merit, slope, |alpha| {
-                for ((t, m), d) in trial.iter_mut().zip(mu.iter()).zip(step) {
-                    *t = m + alpha * d;
-                }
-                if clamp {
-                    set.project_onto_bounds(trial);
-                }
-                cost_evaluations += 1;
-                problem.cost(workspace, trial) + penalty * l1_violation(set, trial, rows)
-            });
-            report.cost_evaluations += cost_evaluations;
-            match outcome {
-                LineSearchOutcome::Accepted { .. } => {}
-                LineSearchOutcome::NoDecrease => break Exit::Status(SolveStatus::Stalled),
-                LineSearchOutcome::NonFinite => {
-                    break Exit::Status(SolveStatus::NumericalFailure);
-                }
-            }
-
-            self.previous_gradient.copy_from_slice(&self.gradient);
-            let new_cost = evaluate(
-                &mut self.curvature,
-                &mut self.stage,
-                problem,
-                workspace,
-                &self.trial,
-                &mut self.gradient,
-            );
-            report.gradient_evaluations += 1;
-            if !(new_cost.is_finite() && all_finite(&self.gradient)) {
-                self.gradient.copy_from_slice(&self.previous_gradient);
-                break Exit::Status(SolveStatus::NumericalFailure);
-            }
-            for (((s, t), m), y) in self
-                .step
-                .iter_mut()
-                .zip(&self.trial)
-                .zip(mu.iter())
-                .zip(self.previous_gradient.iter_mut())
-            {
-                *s = t - m;
-                *y = -*y;
-            }
-            for (y, g) in self.previous_gradient.iter_mut().zip(&self.gradient) {
-                *y += g;
-            }
-            self.curvature.update(
-                &self.step,
-                &self.previous_gradient,
-                &self.settings.curvature,
-            );
-            stalled = norm_inf(&self.step) <= settings.step_tolerance * norm_inf(mu).max(1.0);
-            mu.copy_from_slice(&self.trial);
-            cost = new_cost;
-            polished = false;
-            report.iterations += 1;
-        };
-
-        report.status = match exit {
-            Exit::InfeasibleStart => {
-                mu.copy_from_slice(&self.warm_start);
-                report.worst_constraint = worst_row::<P::Workspace>(set, None, mu, &[]);
-                SolveStatus::InfeasibleStart
-            }
-            Exit::Status(status)
-                if status.is_usable() && set.max_violation(mu) > settings.constraint_tolerance =>
-            {
-                self.trial.copy_from_slice(mu);
-                let projected_cost = if self.projection.project(set, &mut self.trial).is_ok() {
-                    report.cost_evaluations += 1;
-                    problem.cost(workspace, &self.trial)
-                } else {
-                    f64::NAN
-                };
-                if projected_cost.is_finite() {
-                    mu.copy_from_slice(&self.trial);
-                    cost = projected_cost;
-                    status
-                } else {
-                    SolveStatus::NumericalFailure
-                }
-            }
-            Exit::Status(status) => status,
-        };
-        report.cost = cost;
-        report.max_violation = set.max_violation(mu);
-        report.elapsed = start.elapsed();
-        Ok(report)
+        self.driver
+            .solve(&mut self.step, problem, workspace, mu, settings)
     }
 }
 

@@ -120,6 +120,7 @@ mod qp_form;
 mod real_time_iteration;
 mod riccati;
 mod solver_kind;
+mod sqp_driver;
 mod stage_step;
 mod subproblem;
 mod vectors;

@@ -13,9 +13,10 @@ use crate::curvature_model::{relative_scale, CurvatureModel};
 use crate::dual_active_set_qp::DualActiveSetQp;
 use crate::line_search::{backtrack_within, noise_allowance, LineSearchOutcome};
 use crate::linearized_constraints::{l1_violation, worst_row, LinearizedConstraints};
+use crate::sqp_driver::{project_start, secant_pair, stop_before_step, SqpRules};
 use crate::subproblem::{SubproblemHessian, SubproblemOutcome, SubproblemQp};
 use crate::vectors::{all_finite, dot, norm_inf};
-use crate::{CurvatureChoice, CurvatureSettings, CurvatureSource, LineSearchSettings};
+use crate::{CurvatureChoice, CurvatureSource};
 
 /// Largest factor by which the elastic subproblem raises the penalty in one iteration, and the
 /// penalty beyond which it is not raised further.
@@ -34,17 +35,6 @@ const STAGNANT_ITERATIONS: usize = 10;
 /// Consecutive infeasible iterations at which the violation is stationary and does not fall
 /// before the solve reports [`SolveStatus::LocallyInfeasible`].
 const STUCK_ITERATIONS: usize = 3;
-
-/// The rules both solvers apply to a problem with nonlinear constraints.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct MeritRules {
-    /// Line search on the merit function.
-    pub(crate) line_search: LineSearchSettings,
-    /// Curvature source and regularisation.
-    pub(crate) curvature: CurvatureSettings,
-    /// `ρ > 1`: the penalty is kept at least `ρ · ‖y‖∞` of the QP multipliers.
-    pub(crate) penalty_factor: f64,
-}
 
 /// The state of the nonlinear-constraint SQP, owned by a solver and reused across solves.
 pub(crate) struct MeritSqp<Q: SubproblemQp> {
@@ -219,7 +209,7 @@ impl<Q: SubproblemQp> MeritSqp<Q> {
         workspace: &mut P::Workspace,
         mu: &mut [f64],
         settings: &SolverSettings,
-        rules: &MeritRules,
+        rules: &SqpRules,
         qp_tolerance: f64,
         qp_iterations: usize,
     ) -> Result<SolveReport, CoreError> {
@@ -242,20 +232,17 @@ impl<Q: SubproblemQp> MeritSqp<Q> {
         let mut report = SolveReport::new(SolveStatus::Converged);
 
         // Bounds and linear rows hold at every iterate: the start is projected onto them.
-        self.projection.load_matrix(set.linear());
-        self.projection.set_deadline(None);
-        self.trial.copy_from_slice(mu);
-        if self.projection.project(set, &mut self.trial).is_err() {
-            report.status = SolveStatus::InfeasibleStart;
-            report.max_violation = set.max_violation(mu);
-            report.worst_constraint = worst_row::<P::Workspace>(set, None, mu, &[]);
-            report.elapsed = start.elapsed();
-            return Ok(report);
-        }
-        mu.copy_from_slice(&self.trial);
-        let deadline = settings
-            .time_limit
-            .and_then(|limit| start.checked_add(limit));
+        let deadline = match project_start(
+            &mut self.projection,
+            set,
+            mu,
+            &mut self.trial,
+            start,
+            settings,
+        ) {
+            Ok(deadline) => deadline,
+            Err(report) => return Ok(report),
+        };
         self.qp.set_deadline(deadline);
         self.elastic_qp.set_deadline(deadline);
 
@@ -385,17 +372,8 @@ impl<Q: SubproblemQp> MeritSqp<Q> {
                     continue;
                 }
             }
-            if stalled {
-                break SolveStatus::Stalled;
-            }
-            if report.iterations >= settings.max_iterations {
-                break SolveStatus::IterationLimit;
-            }
-            if settings
-                .time_limit
-                .is_some_and(|limit| start.elapsed() >= limit)
-            {
-                break SolveStatus::TimeLimit;
+            if let Some(status) = stop_before_step(stalled, report.iterations, settings, start) {
+                break status;
             }
 
             let current = l1_violation(set, nonlinear, mu, self.linearized.values());
@@ -619,7 +597,7 @@ impl<Q: SubproblemQp> MeritSqp<Q> {
         nonlinear: &dyn NonlinearConstraints<Workspace = W>,
         mu: &[f64],
         penalty: &mut f64,
-        rules: &MeritRules,
+        rules: &SqpRules,
     ) -> Result<f64, SolveStatus> {
         let n = mu.len();
         let current: f64 = self
@@ -683,20 +661,14 @@ impl<Q: SubproblemQp> MeritSqp<Q> {
 
     /// Damped BFGS on the gradient of the Lagrangian `f − yᵀg` (no-op for other sources), with
     /// the step `self.trial − mu` and the multipliers of the last QP.
-    fn update_curvature(&mut self, mu: &[f64], rules: &MeritRules) {
-        for (((s, t), m), y) in self
-            .step
-            .iter_mut()
-            .zip(&self.trial)
-            .zip(mu)
-            .zip(self.previous_gradient.iter_mut())
-        {
-            *s = t - m;
-            *y = -*y;
-        }
-        for (y, g) in self.previous_gradient.iter_mut().zip(&self.gradient) {
-            *y += g;
-        }
+    fn update_curvature(&mut self, mu: &[f64], rules: &SqpRules) {
+        secant_pair(
+            &mut self.step,
+            &self.trial,
+            mu,
+            &mut self.previous_gradient,
+            &self.gradient,
+        );
         let p = self.linearized.count();
         let offset = self.multipliers.len() - p;
         let jacobian = self.linearized.jacobian();

@@ -1,22 +1,18 @@
 //! SQP on the nonlinear gradient projection method (Nocedal & Wright, 2nd ed., §18.6 / §16.7)
-//! with a dense dual active-set QP: the projected-gradient SQP of the paper.
+//! with a dense dual active-set QP: the projected-gradient SQP of the paper. The driver
+//! ([`crate::sqp_driver`]) runs the iterations; this file holds the QP step (Riccati steps on a
+//! stage structure, the dense QP, factor reuse) and the merit, the cost itself.
 
 use std::time::Instant;
 
-use mpc_core::{
-    check_solve_arguments, Constraints, CoreError, Problem, SolveReport, SolveStatus, Solver,
-    SolverSettings,
-};
+use mpc_core::{Constraints, CoreError, Problem, SolveReport, SolveStatus, Solver, SolverSettings};
 
-use crate::curvature_model::CurvatureModel;
 use crate::dual_active_set_qp::{DualActiveSetQp, QpHessian};
-use crate::line_search::{backtrack, noise_allowance, LineSearchOutcome};
-use crate::linearized_constraints::worst_row;
-use crate::merit_sqp::{MeritRules, MeritSqp};
-use crate::multiplier_estimate::{MultiplierEstimate, Multipliers, DEFAULT_ACTIVITY_TOLERANCE};
-use crate::stage_step::{step_is_feasible, StageStep};
+use crate::multiplier_estimate::Multipliers;
+use crate::sqp_driver::{project_start, Iterate, Run, SqpDriver, SqpRules, SqpStep};
+use crate::stage_step::step_is_feasible;
 use crate::subproblem::DualSubproblem;
-use crate::vectors::{all_finite, dot, norm_inf};
+use crate::vectors::{all_finite, norm_inf};
 use crate::{CurvatureChoice, CurvatureSource, PgSqpSettings};
 
 /// Feasible-iterate SQP with a dense dual active-set (Goldfarb–Idnani) QP subproblem.
@@ -103,29 +99,22 @@ use crate::{CurvatureChoice, CurvatureSource, PgSqpSettings};
 /// # Ok::<(), mpc_core::CoreError>(())
 /// ```
 pub struct PgSqp {
+    step: ActiveSetStep,
+    driver: SqpDriver<DualSubproblem>,
+}
+
+/// The QP step of [`PgSqp`]: the Riccati step of the stage model when it is feasible, else the
+/// dense dual active-set QP (a projected-gradient step when that fails), on feasible iterates
+/// with the cost as the merit.
+struct ActiveSetStep {
     settings: PgSqpSettings,
     qp: DualActiveSetQp,
-    curvature: CurvatureModel,
-    gradient: Vec<f64>,
-    previous_gradient: Vec<f64>,
-    step: Vec<f64>,
-    trial: Vec<f64>,
-    work: Vec<f64>,
-    source: Option<CurvatureSource>,
-    stages: StageStep,
     dense_qps: usize,
-    /// Evaluations made inside `direction` (dense curvature for a fallback QP, stage model
-    /// after a reused step failed), added to the report's gradient evaluations.
-    direction_evaluations: usize,
     /// Whether the last direction was the Riccati step (no dense QP).
     riccati_direction: bool,
     /// Whether the next direction reuses the Riccati factors.
     reuse_factors: bool,
     reused_factorisations: usize,
-    /// The SQP for problems with nonlinear constraints.
-    nonlinear: Box<MeritSqp<DualSubproblem>>,
-    /// The multiplier estimate of [`Self::multipliers`] (boxed: it is rarely used).
-    multiplier_estimate: Box<MultiplierEstimate>,
 }
 
 impl Default for PgSqp {
@@ -144,26 +133,18 @@ impl PgSqp {
     /// None; buffers are sized by the first solve.
     pub fn new() -> Self {
         Self {
-            settings: PgSqpSettings::default(),
-            qp: DualActiveSetQp::new(),
-            curvature: CurvatureModel::new(),
-            gradient: Vec::new(),
-            previous_gradient: Vec::new(),
-            step: Vec::new(),
-            trial: Vec::new(),
-            work: Vec::new(),
-            source: None,
-            stages: StageStep::new(),
-            dense_qps: 0,
-            direction_evaluations: 0,
-            riccati_direction: false,
-            reuse_factors: false,
-            reused_factorisations: 0,
-            nonlinear: Box::new(MeritSqp::new(
+            step: ActiveSetStep {
+                settings: PgSqpSettings::default(),
+                qp: DualActiveSetQp::new(),
+                dense_qps: 0,
+                riccati_direction: false,
+                reuse_factors: false,
+                reused_factorisations: 0,
+            },
+            driver: SqpDriver::new(
                 DualSubproblem::new(1e-12, 1000),
                 DualSubproblem::new(1e-12, 1000),
-            )),
-            multiplier_estimate: Box::new(MultiplierEstimate::new()),
+            ),
         }
     }
 
@@ -179,7 +160,7 @@ impl PgSqp {
 
     /// The solver-specific settings.
     pub fn settings(&self) -> &PgSqpSettings {
-        &self.settings
+        &self.step.settings
     }
 
     /// Replaces the solver-specific settings.
@@ -188,14 +169,14 @@ impl PgSqp {
     /// [`CoreError::InvalidSetting`] when `settings` do not validate (the old ones are kept).
     pub fn set_settings(&mut self, settings: PgSqpSettings) -> Result<(), CoreError> {
         settings.validate()?;
-        self.settings = settings;
+        self.step.settings = settings;
         Ok(())
     }
 
     /// The curvature source of the last solve (`None` before the first solve or when it stopped
     /// before evaluating the problem).
     pub fn curvature_source(&self) -> Option<CurvatureSource> {
-        self.source
+        self.driver.curvature_source()
     }
 
     /// The multipliers of the nonlinear constraints at the iterate the last solve returned (from
@@ -203,205 +184,279 @@ impl PgSqp {
     /// the Lagrangian `f − yᵀg`: `yᵢ > 0` where the lower side `lᵢ` holds, `yᵢ < 0` where the
     /// upper side does, `0` for an inactive row.
     pub fn nonlinear_multipliers(&self) -> &[f64] {
-        self.nonlinear.nonlinear_multipliers()
+        self.driver.nonlinear().nonlinear_multipliers()
     }
 
     /// The multipliers of the linear rows at the iterate the last solve of a problem with
     /// nonlinear constraints returned, in the same convention as the nonlinear ones.
     pub fn linear_multipliers(&self) -> &[f64] {
-        self.nonlinear.linear_multipliers()
+        self.driver.nonlinear().linear_multipliers()
     }
 
     /// The Lagrange multipliers of every bound, linear row and nonlinear row at `mu` (the point
     /// the last solve returned), estimated on the constraints active there, with the KKT
-    /// residual computed from them ([`MultiplierEstimate`], activity tolerance
+    /// residual computed from them ([`crate::MultiplierEstimate`], activity tolerance
     /// [`crate::DEFAULT_ACTIVITY_TOLERANCE`]); in the convention `∇f = Σ yᵢ∇cᵢ` (`yᵢ > 0` at a
     /// lower side, `< 0` at an upper side). Allocates on first use; not for a hot path.
     ///
     /// # Errors
-    /// As [`MultiplierEstimate::at`].
+    /// As [`crate::MultiplierEstimate::at`].
     pub fn multipliers<P: Problem>(
         &mut self,
         problem: &P,
         workspace: &mut P::Workspace,
         mu: &[f64],
     ) -> Result<&Multipliers, CoreError> {
-        self.multiplier_estimate
-            .at(problem, workspace, mu, DEFAULT_ACTIVITY_TOLERANCE)
+        self.driver.multipliers(problem, workspace, mu)
     }
 
     /// Iterations of the last solve (of a problem with nonlinear constraints) whose linearised
     /// constraints were inconsistent, so that the step came from the elastic QP (feasibility
     /// restoration).
     pub fn elastic_steps(&self) -> usize {
-        self.nonlinear.elastic_steps()
+        self.driver.nonlinear().elastic_steps()
     }
 
     /// Second-order corrections taken in the last solve (of a problem with nonlinear
     /// constraints).
     pub fn second_order_corrections(&self) -> usize {
-        self.nonlinear.corrections()
+        self.driver.nonlinear().corrections()
     }
 
     /// Whether the last solve had its Riccati steps on (the problem's stage structure); the
     /// iterations that fell back to a dense QP are counted by [`PgSqp::dense_qps`].
     pub fn used_stage_structure(&self) -> bool {
-        self.stages.was_prepared()
+        self.driver.used_stage_structure()
     }
 
     /// Dense QP subproblems of the last solve (every one with no stage structure; with it, the
     /// iterations whose unconstrained step was infeasible).
     pub fn dense_qps(&self) -> usize {
-        self.dense_qps
+        self.step.dense_qps
     }
 
     /// Steps of the last solve computed with the Riccati factors of an earlier iterate
     /// ([`PgSqpSettings::factor_reuse`]; a step computed just before the solve stopped — at its
     /// iteration or time limit, or stalled — counts too, as in [`PgSqp::dense_qps`]).
     pub fn reused_factorisations(&self) -> usize {
-        self.reused_factorisations
+        self.step.reused_factorisations
     }
+}
 
-    /// `f(µ)` and `∇f(µ)` into `self.gradient`, with the stage model or the dense curvature.
-    fn evaluate<P: Problem>(
-        stages: &mut StageStep,
-        curvature: &mut CurvatureModel,
-        problem: &P,
-        workspace: &mut P::Workspace,
-        mu: &[f64],
-        gradient: &mut [f64],
-    ) -> f64 {
-        if stages.is_active() {
-            stages.evaluate(problem, workspace, mu, gradient)
-        } else {
-            curvature.evaluate(problem, workspace, mu, gradient)
-        }
-    }
-
-    /// `f` and `∇f` at the accepted point `self.trial`, and the curvature there unless the next
-    /// iteration reuses the Riccati factors: it does when this iteration's step was the Riccati
-    /// step and `‖∇f(µ₊)‖∞ ≤ max(factor_reuse · ‖∇f(µ)‖∞, tolerance)` (`∇f(µ)` is in
-    /// `self.previous_gradient`). Returns the cost and the number of evaluations.
-    fn evaluate_after_step<P: Problem>(
-        &mut self,
-        problem: &P,
-        workspace: &mut P::Workspace,
-        tolerance: f64,
-    ) -> (f64, usize) {
-        self.reuse_factors = false;
-        let mut evaluations = 0;
-        if self.riccati_direction && self.settings.factor_reuse > 0.0 {
-            let cost = problem.cost_gradient(workspace, &self.trial, &mut self.gradient);
-            evaluations = 1;
-            if !(cost.is_finite() && all_finite(&self.gradient)) {
-                return (cost, evaluations);
-            }
-            let limit =
-                (self.settings.factor_reuse * norm_inf(&self.previous_gradient)).max(tolerance);
-            if norm_inf(&self.gradient) <= limit {
-                self.reuse_factors = true;
-                return (cost, evaluations);
-            }
-        }
-        let cost = Self::evaluate(
-            &mut self.stages,
-            &mut self.curvature,
-            problem,
-            workspace,
-            &self.trial,
-            &mut self.gradient,
-        );
-        (cost, evaluations + 1)
-    }
-
-    fn resize(&mut self, n: usize, rows: usize) {
-        for buffer in [
-            &mut self.gradient,
-            &mut self.previous_gradient,
-            &mut self.step,
-            &mut self.trial,
-            &mut self.work,
-        ] {
-            if buffer.len() != n {
-                buffer.clear();
-                buffer.resize(n, 0.0);
-            }
-        }
-        self.qp.resize(n, rows);
-    }
-
-    /// Whether `mu + self.step` (written into `self.trial`) satisfies every constraint to the
-    /// QP's feasibility tolerance.
-    fn step_is_feasible(&mut self, set: &Constraints, mu: &[f64]) -> bool {
+impl ActiveSetStep {
+    /// Whether `mu + iterate.step` (written into `iterate.trial`) satisfies every constraint to
+    /// the QP's feasibility tolerance.
+    fn step_is_feasible(&self, iterate: &mut Iterate, set: &Constraints, mu: &[f64]) -> bool {
         step_is_feasible(
             set,
             mu,
-            &self.step,
-            &mut self.trial,
+            &iterate.step,
+            &mut iterate.trial,
             self.settings.qp_feasibility_tolerance,
         )
     }
 
-    /// Computes the step `d` into `self.step` at `mu`; returns the first-order residual, or
-    /// `None` when even the projected-gradient QP failed.
-    fn direction<P: Problem>(
-        &mut self,
-        problem: &P,
-        workspace: &mut P::Workspace,
-        mu: &[f64],
-    ) -> Option<f64> {
+    /// Computes the step `d` into `iterate.step` at `mu`; returns the first-order residual, or
+    /// `None` when even the projected-gradient QP failed. Counts its evaluations (dense
+    /// curvature for a fallback QP, stage model after a reused step failed) in `run.report`.
+    fn qp_step<P: Problem>(&mut self, iterate: &mut Iterate, run: &mut Run<'_, P>) -> Option<f64> {
+        let (problem, mu) = (run.problem, &*run.mu);
         let set = problem.constraints();
         self.riccati_direction = false;
-        if self.stages.is_active() {
+        if iterate.stages.is_active() {
             if self.reuse_factors {
-                if self.stages.reused_step(&self.gradient, &mut self.step)
-                    && self.step_is_feasible(set, mu)
+                if iterate
+                    .stages
+                    .reused_step(&iterate.gradient, &mut iterate.step)
+                    && self.step_is_feasible(iterate, set, mu)
                 {
                     self.riccati_direction = true;
                     self.reused_factorisations += 1;
-                    return Some(norm_inf(&self.gradient));
+                    return Some(norm_inf(&iterate.gradient));
                 }
                 // The stale step failed: the stage model at µ for a fresh Riccati step.
-                self.stages.evaluate(problem, workspace, mu, &mut self.work);
-                self.direction_evaluations += 1;
+                iterate
+                    .stages
+                    .evaluate(problem, run.workspace, mu, &mut iterate.work);
+                run.report.gradient_evaluations += 1;
             }
-            if self.stages.unconstrained_step(
+            if iterate.stages.unconstrained_step(
                 problem,
                 &self.settings.curvature,
-                &self.gradient,
-                &mut self.step,
-            ) && self.step_is_feasible(set, mu)
+                &iterate.gradient,
+                &mut iterate.step,
+            ) && self.step_is_feasible(iterate, set, mu)
             {
                 self.riccati_direction = true;
-                return Some(norm_inf(&self.gradient));
+                return Some(norm_inf(&iterate.gradient));
             }
-            self.stages.suspend();
-            self.curvature
-                .evaluate(problem, workspace, mu, &mut self.work);
-            self.direction_evaluations += 1;
+            iterate.stages.suspend();
+            iterate
+                .curvature
+                .evaluate(problem, run.workspace, mu, &mut iterate.work);
+            run.report.gradient_evaluations += 1;
         }
         self.dense_qps += 1;
         self.qp.load_shifted(set, mu);
-        if self
+        if iterate
             .curvature
-            .factor(&self.settings.curvature, set, mu, &self.gradient)
+            .factor(&self.settings.curvature, set, mu, &iterate.gradient)
             && self
                 .qp
                 .solve(
-                    QpHessian::Factored(self.curvature.cholesky()),
-                    &self.gradient,
+                    QpHessian::Factored(iterate.curvature.cholesky()),
+                    &iterate.gradient,
                 )
                 .is_ok()
         {
-            self.step.copy_from_slice(self.qp.solution());
+            iterate.step.copy_from_slice(self.qp.solution());
             return Some(
                 self.qp
-                    .kkt_residual_at_origin(&self.gradient, &mut self.work),
+                    .kkt_residual_at_origin(&iterate.gradient, &mut iterate.work),
             );
         }
-        self.qp.solve(QpHessian::Identity, &self.gradient).ok()?;
-        self.step.copy_from_slice(self.qp.solution());
-        Some(norm_inf(&self.step))
+        self.qp.solve(QpHessian::Identity, &iterate.gradient).ok()?;
+        iterate.step.copy_from_slice(self.qp.solution());
+        Some(norm_inf(&iterate.step))
+    }
+}
+
+impl SqpStep for ActiveSetStep {
+    type Subproblem = DualSubproblem;
+
+    const STAGE_MODEL_IS_CURVATURE: bool = false;
+
+    fn rules(&self) -> SqpRules {
+        SqpRules {
+            line_search: self.settings.line_search,
+            curvature: self.settings.curvature,
+            penalty_factor: self.settings.penalty_factor,
+        }
+    }
+
+    fn reset(&mut self) {
+        self.dense_qps = 0;
+        self.reused_factorisations = 0;
+    }
+
+    fn configure_nonlinear(
+        &self,
+        (qp, elastic): (&mut DualSubproblem, &mut DualSubproblem),
+        _settings: &SolverSettings,
+    ) -> (f64, usize) {
+        let (tolerance, iterations) = (
+            self.settings.qp_feasibility_tolerance,
+            self.settings.max_qp_iterations,
+        );
+        qp.configure(tolerance, iterations);
+        elastic.configure(tolerance, iterations);
+        (tolerance, iterations)
+    }
+
+    /// Projects the warm start onto the constraint set (the QP's deadline is the solve's from
+    /// then on).
+    fn begin<P: Problem>(&mut self, iterate: &mut Iterate, run: &mut Run<'_, P>) -> bool {
+        let set = run.problem.constraints();
+        self.qp.resize(run.mu.len(), set.linear_rows());
+        self.qp.configure(
+            self.settings.qp_feasibility_tolerance,
+            self.settings.max_qp_iterations,
+        );
+        self.reuse_factors = false;
+        self.riccati_direction = false;
+        match project_start(
+            &mut self.qp,
+            set,
+            run.mu,
+            &mut iterate.trial,
+            run.start,
+            run.settings,
+        ) {
+            Ok(deadline) => {
+                self.qp.set_deadline(deadline);
+                true
+            }
+            Err(report) => {
+                run.report = report;
+                false
+            }
+        }
+    }
+
+    fn uses_stages<P: Problem>(&self, _problem: &P, source: CurvatureSource) -> bool {
+        self.settings.stage_structure
+            && self.settings.curvature.choice == CurvatureChoice::Automatic
+            && source != CurvatureSource::Bfgs
+    }
+
+    /// The residual with `λ = 0`, `‖∇f‖∞`.
+    fn converged_without_qp<P: Problem>(
+        &mut self,
+        iterate: &Iterate,
+        run: &Run<'_, P>,
+    ) -> Option<f64> {
+        let stationarity = norm_inf(&iterate.gradient);
+        (stationarity <= run.tolerance
+            && run.problem.constraints().max_violation(run.mu) <= run.settings.constraint_tolerance)
+            .then_some(stationarity)
+    }
+
+    fn direction<P: Problem>(
+        &mut self,
+        iterate: &mut Iterate,
+        run: &mut Run<'_, P>,
+    ) -> Result<f64, SolveStatus> {
+        self.qp_step(iterate, run).ok_or_else(|| {
+            if run.deadline().is_some_and(|d| Instant::now() >= d) {
+                SolveStatus::TimeLimit
+            } else {
+                SolveStatus::NumericalFailure
+            }
+        })
+    }
+
+    /// The cost: the iterates are feasible.
+    fn merit(&mut self, _set: &Constraints, _mu: &[f64], cost: f64, slope: f64) -> (f64, f64) {
+        (cost, slope)
+    }
+
+    fn clamps(&self, _set: &Constraints, _mu: &[f64]) -> bool {
+        true
+    }
+
+    fn trial_merit(&mut self, _set: &Constraints, _trial: &[f64], cost: f64) -> f64 {
+        cost
+    }
+
+    /// After an iteration whose step was the Riccati step, first `f` and `∇f` alone: the next
+    /// iteration reuses the Riccati factors when `‖∇f(µ₊)‖∞ ≤ max(factor_reuse · ‖∇f(µ)‖∞,
+    /// tolerance)`; otherwise the curvature at `µ₊` too.
+    fn evaluate_after_step<P: Problem>(
+        &mut self,
+        iterate: &mut Iterate,
+        run: &mut Run<'_, P>,
+    ) -> (f64, usize) {
+        self.reuse_factors = false;
+        let mut evaluations = 0;
+        if self.riccati_direction && self.settings.factor_reuse > 0.0 {
+            let cost =
+                run.problem
+                    .cost_gradient(run.workspace, &iterate.trial, &mut iterate.gradient);
+            evaluations = 1;
+            if !(cost.is_finite() && all_finite(&iterate.gradient)) {
+                return (cost, evaluations);
+            }
+            let limit = (self.settings.factor_reuse * norm_inf(&iterate.previous_gradient))
+                .max(run.tolerance);
+            if norm_inf(&iterate.gradient) <= limit {
+                self.reuse_factors = true;
+                return (cost, evaluations);
+            }
+        }
+        (
+            iterate.evaluate_trial(run.problem, run.workspace),
+            evaluations + 1,
+        )
     }
 }
 
@@ -417,181 +472,8 @@ impl Solver for PgSqp {
         mu: &mut [f64],
         settings: &SolverSettings,
     ) -> Result<SolveReport, CoreError> {
-        check_solve_arguments(problem, mu, settings)?;
-        self.dense_qps = 0;
-        self.reused_factorisations = 0;
-        self.stages.reset();
-        if problem.nonlinear_constraints().is_some() {
-            let (qp, elastic) = self.nonlinear.subproblems_mut();
-            for subproblem in [qp, elastic] {
-                subproblem.configure(
-                    self.settings.qp_feasibility_tolerance,
-                    self.settings.max_qp_iterations,
-                );
-            }
-            let rules = MeritRules {
-                line_search: self.settings.line_search,
-                curvature: self.settings.curvature,
-                penalty_factor: self.settings.penalty_factor,
-            };
-            let report = self.nonlinear.solve(
-                problem,
-                workspace,
-                mu,
-                settings,
-                &rules,
-                self.settings.qp_feasibility_tolerance,
-                self.settings.max_qp_iterations,
-            );
-            self.source = self.nonlinear.curvature_source();
-            return report;
-        }
-        let start = Instant::now();
-        let set = problem.constraints();
-        let n = problem.dimension();
-        self.resize(n, set.linear_rows());
-        self.qp.configure(
-            self.settings.qp_feasibility_tolerance,
-            self.settings.max_qp_iterations,
-        );
-        self.qp.load_matrix(set.linear());
-        self.source = None;
-        self.direction_evaluations = 0;
-        self.reuse_factors = false;
-        self.riccati_direction = false;
-        let mut report = SolveReport::new(SolveStatus::Converged);
-
-        self.trial.copy_from_slice(mu);
-        self.qp.set_deadline(None);
-        if self.qp.project(set, &mut self.trial).is_err() {
-            report.status = SolveStatus::InfeasibleStart;
-            report.max_violation = set.max_violation(mu);
-            report.worst_constraint = worst_row::<P::Workspace>(set, None, mu, &[]);
-            report.elapsed = start.elapsed();
-            return Ok(report);
-        }
-        mu.copy_from_slice(&self.trial);
-        // From here on, a long QP stops at the time budget too (not only between iterations).
-        let deadline = settings
-            .time_limit
-            .and_then(|limit| start.checked_add(limit));
-        self.qp.set_deadline(deadline);
-
-        self.curvature
-            .prepare(problem, self.settings.curvature.choice);
-        self.source = Some(self.curvature.source());
-        self.stages.prepare(
-            problem,
-            self.settings.stage_structure
-                && self.settings.curvature.choice == CurvatureChoice::Automatic
-                && self.curvature.source() != CurvatureSource::Bfgs,
-        );
-        let mut cost = Self::evaluate(
-            &mut self.stages,
-            &mut self.curvature,
-            problem,
-            workspace,
-            mu,
-            &mut self.gradient,
-        );
-        report.gradient_evaluations += 1;
-        report.cost = cost;
-        if !(cost.is_finite() && all_finite(&self.gradient)) {
-            report.status = SolveStatus::NumericalFailure;
-            report.max_violation = set.max_violation(mu);
-            report.elapsed = start.elapsed();
-            return Ok(report);
-        }
-        self.curvature.start(&self.gradient);
-        let tolerance = settings.tolerance * norm_inf(&self.gradient).max(1.0);
-        let mut stalled = false;
-
-        report.status = loop {
-            let stationarity = norm_inf(&self.gradient);
-            if stationarity <= tolerance && set.max_violation(mu) <= settings.constraint_tolerance {
-                report.optimality = stationarity;
-                break SolveStatus::Converged;
-            }
-            let Some(optimality) = self.direction(problem, workspace, mu) else {
-                break if deadline.is_some_and(|d| Instant::now() >= d) {
-                    SolveStatus::TimeLimit
-                } else {
-                    SolveStatus::NumericalFailure
-                };
-            };
-            report.optimality = optimality;
-            if optimality <= tolerance && set.max_violation(mu) <= settings.constraint_tolerance {
-                break SolveStatus::Converged;
-            }
-            if stalled {
-                break SolveStatus::Stalled;
-            }
-            if report.iterations >= settings.max_iterations {
-                break SolveStatus::IterationLimit;
-            }
-            if settings
-                .time_limit
-                .is_some_and(|limit| start.elapsed() >= limit)
-            {
-                break SolveStatus::TimeLimit;
-            }
-            let slope = dot(&self.gradient, &self.step);
-            if slope.is_nan() || slope > noise_allowance(&self.settings.line_search, cost) {
-                break SolveStatus::Stalled;
-            }
-
-            let (trial, step) = (&mut self.trial, &self.step);
-            let mut cost_evaluations = 0;
-            let outcome = backtrack(&self.settings.line_search, cost, slope, |alpha| {
-                for ((t, m), d) in trial.iter_mut().zip(mu.iter()).zip(step) {
-                    *t = m + alpha * d;
-                }
-                set.project_onto_bounds(trial);
-                cost_evaluations += 1;
-                problem.cost(workspace, trial)
-            });
-            report.cost_evaluations += cost_evaluations;
-            match outcome {
-                LineSearchOutcome::Accepted { .. } => {}
-                LineSearchOutcome::NoDecrease => break SolveStatus::Stalled,
-                LineSearchOutcome::NonFinite => break SolveStatus::NumericalFailure,
-            }
-
-            self.previous_gradient.copy_from_slice(&self.gradient);
-            let (new_cost, evaluations) = self.evaluate_after_step(problem, workspace, tolerance);
-            report.gradient_evaluations += evaluations;
-            if !(new_cost.is_finite() && all_finite(&self.gradient)) {
-                self.gradient.copy_from_slice(&self.previous_gradient);
-                break SolveStatus::NumericalFailure;
-            }
-            for (((s, t), m), y) in self
-                .step
-                .iter_mut()
-                .zip(&self.trial)
-                .zip(mu.iter())
-                .zip(self.previous_gradient.iter_mut())
-            {
-                *s = t - m;
-                *y = -*y;
-            }
-            for (y, g) in self.previous_gradient.iter_mut().zip(&self.gradient) {
-                *y += g;
-            }
-            self.curvature.update(
-                &self.step,
-                &self.previous_gradient,
-                &self.settings.curvature,
-            );
-            stalled = norm_inf(&self.step) <= settings.step_tolerance * norm_inf(mu).max(1.0);
-            mu.copy_from_slice(&self.trial);
-            cost = new_cost;
-            report.iterations += 1;
-        };
-        report.cost = cost;
-        report.gradient_evaluations += self.direction_evaluations;
-        report.max_violation = set.max_violation(mu);
-        report.elapsed = start.elapsed();
-        Ok(report)
+        self.driver
+            .solve(&mut self.step, problem, workspace, mu, settings)
     }
 }
 
