@@ -1,5 +1,7 @@
 """The Fig. 4 controller stepped cycle by cycle from Python, as a robot loop steps it."""
 
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -109,3 +111,20 @@ def test_implausible_readings_brake_and_bad_input_raises():
         ppfc_rs.Controller(robot, path, {"controller": {"horizon": 0}})
     with pytest.raises(ppfc_rs.InvalidInput, match="scenario: give a Scenario"):
         ppfc_rs.Controller(robot, path, 42)
+
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def test_a_robot_from_urdf_drives_the_same_controller_as_the_embedded_panda():
+    urdf = ppfc_rs.Robot.from_urdf(ROOT / "problems/kinematics/urdf/panda.urdf")
+    panda = ppfc_rs.Robot.panda()
+    assert (urdf.base_link, urdf.tip_link, urdf.dof) == ("panda_link0", "panda_link8", 7)
+    _, _, path, q0 = ppfc_rs.Controller.from_scenario(ppfc_rs.Scenario.from_dict(SMALL))
+    np.testing.assert_allclose(
+        urdf.forward_kinematics(q0)[0], panda.forward_kinematics(q0)[0], atol=1e-9
+    )
+    commands, last = step_loop(ppfc_rs.Controller(urdf, path, SMALL), q0, 10)
+    assert last.status == "converged" and np.all(np.isfinite(commands))
+    ur5e = ppfc_rs.Robot.from_urdf(ROOT / "problems/ppfc/tests/data/ur5e.urdf")
+    assert ur5e.dof == 6 and np.all(ur5e.limits["jerk_max"] > 0)
