@@ -2,7 +2,7 @@
 //!
 //! The benchmark harness of the PPFC's OCP and its criterion benches.
 //!
-//! - [`bench`]: what `ppfc bench` runs — every solver (with the `panoc` feature, OpEn's PANOC as
+//! - [`bench`](mod@bench): what `ppfc bench` runs — every solver (with the `panoc` feature, OpEn's PANOC as
 //!   a peer) at each horizon on analytic and finite-difference gradients, on states recorded
 //!   along the closed loop of a scenario, with percentiles, iterations, cost gaps and JSON;
 //! - [`Fixture`]: the recorded states the criterion benches share (`cargo bench -p

@@ -3,8 +3,9 @@
 //!
 //! A case draws a random problem instance and point from its seed (for problems with
 //! [`DiscreteModes`], also a random mode assignment, see [`random_modes`]), then runs
-//! [`check_point`]: [`check_gradient`] with its per-term checks, and [`check_gauss_newton`] /
-//! [`check_curvature`] / [`check_constraint_jacobian`] where the problem offers those
+//! [`check_point`]: [`mpc_solvers::check_gradient`] with its per-term checks, and
+//! [`mpc_solvers::check_gauss_newton`] / [`mpc_solvers::check_curvature`] /
+//! [`mpc_solvers::check_constraint_jacobian`] where the problem offers those
 //! capabilities. A failure is a message
 //! naming the case, the sample (seed), the point, and — through the checkers' reports — the
 //! faulty term and component.

@@ -1,5 +1,5 @@
 //! The PPFC in the gradient-check suite: five random cases per seed, cycling through every
-//! [`ppfc_cases::kinds`] (horizons 1, 2, 8, 32; straight and curved paths; normals varying by up
+//! [`crate::ppfc_cases::kinds`] (horizons 1, 2, 8, 32; straight and curved paths; normals varying by up
 //! to > 60°; points near, at and past segment ends, behind the first segment, past the last).
 
 use mpc_core::Problem;

@@ -85,7 +85,7 @@ impl BenchSolver {
     }
 
     /// A fresh solver of this kind with its default settings (for PANOC, those of
-    /// [`crate::bench::PanocSettings::for_horizon`]).
+    /// `PanocSettings::for_horizon`).
     ///
     /// # Errors
     /// [`BenchError::Core`] when the solver's settings do not validate.

@@ -1,5 +1,9 @@
 //! `ppfc`: the simulated bioprinting experiment of Section V (the default command) and friends.
 
+// The doc comments of the argument structs are the `--help` text, where `[surface] axis_origin`
+// names a TOML section and key, not a Rust item.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
