@@ -213,8 +213,31 @@ pub fn array<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyArray1<f64>> 
     array
 }
 
+/// Calls `f` with `value` as a slice of floats: a contiguous float64 array is read in place,
+/// anything else 1-D and array-like (a list, an int or float32 array, a strided view) is
+/// converted first. `what` names the argument in the error.
+pub fn with_vector<R>(
+    what: &str,
+    value: &Bound<'_, PyAny>,
+    f: impl FnOnce(&[f64]) -> PyResult<R>,
+) -> PyResult<R> {
+    if let Ok(array) = value.downcast::<PyArray1<f64>>() {
+        let view = array.readonly();
+        if let Ok(slice) = view.as_slice() {
+            return f(slice);
+        }
+    }
+    let converted = as_vector(value)
+        .map_err(|e| crate::errors::invalid(what, format!("not a 1-D float array ({e})")))?;
+    let values = converted.as_array().to_vec();
+    f(&values)
+}
+
 /// Any 1-D array-like of floats (array, list, tuple; integers are converted).
 pub fn as_vector<'py>(value: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArray1<'py, f64>> {
+    if let Ok(array) = value.downcast::<PyArray1<f64>>() {
+        return Ok(array.readonly());
+    }
     let py = value.py();
     let numpy = py.import("numpy")?;
     let converted = numpy.call_method1("asarray", (value, "float64"))?;
@@ -226,6 +249,9 @@ pub fn as_vector<'py>(value: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArray1<'p
 
 /// Any 2-D array-like of floats.
 pub fn as_matrix<'py>(value: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArray2<'py, f64>> {
+    if let Ok(array) = value.downcast::<numpy::PyArray2<f64>>() {
+        return Ok(array.readonly());
+    }
     let py = value.py();
     let numpy = py.import("numpy")?;
     let converted = numpy.call_method1("asarray", (value, "float64"))?;

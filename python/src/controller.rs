@@ -11,7 +11,7 @@ use std::time::Instant;
 use mpc_kinematics::Chain;
 use mpc_solvers::AnySolver;
 use nalgebra::Vector3;
-use numpy::{PyArray1, PyReadonlyArray1};
+use numpy::PyArray1;
 use ppfc::{
     place_tool_from_seeds, start_seeds, DesiredPath, ExperimentSetup, ExternalController,
     PpfcController, PpfcProblem, RobotChain, RobotConfig, ScenarioConfig, StepReport,
@@ -19,7 +19,7 @@ use ppfc::{
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::callback::as_matrix;
+use crate::callback::{as_matrix, with_vector};
 use crate::errors::{invalid, path_error, ppfc_error, robot_error};
 use crate::experiment::vectors3;
 use crate::scenario::PyScenario;
@@ -42,16 +42,16 @@ impl PyRobot {
 /// Two 1-D arrays (a position and a direction).
 type VectorPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
-/// `q` as joint positions of `chain` (rad).
-fn joints(what: &str, q: &PyReadonlyArray1<'_, f64>, dof: usize) -> PyResult<Vec<f64>> {
-    let q = q.as_array();
+/// `q` (any 1-D array-like) as joint positions of a robot with `dof` joints (rad).
+fn joints(what: &str, q: &Bound<'_, PyAny>, dof: usize) -> PyResult<Vec<f64>> {
+    let q = with_vector(what, q, |q| Ok(q.to_vec()))?;
     if q.len() != dof {
         return Err(invalid(
             what,
             format!("has {} entries, the robot has {dof} joints", q.len()),
         ));
     }
-    Ok(q.to_vec())
+    Ok(q)
 }
 
 /// A 3-vector from a Python sequence.
@@ -141,9 +141,9 @@ impl PyRobot {
     fn forward_kinematics<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
     ) -> PyResult<VectorPair<'py>> {
-        let q = joints("q", &q, self.chain.dof())?;
+        let q = joints("q", q, self.chain.dof())?;
         let mut ws = self.chain.workspace();
         self.chain.update(&q, &mut ws).map_err(robot_error)?;
         let p = ws.position();
@@ -463,19 +463,22 @@ impl PyController {
     fn step(
         &mut self,
         py: Python<'_>,
-        q: PyReadonlyArray1<'_, f64>,
+        q: &Bound<'_, PyAny>,
         feedback: Option<f64>,
     ) -> PyResult<StepResult> {
-        let q = q.as_slice().map_err(|e| invalid("q", e))?;
-        if q.len() != self.dof {
-            return Err(invalid(
-                "q",
-                format!("has {} entries, the robot has {} joints", q.len(), self.dof),
-            ));
-        }
-        let start = Instant::now();
-        let report = self.controller.step(q, feedback);
-        self.step_time = start.elapsed().as_secs_f64();
+        let dof = self.dof;
+        let (report, elapsed) = with_vector("q", q, |q| {
+            if q.len() != dof {
+                return Err(invalid(
+                    "q",
+                    format!("has {} entries, the robot has {dof} joints", q.len()),
+                ));
+            }
+            let start = Instant::now();
+            let report = self.controller.step(q, feedback);
+            Ok((report, start.elapsed()))
+        })?;
+        self.step_time = elapsed.as_secs_f64();
         let report = report.map_err(ppfc_error)?;
         if let Some(error) = self.external_failure.borrow_mut().take() {
             return Err(error);
@@ -487,9 +490,9 @@ impl PyController {
     fn brake<'py>(
         &mut self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let q = joints("q", &q, self.dof)?;
+        let q = joints("q", q, self.dof)?;
         self.controller.brake(&q).map_err(ppfc_error)?;
         Ok(PyArray1::from_slice(py, self.controller.command()))
     }

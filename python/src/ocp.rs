@@ -7,10 +7,10 @@
 
 use mpc_core::ocp::{OcpDimensions, OcpModel, ShootingProblem, StageJacobians};
 use mpc_core::{DenseMatrix, Problem, Solver};
-use numpy::{PyArray2, PyReadonlyArray2};
+use numpy::PyArray2;
 use pyo3::prelude::*;
 
-use crate::callback::{array, as_vector, CallbackState};
+use crate::callback::{array, as_matrix, as_vector, CallbackState};
 use crate::errors::{core_error, invalid};
 use crate::experiment::matrix;
 use crate::limits::{check_rows, check_variables};
@@ -496,7 +496,7 @@ impl PyOcp {
         &self,
         py: Python<'_>,
         x0: &Bound<'_, PyAny>,
-        inputs: Option<PyReadonlyArray2<'_, f64>>,
+        inputs: Option<&Bound<'_, PyAny>>,
         solver: &str,
         tolerance: Option<f64>,
         constraint_tolerance: Option<f64>,
@@ -511,6 +511,8 @@ impl PyOcp {
         let (n, nu) = (self.dimensions.horizon, self.dimensions.input);
         let mut mu = match inputs {
             Some(warm) => {
+                let warm = as_matrix(warm)
+                    .map_err(|e| invalid("inputs", format!("not a 2-D float array ({e})")))?;
                 let warm = warm.as_array();
                 if warm.shape() != [n, nu] {
                     return Err(invalid(

@@ -128,3 +128,21 @@ def test_a_robot_from_urdf_drives_the_same_controller_as_the_embedded_panda():
     assert last.status == "converged" and np.all(np.isfinite(commands))
     ur5e = ppfc_rs.Robot.from_urdf(ROOT / "problems/ppfc/tests/data/ur5e.urdf")
     assert ur5e.dof == 6 and np.all(ur5e.limits["jerk_max"] > 0)
+
+
+def test_joint_positions_may_be_any_1_d_array_like():
+    scenario = ppfc_rs.Scenario.from_dict(SMALL)
+    reference, robot, path, q0 = ppfc_rs.Controller.from_scenario(scenario)
+    expected = reference.step(q0, None).command
+    strided = np.repeat(q0, 2)[::2]  # a non-contiguous view
+    for q in [list(q0), tuple(q0), strided]:
+        controller, _, _, _ = ppfc_rs.Controller.from_scenario(scenario)
+        np.testing.assert_array_equal(controller.step(q, None).command, expected)
+    position, _ = robot.forward_kinematics(list(q0))
+    np.testing.assert_allclose(position, robot.forward_kinematics(q0)[0])
+    integers = robot.forward_kinematics(np.zeros(7, dtype=np.int64))[0]
+    np.testing.assert_array_equal(integers, robot.forward_kinematics(np.zeros(7))[0])
+    with pytest.raises(ppfc_rs.InvalidInput, match="q: not a 1-D float array"):
+        reference.step("seven joints", None)
+    with pytest.raises(ppfc_rs.InvalidInput, match="q: not a 1-D float array"):
+        reference.step(np.zeros((7, 1)), None)
