@@ -37,7 +37,8 @@ def run_experiment(scenario=None, progress=True):
 
     `scenario` is a `Scenario`, a dict of sections (merged onto the default), a path to a TOML
     file, or `None` for the default. `progress` is `True` (a progress bar on stderr), `False`,
-    or a callable receiving the fraction of the path printed.
+    or a callable receiving the fraction of the path printed. Ctrl-C stops the run within 0.5 %
+    of the path (`KeyboardInterrupt`), as does an exception raised by `progress`.
     """
     if scenario is None:
         scenario = Scenario()

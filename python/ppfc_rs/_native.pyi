@@ -203,7 +203,7 @@ class Scenario:
     def from_dict(values: dict[str, Any]) -> Scenario:
         """Sections merged onto the default scenario."""
     def updated(self, values: dict[str, Any]) -> Scenario:
-        """A copy with the sections and keys of `values` replaced."""
+        """A copy with the sections and keys of `values` replaced (`None`: back to the default)."""
     def to_dict(self) -> dict[str, Any]: ...
     def to_toml(self) -> str: ...
     @property
@@ -235,7 +235,9 @@ class Experiment:
     def write(self, out: str | PathLike[str]) -> None:
         """Writes summary.json, log.csv, events.csv, config.toml, path.csv and the SVG plots."""
 
-def run_experiment(scenario: Scenario, progress: Callable[[float], object] | None = None) -> Experiment: ...
+def run_experiment(scenario: Scenario, progress: Callable[[float], object] | None = None) -> Experiment:
+    """Runs the experiment; Ctrl-C, or an exception of `progress`, ends it within 0.5 % of the
+    path and is raised."""
 
 class Robot:
     """A serial robot with its print head (tool axis n = the tool frame's z axis)."""
@@ -302,7 +304,8 @@ class StepResult:
     """accepted, rejected, reacquired or missing (what the reading gate did)."""
 
 class Controller:
-    """The PPFC of Fig. 4 around any solver; call `step(q, feedback)` once per `dt`."""
+    """The PPFC of Fig. 4 around any solver; call `step(q, feedback)` once per `dt`. It may be
+    built on one thread and stepped on another, one call at a time."""
 
     def __init__(
         self,
@@ -318,8 +321,8 @@ class Controller:
         scenario: Scenario | dict[str, Any] | None = None,
     ) -> tuple[Controller, Robot, Path, Vector]:
         """(controller, robot, path, q_start) of the simulated experiment."""
-    def step(self, q: npt.NDArray[np.float64], feedback: float | None = None) -> StepResult: ...
-    def brake(self, q: npt.NDArray[np.float64]) -> Vector: ...
+    def step(self, q: ArrayLike, feedback: float | None = None) -> StepResult: ...
+    def brake(self, q: ArrayLike) -> Vector: ...
     def prepare_next(self) -> float | None: ...
     @property
     def command(self) -> Vector: ...

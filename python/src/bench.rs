@@ -7,7 +7,8 @@ use std::str::FromStr;
 use mpc_benches::bench::{run_bench, BenchOptions, BenchSolver, GradientKind};
 use pyo3::prelude::*;
 
-use crate::errors::{bench_error, invalid};
+use crate::errors::{self, bench_error, invalid};
+use crate::limits::count;
 
 /// Runs the bench and returns its JSON report (the `--json` file of `ppfc bench`) as a dict.
 /// `solvers` and `gradients` name the bench's rows (`None`: all of them), `config` is a scenario
@@ -19,11 +20,11 @@ use crate::errors::{bench_error, invalid};
 #[allow(clippy::too_many_arguments)]
 pub fn bench<'py>(
     py: Python<'py>,
-    horizons: Vec<usize>,
+    horizons: Vec<i64>,
     solvers: Option<Vec<String>>,
     gradients: Option<Vec<String>>,
-    states: usize,
-    cycles: Option<usize>,
+    states: i64,
+    cycles: Option<i64>,
     seed: Option<u64>,
     config: Option<PathBuf>,
     time_limit_ms: f64,
@@ -33,17 +34,23 @@ pub fn bench<'py>(
     let solvers = match solvers {
         Some(names) => names
             .iter()
-            .map(|n| BenchSolver::from_str(n).map_err(|e| invalid("solvers", e)))
+            .map(|n| BenchSolver::from_str(n).map_err(|e| errors::config(e.to_string())))
             .collect::<PyResult<Vec<_>>>()?,
         None => defaults.solvers.clone(),
     };
     let gradients = match gradients {
         Some(names) => names
             .iter()
-            .map(|n| GradientKind::from_str(n).map_err(|e| invalid("gradients", e)))
+            .map(|n| GradientKind::from_str(n).map_err(|e| errors::config(e.to_string())))
             .collect::<PyResult<Vec<_>>>()?,
         None => defaults.gradients.clone(),
     };
+    let horizons = horizons
+        .into_iter()
+        .map(|h| count("horizons", h))
+        .collect::<PyResult<Vec<_>>>()?;
+    let states = count("states", states)?;
+    let cycles = cycles.map(|c| count("cycles", c)).transpose()?;
     let options = BenchOptions {
         horizons,
         solvers,

@@ -78,6 +78,14 @@ impl CallbackState {
         let Some(value) = value else {
             return f64::NAN;
         };
+        if value.is_instance_of::<pyo3::types::PyBool>() {
+            self.record(
+                name,
+                "returned a bool where a float was expected".into(),
+                None,
+            );
+            return f64::NAN;
+        }
         match value.extract::<f64>() {
             Ok(v) if v.is_finite() => v,
             Ok(v) => {

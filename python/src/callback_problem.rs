@@ -10,7 +10,7 @@ use pyo3::types::PyTuple;
 
 use crate::callback::{array, as_matrix, as_vector, CallbackState};
 use crate::errors::{core_error, invalid};
-use crate::limits::{check_rows, check_variables};
+use crate::limits::{check_rows, check_variables, count};
 
 /// Gauss-Newton residuals `r(x)` with Jacobian `∂r/∂x`; the cost is `½‖r‖² + offset`.
 struct Residuals {
@@ -409,7 +409,7 @@ impl PyProblem {
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        dimension: usize,
+        dimension: i64,
         cost: &Bound<'_, PyAny>,
         gradient: &Bound<'_, PyAny>,
         lower: Option<&Bound<'_, PyAny>>,
@@ -424,13 +424,25 @@ impl PyProblem {
         constraint_names: Option<Vec<String>>,
         residuals: Option<&Bound<'_, PyAny>>,
         residuals_jacobian: Option<&Bound<'_, PyAny>>,
-        residual_count: Option<usize>,
+        residual_count: Option<i64>,
         cost_offset: f64,
         terms: Option<Vec<(String, Bound<'_, PyAny>)>>,
         modes: Option<&Bound<'_, PyAny>>,
-        initial_modes: Option<Vec<usize>>,
+        initial_modes: Option<Vec<i64>>,
     ) -> PyResult<Self> {
+        let dimension = count("dimension", dimension)?;
         check_variables("dimension", dimension)?;
+        let residual_count = residual_count
+            .map(|n| count("residual_count", n))
+            .transpose()?;
+        let initial_modes = initial_modes
+            .map(|modes| {
+                modes
+                    .into_iter()
+                    .map(|m| count("initial_modes", m))
+                    .collect::<PyResult<Vec<_>>>()
+            })
+            .transpose()?;
         let lower = data_vector("lower", lower, dimension, f64::NEG_INFINITY)?;
         let upper = data_vector("upper", upper, dimension, f64::INFINITY)?;
         let mut set = Constraints::with_bounds(lower, upper).map_err(core_error)?;

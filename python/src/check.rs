@@ -129,7 +129,10 @@ pub fn check_derivatives(
         check_constraint_jacobian(&instance, &mut workspace, &mu, &options).map_err(core_error)?;
     let gauss_newton =
         check_gauss_newton(&instance, &mut workspace, &mu, &options).map_err(core_error)?;
-    let error = workspace.state.failure.take().map(|f| f.to_string());
+    let error = match workspace.state.failure.take() {
+        Some(failure) => Some(crate::callback::interrupt_or(py, failure)?.to_string()),
+        None => None,
+    };
 
     let mut text = gradient.to_string();
     let g = PyDict::new(py);

@@ -2,10 +2,8 @@
 //! (arrays or CSV), the scenario's parameters, and a step per control cycle from the measured
 //! joint positions — the call a real robot loop makes.
 
-use std::cell::RefCell;
 use std::path::PathBuf;
-use std::rc::Rc;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use mpc_kinematics::Chain;
@@ -34,6 +32,13 @@ pub struct PyRobot {
 
 impl PyRobot {
     fn build(config: &RobotConfig) -> PyResult<Self> {
+        // The `[robot]` section's ranges (tool length, default limits), as a scenario checks them.
+        ScenarioConfig {
+            robot: config.clone(),
+            ..ScenarioConfig::default()
+        }
+        .validate()
+        .map_err(ppfc_error)?;
         let (chain, description) = RobotChain::build(config).map_err(ppfc_error)?;
         Ok(Self { chain, description })
     }
@@ -144,6 +149,12 @@ impl PyRobot {
         q: &Bound<'py, PyAny>,
     ) -> PyResult<VectorPair<'py>> {
         let q = joints("q", q, self.chain.dof())?;
+        if let Some(i) = q.iter().position(|v| !v.is_finite()) {
+            return Err(invalid(
+                "q",
+                format!("entry {i} is {} (joint positions must be finite)", q[i]),
+            ));
+        }
         let mut ws = self.chain.workspace();
         self.chain.update(&q, &mut ws).map_err(robot_error)?;
         let p = ws.position();
@@ -164,6 +175,9 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let p = vector3("position", position)?;
         let n = vector3("normal", normal)?;
+        if n.norm() == 0.0 {
+            return Err(invalid("normal", "is zero: give the tool axis' direction"));
+        }
         let q = place_tool_from_seeds(&self.chain, &start_seeds(&self.chain), &p, &n)
             .map_err(ppfc_error)?;
         Ok(PyArray1::from_vec(py, q))
@@ -263,7 +277,7 @@ impl PyPath {
 /// (speed 0) and is raised by the step that called it.
 struct PythonExternal {
     function: Py<PyAny>,
-    failure: Rc<RefCell<Option<PyErr>>>,
+    failure: Arc<Mutex<Option<PyErr>>>,
 }
 
 impl ExternalController for PythonExternal {
@@ -276,7 +290,7 @@ impl ExternalController for PythonExternal {
             Ok(value) => match value.extract::<f64>() {
                 Ok(speed) if speed.is_finite() => speed,
                 _ => {
-                    self.failure.borrow_mut().get_or_insert_with(|| {
+                    record_lock(&self.failure).get_or_insert_with(|| {
                         invalid(
                             "external controller",
                             format!("returned {value}, expected a finite speed (m/s)"),
@@ -286,11 +300,17 @@ impl ExternalController for PythonExternal {
                 }
             },
             Err(e) => {
-                self.failure.borrow_mut().get_or_insert(e);
+                record_lock(&self.failure).get_or_insert(e);
                 0.0
             }
         })
     }
+}
+
+/// `slot` locked (a lock poisoned by a panic elsewhere still holds valid data here).
+fn record_lock<T>(slot: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    slot.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 /// What one control cycle did.
@@ -331,13 +351,19 @@ pub struct StepResult {
 /// The PPFC of Fig. 4 around any solver: build it from a robot, a path and a scenario's
 /// controller, solver and scheme sections, then call `step(q, feedback)` once per control period
 /// (`dt`, the scenario's `controller.dt`) and send `command` to the robot.
-#[pyclass(name = "Controller", module = "ppfc_rs._native", unsendable)]
+///
+/// It may be built on one thread and stepped on another (a ROS or GUI worker); calls from two
+/// threads at once are refused by Python (`RuntimeError: Already borrowed`), as is a call from
+/// inside its own Python external controller.
+#[pyclass(name = "Controller", module = "ppfc_rs._native")]
 pub struct PyController {
-    controller: PpfcController<AnySolver>,
+    /// Behind a lock only so that the class may move between threads (PyO3 gives `&mut self`
+    /// methods exclusive access; they use `get_mut`, which does not lock).
+    controller: Mutex<PpfcController<AnySolver>>,
     dof: usize,
     dt: f64,
     step_time: f64,
-    external_failure: Rc<RefCell<Option<PyErr>>>,
+    external_failure: Arc<Mutex<Option<PyErr>>>,
 }
 
 /// The scenario a controller is built from: a `Scenario`, a dict of sections merged onto the
@@ -367,9 +393,9 @@ fn build_controller(
     let kind = config.solver_kind().map_err(ppfc_error)?;
     let settings = config.controller_settings().map_err(ppfc_error)?;
     let dof = chain.dof();
-    let external_failure = Rc::new(RefCell::new(None));
+    let external_failure = Arc::new(Mutex::new(None));
     let problem = PpfcProblem::new(chain, path, config.controller).map_err(ppfc_error)?;
-    let external: Box<dyn ExternalController> = match external {
+    let external: Box<dyn ExternalController + Send> = match external {
         Some(function) => Box::new(PythonExternal {
             function,
             failure: external_failure.clone(),
@@ -379,7 +405,7 @@ fn build_controller(
     let controller = PpfcController::new(problem, AnySolver::new(kind), external, settings)
         .map_err(ppfc_error)?;
     Ok(PyController {
-        controller,
+        controller: Mutex::new(controller),
         dof,
         dt: config.controller.dt,
         step_time: 0.0,
@@ -408,6 +434,20 @@ fn step_result(py: Python<'_>, report: &StepReport, command: &[f64]) -> StepResu
     }
 }
 
+impl PyController {
+    /// The controller, for a method that has the class exclusively.
+    fn inner(&mut self) -> &mut PpfcController<AnySolver> {
+        self.controller
+            .get_mut()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// The controller, for a read-only method.
+    fn shared(&self) -> std::sync::MutexGuard<'_, PpfcController<AnySolver>> {
+        record_lock(&self.controller)
+    }
+}
+
 #[pymethods]
 impl PyController {
     /// The controller for `robot` on `path` with the `controller` (Table I), `layer_height`,
@@ -422,8 +462,15 @@ impl PyController {
         path: &PyPath,
         scenario: Option<&Bound<'_, PyAny>>,
         solver: Option<String>,
-        external: Option<Py<PyAny>>,
+        external: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        if external.as_ref().is_some_and(|f| !f.is_callable()) {
+            return Err(invalid(
+                "external",
+                "is not callable: give a function (feedback, dt) -> speed along n (m/s)",
+            ));
+        }
+        let external = external.map(Bound::unbind);
         let mut config = scenario_config(scenario)?;
         if let Some(name) = solver {
             config.solver.name = name;
@@ -475,15 +522,15 @@ impl PyController {
                 ));
             }
             let start = Instant::now();
-            let report = self.controller.step(q, feedback);
+            let report = self.inner().step(q, feedback);
             Ok((report, start.elapsed()))
         })?;
         self.step_time = elapsed.as_secs_f64();
         let report = report.map_err(ppfc_error)?;
-        if let Some(error) = self.external_failure.borrow_mut().take() {
+        if let Some(error) = record_lock(&self.external_failure).take() {
             return Err(error);
         }
-        Ok(step_result(py, &report, self.controller.command()))
+        Ok(step_result(py, &report, self.inner().command()))
     }
 
     /// Replaces a cycle by one of a controlled stop from `q` (rad); returns the command.
@@ -493,26 +540,26 @@ impl PyController {
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let q = joints("q", q, self.dof)?;
-        self.controller.brake(&q).map_err(ppfc_error)?;
-        Ok(PyArray1::from_slice(py, self.controller.command()))
+        self.inner().brake(&q).map_err(ppfc_error)?;
+        Ok(PyArray1::from_slice(py, self.inner().command()))
     }
 
     /// With real-time iterations (solver `rti`): the preparation phase for the next cycle, to call
     /// after the command was sent. Returns its wall time (s), `None` when nothing was prepared.
     fn prepare_next(&mut self) -> Option<f64> {
-        self.controller.prepare_next().map(|d| d.as_secs_f64())
+        self.inner().prepare_next().map(|d| d.as_secs_f64())
     }
 
     /// The last command (rad/s).
     #[getter]
     fn command<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.controller.command())
+        PyArray1::from_slice(py, self.shared().command())
     }
 
     /// The last OCP solution µ (the predicted inputs, stage-major).
     #[getter]
     fn solution<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.controller.solution())
+        PyArray1::from_slice(py, self.shared().solution())
     }
 
     /// The control period Δt (s).
@@ -537,6 +584,6 @@ impl PyController {
     /// Whether the last command was zero (the robot commanded to rest).
     #[getter]
     fn at_rest(&self) -> bool {
-        self.controller.at_rest()
+        self.shared().at_rest()
     }
 }

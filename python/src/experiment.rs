@@ -1,14 +1,15 @@
 //! The simulated Section V experiment from Python: run a scenario, get Table II's summary as a
 //! dict, the per-cycle log and the figures' series as numpy arrays, and the run's files.
 
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use ppfc::{
-    events_csv, log_csv, run_scenario, table_one, table_two, write_plots, PlotSeries, RobotChain,
-    ScenarioConfig, ScenarioOutcome, Summary,
+    events_csv, log_csv, run_scenario_until, table_one, table_two, write_plots, ClosedLoopLog,
+    PlotSeries, RobotChain, ScenarioConfig, ScenarioOutcome, Summary,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -235,7 +236,8 @@ impl Experiment {
 
 /// Runs the simulated experiment of `scenario`, calling `progress(fraction)` (a Python callable
 /// or `None`) as the path is printed, at most every 0.5 % of it; the interpreter's other threads
-/// run meanwhile. An exception raised by `progress` is raised once the run ends.
+/// run meanwhile. Every 0.5 % the run also checks for a signal (Ctrl-C): a `KeyboardInterrupt`
+/// ends it there and is raised; so is an exception raised by `progress`.
 #[pyfunction]
 #[pyo3(signature = (scenario, progress=None))]
 pub fn run_experiment(
@@ -252,23 +254,39 @@ pub fn run_experiment(
     let mut reported = -1.0;
     let mut raised: Option<PyErr> = None;
     let outcome = py.allow_threads(|| {
-        run_scenario(&config, &mut |fraction| {
-            let Some(callback) = &progress else { return };
-            if raised.is_some() || (fraction - reported < 0.005 && fraction < 1.0) {
-                return;
-            }
-            reported = fraction;
-            Python::with_gil(|py| {
-                if let Err(e) = callback.bind(py).call1((fraction.clamp(0.0, 1.0),)) {
-                    raised = Some(e);
+        run_scenario_until(
+            &config,
+            &mut |fraction| {
+                if fraction - reported < 0.005 && fraction < 1.0 {
+                    return ControlFlow::Continue(());
                 }
-            });
-        })
+                reported = fraction;
+                Python::with_gil(|py| {
+                    let called = match &progress {
+                        Some(callback) => callback
+                            .bind(py)
+                            .call1((fraction.clamp(0.0, 1.0),))
+                            .map(|_| ()),
+                        None => Ok(()),
+                    };
+                    match called.and_then(|()| py.check_signals()) {
+                        Ok(()) => ControlFlow::Continue(()),
+                        Err(e) => {
+                            raised = Some(e);
+                            ControlFlow::Break(())
+                        }
+                    }
+                })
+            },
+            ClosedLoopLog::default(),
+        )
     });
-    let outcome = outcome.map_err(ppfc_error)?;
     if let Some(error) = raised {
         return Err(error);
     }
+    let Some(outcome) = outcome.map_err(ppfc_error)? else {
+        return Err(invalid("run_experiment", "the run was interrupted"));
+    };
     let summary = Summary::new(&outcome, &config).with_robot(robot);
     Ok(Experiment {
         outcome,

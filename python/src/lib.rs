@@ -22,6 +22,7 @@ use pyo3::prelude::*;
 /// The native module: classes and functions re-exported by the `ppfc_rs` package.
 #[pymodule]
 fn _native(module: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(module.py())?;
     module.add_class::<callback_problem::PyProblem>()?;
     module.add_class::<solve::SolveResult>()?;
     module.add_class::<solve::PyMultipliers>()?;

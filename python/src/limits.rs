@@ -38,3 +38,9 @@ pub fn check_rows(what: &str, rows: usize, variables: usize) -> PyResult<()> {
     }
     Ok(())
 }
+
+/// `value` (a Python integer) as a count or size; `what` names the argument.
+pub fn count(what: &str, value: i64) -> PyResult<usize> {
+    usize::try_from(value)
+        .map_err(|_| invalid(what, format!("must be a non-negative integer, got {value}")))
+}

@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 use crate::callback::{array, as_matrix, as_vector, CallbackState};
 use crate::errors::{core_error, invalid};
 use crate::experiment::matrix;
-use crate::limits::{check_rows, check_variables};
+use crate::limits::{check_rows, check_variables, count};
 use crate::solve::{solver_named, solver_settings};
 
 /// A stage function `f(k, x, u)` with its optional Jacobian callable `(k, x, u) -> (∂f/∂x, ∂f/∂u)`.
@@ -361,19 +361,19 @@ impl PyOcp {
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        horizon: usize,
-        state_dimension: usize,
-        input_dimension: usize,
+        horizon: i64,
+        state_dimension: i64,
+        input_dimension: i64,
         dynamics: &Bound<'_, PyAny>,
         stage_residuals: &Bound<'_, PyAny>,
-        stage_residual_count: usize,
+        stage_residual_count: i64,
         dynamics_jacobians: Option<&Bound<'_, PyAny>>,
         stage_residuals_jacobians: Option<&Bound<'_, PyAny>>,
         terminal_residuals: Option<&Bound<'_, PyAny>>,
-        terminal_residual_count: usize,
+        terminal_residual_count: i64,
         terminal_residuals_jacobian: Option<&Bound<'_, PyAny>>,
         path_constraints: Option<&Bound<'_, PyAny>>,
-        path_constraint_count: usize,
+        path_constraint_count: i64,
         path_constraints_jacobians: Option<&Bound<'_, PyAny>>,
         path_lower: Option<&Bound<'_, PyAny>>,
         path_upper: Option<&Bound<'_, PyAny>>,
@@ -382,6 +382,12 @@ impl PyOcp {
         state_lower: Option<&Bound<'_, PyAny>>,
         state_upper: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let horizon = count("horizon", horizon)?;
+        let state_dimension = count("state_dimension", state_dimension)?;
+        let input_dimension = count("input_dimension", input_dimension)?;
+        let stage_residual_count = count("stage_residual_count", stage_residual_count)?;
+        let terminal_residual_count = count("terminal_residual_count", terminal_residual_count)?;
+        let path_constraint_count = count("path_constraint_count", path_constraint_count)?;
         let variables = horizon.saturating_mul(input_dimension);
         check_variables("horizon × input_dimension", variables)?;
         if state_dimension == 0 {
@@ -411,6 +417,25 @@ impl PyOcp {
         let required = |what: &str, v: &Bound<'_, PyAny>| {
             function(what, Some(v))?.ok_or_else(|| invalid(what, "is required"))
         };
+        for (given, function, what) in [
+            (
+                terminal_residuals_jacobian,
+                terminal_residuals,
+                "terminal_residuals_jacobian",
+            ),
+            (
+                path_constraints_jacobians,
+                path_constraints,
+                "path_constraints_jacobians",
+            ),
+        ] {
+            if given.is_some() && function.is_none() {
+                return Err(invalid(
+                    what,
+                    "given without the function it differentiates",
+                ));
+            }
+        }
         let terminal = match (terminal_residuals, terminal_residual_count) {
             (Some(f), n) if n > 0 => Some((
                 required("terminal_residuals", f)?,
@@ -500,7 +525,7 @@ impl PyOcp {
         solver: &str,
         tolerance: Option<f64>,
         constraint_tolerance: Option<f64>,
-        max_iterations: Option<usize>,
+        max_iterations: Option<i64>,
         time_limit: Option<f64>,
     ) -> PyResult<OcpResult> {
         let settings =

@@ -11,6 +11,7 @@ use pyo3::prelude::*;
 use crate::callback::as_vector;
 use crate::callback_problem::{CallbackWorkspace, PyProblem};
 use crate::errors::{core_error, invalid};
+use crate::limits::count;
 
 /// The multipliers at a solution, in the convention `∇f = Σ yᵢ ∇cᵢ` (`yᵢ > 0` where a lower side
 /// holds, `< 0` at an upper side, 0 for an inactive constraint), estimated on the constraints
@@ -93,7 +94,7 @@ impl SolveResult {
 pub fn solver_settings(
     tolerance: Option<f64>,
     constraint_tolerance: Option<f64>,
-    max_iterations: Option<usize>,
+    max_iterations: Option<i64>,
     time_limit: Option<f64>,
 ) -> PyResult<SolverSettings> {
     let mut settings = SolverSettings::default();
@@ -104,7 +105,7 @@ pub fn solver_settings(
         settings.constraint_tolerance = t;
     }
     if let Some(n) = max_iterations {
-        settings.max_iterations = n;
+        settings.max_iterations = count("max_iterations", n)?;
     }
     if let Some(seconds) = time_limit {
         let limit = Duration::try_from_secs_f64(seconds).map_err(|_| {
@@ -143,11 +144,14 @@ pub fn solve(
     solver: &str,
     tolerance: Option<f64>,
     constraint_tolerance: Option<f64>,
-    max_iterations: Option<usize>,
+    max_iterations: Option<i64>,
     time_limit: Option<f64>,
-    max_outer_iterations: usize,
+    max_outer_iterations: i64,
 ) -> PyResult<SolveResult> {
     let settings = solver_settings(tolerance, constraint_tolerance, max_iterations, time_limit)?;
+    let loop_settings = ModeLoopSettings::default()
+        .with_max_outer_iterations(count("max_outer_iterations", max_outer_iterations)?);
+    loop_settings.validate().map_err(core_error)?;
     let mut algorithm = solver_named(solver)?;
     let mut mu = as_vector(x0)
         .map_err(|e| invalid("x0", format!("not a 1-D float array ({e})")))?
@@ -158,8 +162,6 @@ pub fn solve(
     let with_modes = instance.mode_count() > 0;
     let (report, outer_iterations, iterations, cost_evaluations, gradient_evaluations, elapsed) =
         if with_modes {
-            let loop_settings =
-                ModeLoopSettings::default().with_max_outer_iterations(max_outer_iterations);
             let report = ModeLoop::new()
                 .run(
                     &mut instance,

@@ -134,7 +134,7 @@ pub struct PpfcController<S: Solver> {
     workspace: PpfcWorkspace,
     runner: RecedingHorizon<S>,
     settings: ControllerSettings,
-    external: Box<dyn ExternalController>,
+    external: Box<dyn ExternalController + Send>,
     limit_stage: LimitStage,
     gate: ReadingGate,
     guard: MeasurementGuard,
@@ -166,7 +166,7 @@ impl<S: Solver> PpfcController<S> {
     pub fn new(
         problem: PpfcProblem,
         solver: S,
-        external: Box<dyn ExternalController>,
+        external: Box<dyn ExternalController + Send>,
         settings: ControllerSettings,
     ) -> Result<Self, PpfcError> {
         settings.solver.validate()?;

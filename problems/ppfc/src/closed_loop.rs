@@ -1,6 +1,7 @@
 //! The simulated closed loop of Section V: controller, robot, distance sensor and surface, with
 //! the stop rule, controlled stops and the event log.
 
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 use mpc_core::Solver;
@@ -186,6 +187,30 @@ pub fn run_closed_loop_into<S: Solver>(
     progress: &mut dyn FnMut(f64),
     log: &mut ClosedLoopLog,
 ) -> Result<(), PpfcError> {
+    let mut go_on = |fraction| {
+        progress(fraction);
+        ControlFlow::Continue(())
+    };
+    // `go_on` never breaks, so the run is never interrupted: its flow is always `Continue`.
+    let _always_continued =
+        run_closed_loop_until(controller, plant, stop_rule, max_cycles, &mut go_on, log)?;
+    Ok(())
+}
+
+/// [`run_closed_loop_into`] whose `progress` may end the run early (an interrupted program):
+/// when it returns [`ControlFlow::Break`] after a cycle, the run ends there, with the cycles so far
+/// in `log` and the simulated robot not brought to rest, and `Break` is returned.
+///
+/// # Errors
+/// As [`run_closed_loop_into`].
+pub fn run_closed_loop_until<S: Solver>(
+    controller: &mut PpfcController<S>,
+    plant: Plant<'_>,
+    stop_rule: StopRule,
+    max_cycles: usize,
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    log: &mut ClosedLoopLog,
+) -> Result<ControlFlow<()>, PpfcError> {
     let chain = controller.problem().chain().clone();
     let path = controller.problem().path().clone();
     let dt = controller.problem().parameters().dt;
@@ -377,7 +402,7 @@ pub fn run_closed_loop_into<S: Solver>(
         log.joint_positions
             .extend_from_slice(plant.robot.positions());
         log.joint_commands.extend_from_slice(controller.command());
-        progress(record.arc_length / path.length());
+        let flow = progress(record.arc_length / path.length());
         // At rest: a zero command, and the simulated joints, which follow it through a lag, no
         // longer moving either.
         let at_rest = record.braking
@@ -401,9 +426,12 @@ pub fn run_closed_loop_into<S: Solver>(
         }
         record.cycle_time_us = started.elapsed().as_secs_f64() * 1e6;
         log.cycles.push(record);
+        if flow.is_break() {
+            return Ok(ControlFlow::Break(()));
+        }
         if at_rest || braking_cycles >= max_braking_cycles {
             break;
         }
     }
-    Ok(())
+    Ok(ControlFlow::Continue(()))
 }

@@ -83,7 +83,9 @@ mod surface_shift;
 
 pub mod experiment;
 
-pub use closed_loop::{run_closed_loop, run_closed_loop_into, ClosedLoopLog, CycleRecord, Plant};
+pub use closed_loop::{
+    run_closed_loop, run_closed_loop_into, run_closed_loop_until, ClosedLoopLog, CycleRecord, Plant,
+};
 pub use events::{Event, EventKind, EventLog};
 pub use experiment_setup::ExperimentSetup;
 pub use initial_configuration::{
@@ -102,8 +104,8 @@ pub use report::{
 pub use robot_chain::RobotChain;
 pub use run_outcome::RunOutcome;
 pub use scenario::{
-    run_scenario, run_scenario_reusing, RobotConfig, RunConfig, ScenarioConfig, ScenarioOutcome,
-    SchemeConfig, SolverConfig,
+    run_scenario, run_scenario_reusing, run_scenario_until, RobotConfig, RunConfig, ScenarioConfig,
+    ScenarioOutcome, SchemeConfig, SolverConfig,
 };
 pub use soak::{resident_memory_kib, run_soak, MemorySample, RunTiming, SoakReport};
 pub use surface_contact::{Contact, SurfaceContactRule};

@@ -1,5 +1,6 @@
 //! The simulated bioprinting experiment of Section V, configured from one TOML file.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -8,7 +9,7 @@ use mpc_core::{ModeLoopSettings, SolverSettings};
 use mpc_solvers::{AnySolver, SolverKind};
 use serde::{Deserialize, Serialize};
 
-use crate::closed_loop::{run_closed_loop_into, ClosedLoopLog, Plant};
+use crate::closed_loop::{run_closed_loop_until, ClosedLoopLog, Plant};
 use crate::experiment::{
     CalibrationError, DistanceSensor, DistanceSensorConfig, ExperimentError, RasterConfig,
     SurfaceConfig,
@@ -475,8 +476,29 @@ pub fn run_scenario(
 pub fn run_scenario_reusing(
     config: &ScenarioConfig,
     progress: &mut dyn FnMut(f64),
-    mut log: ClosedLoopLog,
+    log: ClosedLoopLog,
 ) -> Result<ScenarioOutcome, PpfcError> {
+    let mut go_on = |fraction| {
+        progress(fraction);
+        ControlFlow::Continue(())
+    };
+    match run_scenario_until(config, &mut go_on, log)? {
+        Some(outcome) => Ok(outcome),
+        None => unreachable!("a progress that never breaks does not interrupt the run"),
+    }
+}
+
+/// [`run_scenario_reusing`] whose `progress` may end the run early (an interrupted program,
+/// [`crate::run_closed_loop_until`]): `None` when it returned [`ControlFlow::Break`], with no
+/// metrics computed.
+///
+/// # Errors
+/// As [`run_scenario`].
+pub fn run_scenario_until(
+    config: &ScenarioConfig,
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    mut log: ClosedLoopLog,
+) -> Result<Option<ScenarioOutcome>, PpfcError> {
     let started = Instant::now();
     let ExperimentSetup {
         chain,
@@ -497,7 +519,7 @@ pub fn run_scenario_reusing(
     let mut robot = SimulatedRobot::new(config.plant, &start, dt)?;
     let mut sensor = DistanceSensor::new(&config.sensor)?;
     let max_cycles = config.max_cycles();
-    run_closed_loop_into(
+    let flow = run_closed_loop_until(
         &mut controller,
         Plant {
             robot: &mut robot,
@@ -511,6 +533,9 @@ pub fn run_scenario_reusing(
         progress,
         &mut log,
     )?;
+    if flow.is_break() {
+        return Ok(None);
+    }
     // The ideal tracker the positioning metric is floored by: on the desired path, held h_d
     // above the true skin (before any surface shift) along n when the external controller acts,
     // within its largest correction.
@@ -526,12 +551,12 @@ pub fn run_scenario_reusing(
             })
     })?;
     let metrics = evaluate_run(&log, &path, chain.limits(), desired_height, floor)?;
-    Ok(ScenarioOutcome {
+    Ok(Some(ScenarioOutcome {
         log,
         metrics,
         path,
         solver: kind.name().to_owned(),
         rate_limit_sources: chain.limit_sources().to_string(),
         wall_time: started.elapsed().as_secs_f64(),
-    })
+    }))
 }
