@@ -7,6 +7,8 @@ solvers by name, the derivative checkers and the bench. Arrays are numpy float64
 positions and normals in the robot's base frame.
 """
 
+import os
+
 from .errors import ConfigError, Error, ExperimentError, InvalidInput, PathError, RobotError
 from ._native import (
     Controller,
@@ -44,8 +46,13 @@ def run_experiment(scenario=None, progress=True):
         scenario = Scenario()
     elif isinstance(scenario, dict):
         scenario = Scenario.from_dict(scenario)
-    elif not isinstance(scenario, Scenario):
+    elif isinstance(scenario, (str, os.PathLike)):
         scenario = Scenario.from_toml(scenario)
+    elif not isinstance(scenario, Scenario):
+        raise InvalidInput(
+            f"scenario: give a Scenario, a dict of sections, a TOML file's path or None, "
+            f"not {type(scenario).__name__}"
+        )
     if progress is True:
         with ProgressBar("printing") as bar:
             return _run_experiment(scenario, bar.update)

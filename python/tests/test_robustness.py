@@ -122,3 +122,8 @@ def test_bad_values_are_refused_where_they_are_given():
         )
     truthy = ppfc_rs.solve(ppfc_rs.Problem(1, lambda x: True, lambda x: [0.0]), [0.0])
     assert truthy.status == "callback failed" and "bool" in truthy.error
+
+
+def test_run_experiment_names_a_scenario_of_the_wrong_type():
+    with pytest.raises(ppfc_rs.InvalidInput, match="scenario: give a Scenario.*not int"):
+        ppfc_rs.run_experiment(3)
