@@ -9,7 +9,7 @@
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
-/// The first failure of a Python callback: which callback, on which call, and what went wrong.
+/// The first failure of a Python callback: which callback, and what went wrong.
 #[derive(Debug)]
 pub struct CallbackFailure {
     /// The callback's name as the user passed it (`cost`, `gradient`, `constraints`, …).

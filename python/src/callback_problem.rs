@@ -352,7 +352,8 @@ impl DiscreteModes for CallbackProblem {
 /// constraints_upper`, each function a Python callable taking `x` (a read-only 1-D float array;
 /// with `modes`, also the frozen modes as a tuple of ints).
 ///
-/// At most [`crate::limits::MAX_VARIABLES`] variables. Solve it with `ppfc_rs.solve(problem, x0, solver=...)`, check its derivatives with
+/// At most 5000 variables (the solvers hold a dense n × n curvature). Solve it with
+/// `ppfc_rs.solve(problem, x0, solver=...)`, check its derivatives with
 /// `ppfc_rs.check_derivatives(problem, x)`.
 #[pyclass(name = "Problem", module = "ppfc_rs._native", frozen)]
 pub struct PyProblem {

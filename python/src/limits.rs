@@ -7,7 +7,7 @@ use pyo3::PyResult;
 use crate::errors::invalid;
 
 /// Most decision variables m of a Python-defined problem or OCP (the dense curvature then holds
-/// 25 M entries, 200 MB).
+/// 25 M entries, 200 MB; the `Problem` docstring states the number).
 pub const MAX_VARIABLES: usize = 5_000;
 
 /// Most entries of one dense Jacobian (rows × m), 200 MB.
