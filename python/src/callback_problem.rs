@@ -90,13 +90,16 @@ impl CallbackProblem {
         })
     }
 
-    fn call_vector(
+    /// Calls `f` on µ (and the modes) and lets `read` check its result into `out`; `out` is NaN
+    /// once a callback has failed.
+    fn call_into(
         &self,
         ws: &mut CallbackWorkspace,
         name: &str,
         f: &Py<PyAny>,
         mu: &[f64],
         out: &mut [f64],
+        read: impl FnOnce(&mut CallbackState, Option<Bound<'_, PyAny>>, &mut [f64]),
     ) {
         if ws.state.failed() {
             out.fill(f64::NAN);
@@ -105,12 +108,25 @@ impl CallbackProblem {
         Python::with_gil(|py| match self.arguments(py, mu) {
             Ok(args) => {
                 let value = ws.state.call(py, name, f, args);
-                ws.state.vector(name, value, out);
+                read(&mut ws.state, value, out);
             }
             Err(e) => {
                 ws.state.fail(name, format!("could not be called: {e}"));
                 out.fill(f64::NAN);
             }
+        });
+    }
+
+    fn call_vector(
+        &self,
+        ws: &mut CallbackWorkspace,
+        name: &str,
+        f: &Py<PyAny>,
+        mu: &[f64],
+        out: &mut [f64],
+    ) {
+        self.call_into(ws, name, f, mu, out, |state, value, out| {
+            state.vector(name, value, out)
         });
     }
 
@@ -123,19 +139,8 @@ impl CallbackProblem {
         out: &mut DenseMatrix,
     ) {
         let (rows, cols) = (out.rows(), out.cols());
-        if ws.state.failed() {
-            out.as_mut_slice().fill(f64::NAN);
-            return;
-        }
-        Python::with_gil(|py| match self.arguments(py, mu) {
-            Ok(args) => {
-                let value = ws.state.call(py, name, f, args);
-                ws.state.matrix(name, value, rows, cols, out.as_mut_slice());
-            }
-            Err(e) => {
-                ws.state.fail(name, format!("could not be called: {e}"));
-                out.as_mut_slice().fill(f64::NAN);
-            }
+        self.call_into(ws, name, f, mu, out.as_mut_slice(), |state, value, out| {
+            state.matrix(name, value, rows, cols, out)
         });
     }
 }

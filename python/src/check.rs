@@ -53,38 +53,62 @@ impl DerivativeCheck {
     }
 }
 
-fn component<'py>(py: Python<'py>, e: &ComponentError) -> PyResult<Bound<'py, PyDict>> {
+/// A dict of a checker's record: its position fields (indices) and its values.
+fn record<'py>(
+    py: Python<'py>,
+    positions: &[(&str, usize)],
+    values: &[(&str, f64)],
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("index", e.index)?;
-    d.set_item("analytic", e.analytic)?;
-    d.set_item("numeric", e.numeric)?;
-    d.set_item("error", e.error)?;
-    d.set_item("tolerance", e.tolerance)?;
-    d.set_item("ratio", e.ratio)?;
+    for (key, position) in positions {
+        d.set_item(key, position)?;
+    }
+    for (key, value) in values {
+        d.set_item(key, value)?;
+    }
     Ok(d)
+}
+
+fn component<'py>(py: Python<'py>, e: &ComponentError) -> PyResult<Bound<'py, PyDict>> {
+    record(
+        py,
+        &[("index", e.index)],
+        &[
+            ("analytic", e.analytic),
+            ("numeric", e.numeric),
+            ("error", e.error),
+            ("tolerance", e.tolerance),
+            ("ratio", e.ratio),
+        ],
+    )
 }
 
 fn entry<'py>(py: Python<'py>, e: &EntryError) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("row", e.row)?;
-    d.set_item("column", e.column)?;
-    d.set_item("analytic", e.analytic)?;
-    d.set_item("numeric", e.numeric)?;
-    d.set_item("error", e.error)?;
-    d.set_item("tolerance", e.tolerance)?;
-    d.set_item("ratio", e.ratio)?;
-    Ok(d)
+    record(
+        py,
+        &[("row", e.row), ("column", e.column)],
+        &[
+            ("analytic", e.analytic),
+            ("numeric", e.numeric),
+            ("error", e.error),
+            ("tolerance", e.tolerance),
+            ("ratio", e.ratio),
+        ],
+    )
 }
 
 fn discrepancy<'py>(py: Python<'py>, e: &Discrepancy) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("index", e.index)?;
-    d.set_item("value", e.value)?;
-    d.set_item("reference", e.reference)?;
-    d.set_item("error", e.error)?;
-    d.set_item("tolerance", e.tolerance)?;
-    d.set_item("ratio", e.ratio)?;
-    Ok(d)
+    record(
+        py,
+        &[("index", e.index)],
+        &[
+            ("value", e.value),
+            ("reference", e.reference),
+            ("error", e.error),
+            ("tolerance", e.tolerance),
+            ("ratio", e.ratio),
+        ],
+    )
 }
 
 /// Checks the analytic derivatives of `problem` at `x` against finite differences: `method`
