@@ -1,6 +1,8 @@
 //! Criterion benchmarks of the PPFC's OCP on states recorded along the default scenario's closed
 //! loop: cost, cost + gradient (analytic, central finite differences), cost + gradient +
-//! Gauss-Newton curvature (what the SQP solvers evaluate per iteration) and one full OCP solve
+//! Gauss-Newton curvature (what the SQP solvers evaluate per iteration), cost + gradient + stage
+//! model, the Riccati factorisation of that stage model and one solve with it (the linear
+//! algebra of a PG-SQP iteration) and one full OCP solve
 //! (Algorithm 2 included) for every solver, horizon and gradient; and the full solve at h_p = 8
 //! with the tool-tilt cone on (α_max = 1°, a nonlinear row per stage) for every solver.
 //!
@@ -14,8 +16,8 @@ use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion};
 use mpc_benches::bench::{BenchOptions, BenchSolver, GradientKind};
 use mpc_benches::{Fixture, HorizonStates};
-use mpc_core::{Curvature, DenseMatrix, DiscreteModes, ModeLoop, Problem};
-use mpc_solvers::{FiniteDifference, FiniteDifferenceScheme};
+use mpc_core::{Curvature, DenseMatrix, DiscreteModes, ModeLoop, Problem, StageModel};
+use mpc_solvers::{FiniteDifference, FiniteDifferenceScheme, Riccati};
 
 const HORIZONS: [usize; 4] = [4, 8, 16, 32];
 const STATES: usize = 16;
@@ -102,6 +104,77 @@ fn evaluations(c: &mut Criterion, fixture: &Fixture) {
                 })
             },
         );
+    }
+    group.finish();
+}
+
+/// The stage model of every state at its warm start, with the gradient there.
+fn stage_models(states: &HorizonStates) -> Vec<(StageModel, Vec<f64>)> {
+    states
+        .problems
+        .iter()
+        .zip(&states.warm_starts)
+        .map(|(problem, warm_start)| {
+            let stages = problem
+                .stage_structure()
+                .expect("the PPFC OCP has a stage structure");
+            let mut model = StageModel::new(stages.stage_layout());
+            let mut gradient = vec![0.0; problem.dimension()];
+            stages.cost_gradient_stage_model(
+                &mut problem.workspace(),
+                warm_start,
+                &mut gradient,
+                &mut model,
+            );
+            (model, gradient)
+        })
+        .collect()
+}
+
+/// The stage-model evaluation and the Riccati recursion of PG-SQP's step, per horizon.
+fn riccati(c: &mut Criterion, fixture: &Fixture) {
+    let mut group = c.benchmark_group("riccati");
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(2));
+    for states in &fixture.horizons {
+        let hp = states.horizon;
+        let problem = &states.problems[0];
+        let stages = problem
+            .stage_structure()
+            .expect("the PPFC OCP has a stage structure");
+        let (a, b) = (stages.state_transition(), stages.input_matrix());
+        let models = stage_models(states);
+        let count = models.len();
+        let mut ws = problem.workspace();
+        let mut scratch = StageModel::new(stages.stage_layout());
+        let mut gradient = vec![0.0; problem.dimension()];
+        let mut i = 0;
+        group.bench_function(BenchmarkId::new("cost-gradient-stage-model", hp), |bench| {
+            bench.iter(|| {
+                i = (i + 1) % count;
+                stages.cost_gradient_stage_model(
+                    &mut ws,
+                    black_box(&states.warm_starts[i]),
+                    &mut gradient,
+                    &mut scratch,
+                )
+            })
+        });
+        let mut factors = Riccati::new();
+        group.bench_function(BenchmarkId::new("factor", hp), |bench| {
+            bench.iter(|| {
+                i = (i + 1) % count;
+                factors.factor(a, b, black_box(&models[i].0), 1e-9)
+            })
+        });
+        let mut step = vec![0.0; problem.dimension()];
+        assert!(factors.factor(a, b, &models[0].0, 1e-9));
+        group.bench_function(BenchmarkId::new("solve", hp), |bench| {
+            bench.iter(|| {
+                i = (i + 1) % count;
+                factors.solve(black_box(&models[i].1), &mut step);
+            })
+        });
     }
     group.finish();
 }
@@ -228,6 +301,7 @@ fn tilt_cone_solves(c: &mut Criterion, fixture: &Fixture) {
 fn benches(c: &mut Criterion) {
     let fixture = fixture();
     evaluations(c, &fixture);
+    riccati(c, &fixture);
     solves(c, &fixture);
     tilt_cone_solves(c, &tilt_cone_fixture());
 }

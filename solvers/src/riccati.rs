@@ -3,99 +3,11 @@
 
 use mpc_core::{CoreError, DenseMatrix, StageLayout, StageModel};
 
-/// Nonzeros of a dense matrix, column by column.
-#[derive(Debug, Clone, Default)]
-struct SparseColumns {
-    starts: Vec<usize>,
-    rows: Vec<usize>,
-    values: Vec<f64>,
-}
-
-impl SparseColumns {
-    /// Rebuilds the pattern of `matrix` (allocates only when the number of nonzeros grows).
-    fn load(&mut self, matrix: &DenseMatrix) {
-        self.load_columns(matrix.as_slice(), matrix.rows(), matrix.cols());
-    }
-
-    /// Rebuilds the pattern of the column-major `rows × cols` matrix `values` (allocates only
-    /// when the number of nonzeros grows).
-    fn load_columns(&mut self, values: &[f64], rows: usize, cols: usize) {
-        self.starts.clear();
-        self.rows.clear();
-        self.values.clear();
-        for col in 0..cols {
-            self.starts.push(self.rows.len());
-            for (row, &value) in values[col * rows..(col + 1) * rows].iter().enumerate() {
-                if value != 0.0 {
-                    self.rows.push(row);
-                    self.values.push(value);
-                }
-            }
-        }
-        self.starts.push(self.rows.len());
-    }
-
-    #[inline(always)]
-    fn column(&self, col: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
-        let range = self.starts[col]..self.starts[col + 1];
-        self.rows[range.clone()]
-            .iter()
-            .copied()
-            .zip(self.values[range].iter().copied())
-    }
-
-    #[inline(always)]
-    fn cols(&self) -> usize {
-        self.starts.len() - 1
-    }
-
-    /// `out = M · self` for a column-major `m` with `rows` rows (`out`: rows × self.cols).
-    #[inline(always)]
-    fn right_multiply(&self, m: &[f64], rows: usize, out: &mut [f64]) {
-        out.fill(0.0);
-        for (col, target) in out.chunks_exact_mut(rows).enumerate().take(self.cols()) {
-            for (i, value) in self.column(col) {
-                axpy(value, &m[i * rows..(i + 1) * rows], target);
-            }
-        }
-    }
-
-    /// `out = selfᵀ · v`.
-    #[inline(always)]
-    fn transpose_apply(&self, v: &[f64], out: &mut [f64]) {
-        for (c, o) in out.iter_mut().enumerate() {
-            *o = self.column(c).map(|(i, value)| value * v[i]).sum();
-        }
-    }
-
-    /// `out += self · v`.
-    #[inline(always)]
-    fn add_apply(&self, v: &[f64], out: &mut [f64]) {
-        for (c, &x) in v.iter().enumerate() {
-            for (i, value) in self.column(c) {
-                out[i] += value * x;
-            }
-        }
-    }
-}
-
-/// `y += a · x`.
-#[inline(always)]
-fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
-    for (y, x) in y.iter_mut().zip(x) {
-        *y += a * x;
-    }
-}
-
-/// `out = mᵀ` for a column-major `rows × cols` matrix `m`.
-#[inline(always)]
-fn transpose(m: &[f64], rows: usize, cols: usize, out: &mut [f64]) {
-    for (col, column) in m.chunks_exact(rows).enumerate().take(cols) {
-        for (row, &value) in column.iter().enumerate() {
-            out[row * cols + col] = value;
-        }
-    }
-}
+use crate::lanes::{
+    add_outer_column, axpy, dot, eliminate_column, padded, transpose_square, with_width, Dynamic,
+    Width, LANES,
+};
+use crate::sparse_columns::SparseColumns;
 
 /// Riccati factorisation of the condensed curvature `H` of a [`StageModel`] under the dynamics
 /// `δx_{k+1} = A δx_k + B δu_k`, `δx_0 = 0` (or, for a model with dynamics
@@ -105,7 +17,9 @@ fn transpose(m: &[f64], rows: usize, cols: usize, out: &mut [f64]) {
 /// Backward, from `P_N = Q_N`: `H_uu = R_k + δI + BᵀP_{k+1}B = L_k L_kᵀ`,
 /// `H_ux = S_k + BᵀP_{k+1}A`, `M_k = L_k⁻¹ H_ux`, `P_k = Q_k + AᵀP_{k+1}A − M_kᵀM_k`. The products
 /// with `A` and `B` skip their zeros, so a stage costs O(nx² nu + nx · nnz(A, B)); the condensed
-/// m × m factorisation (m = N nu) would cost O(N³ nu³).
+/// m × m factorisation (m = N nu) would cost O(N³ nu³). State-length columns are padded to a
+/// multiple of four entries, so that the O(nx² nu) part runs on whole SIMD registers (AVX2 and
+/// FMA where the CPU has them).
 ///
 /// # Allocation
 /// [`Riccati::factor`] allocates when the layout changes or `A`, `B` gain nonzeros; then neither
@@ -133,6 +47,8 @@ fn transpose(m: &[f64], rows: usize, cols: usize, out: &mut [f64]) {
 #[derive(Debug, Clone)]
 pub struct Riccati {
     layout: StageLayout,
+    /// The stride of a state-length column: nx rounded up to a multiple of four.
+    stride: usize,
     /// Smallest pivot of an `H_uu` factor, relative to the block's scale.
     pivot_tolerance: f64,
     a: SparseColumns,
@@ -141,25 +57,25 @@ pub struct Riccati {
     stage_a: Vec<SparseColumns>,
     stage_b: Vec<SparseColumns>,
     time_varying: bool,
-    /// P_{k+1} during the backward pass (nx × nx).
+    /// P_{k+1} during the backward pass (nx columns of `stride` entries, zero padding).
     p: Vec<f64>,
-    /// X = P_{k+1} A (nx × nx) and its transpose.
+    /// X = P_{k+1} A and Xᵀ (square, `stride` padded columns: the padding is zero).
     pa: Vec<f64>,
     pa_transposed: Vec<f64>,
-    /// Y = P_{k+1} B (nx × nu) and its transpose.
+    /// Y = P_{k+1} B (nu padded columns).
     pb: Vec<f64>,
-    pb_transposed: Vec<f64>,
-    /// M_kᵀ per stage (nx × nu each, column-major).
+    /// M_kᵀ per stage (nu padded columns each).
     reduced: Vec<f64>,
+    /// S_kᵀ of the stage being factored (nu columns of nx entries) and one row of its L_k.
+    cross_transposed: Vec<f64>,
+    row_weights: Vec<f64>,
     /// Cholesky factor L_k of H_uu per stage (nu × nu, lower triangle, column-major).
     factors: Vec<f64>,
     /// z_k = L_k⁻¹ (g_k + Bᵀp_{k+1}) per stage (nu each).
     reduced_gradient: Vec<f64>,
-    /// Vectors of the solve: p_{k+1} and Aᵀp (nx), Bᵀp (nu), the state δx and its successor
-    /// (nx).
+    /// Padded vectors of the solve: p_{k+1}, Aᵀp, the state δx and its successor.
     costate: Vec<f64>,
     state_costate: Vec<f64>,
-    input_costate: Vec<f64>,
     state: Vec<f64>,
     next_state: Vec<f64>,
 }
@@ -183,6 +99,7 @@ impl Riccati {
                 state_dimension: 0,
                 input_dimension: 0,
             },
+            stride: 0,
             pivot_tolerance: Self::DEFAULT_PIVOT_TOLERANCE,
             a: SparseColumns::default(),
             b: SparseColumns::default(),
@@ -193,13 +110,13 @@ impl Riccati {
             pa: Vec::new(),
             pa_transposed: Vec::new(),
             pb: Vec::new(),
-            pb_transposed: Vec::new(),
             reduced: Vec::new(),
+            cross_transposed: Vec::new(),
+            row_weights: Vec::new(),
             factors: Vec::new(),
             reduced_gradient: Vec::new(),
             costate: Vec::new(),
             state_costate: Vec::new(),
-            input_costate: Vec::new(),
             state: Vec::new(),
             next_state: Vec::new(),
         }
@@ -226,29 +143,31 @@ impl Riccati {
     }
 
     fn resize(&mut self, layout: StageLayout) {
-        if layout == self.layout && self.p.len() == layout.state_dimension.pow(2) {
+        let stride = padded(layout.state_dimension);
+        if layout == self.layout && self.p.len() == stride * layout.state_dimension {
             return;
         }
         self.layout = layout;
+        self.stride = stride;
         let (n, nx, nu) = (
             layout.stages,
             layout.state_dimension,
             layout.input_dimension,
         );
         for (buffer, len) in [
-            (&mut self.p, nx * nx),
-            (&mut self.pa, nx * nx),
-            (&mut self.pa_transposed, nx * nx),
-            (&mut self.pb, nx * nu),
-            (&mut self.pb_transposed, nx * nu),
-            (&mut self.reduced, n * nx * nu),
+            (&mut self.p, stride * nx),
+            (&mut self.pa, stride * stride),
+            (&mut self.pa_transposed, stride * stride),
+            (&mut self.pb, stride * nu),
+            (&mut self.reduced, n * stride * nu),
+            (&mut self.cross_transposed, nx * nu),
+            (&mut self.row_weights, nu),
             (&mut self.factors, n * nu * nu),
             (&mut self.reduced_gradient, n * nu),
-            (&mut self.costate, nx),
-            (&mut self.state_costate, nx),
-            (&mut self.input_costate, nu),
-            (&mut self.state, nx),
-            (&mut self.next_state, nx),
+            (&mut self.costate, stride),
+            (&mut self.state_costate, stride),
+            (&mut self.state, stride),
+            (&mut self.next_state, stride),
         ] {
             buffer.clear();
             buffer.resize(len, 0.0);
@@ -266,13 +185,14 @@ impl Riccati {
         model: &StageModel,
         shift: f64,
     ) -> bool {
+        self.resize(model.layout());
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
         {
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
             return unsafe { self.factor_avx2(a, b, model, shift) };
         }
-        self.factor_stages(a, b, model, shift)
+        self.factor_stages::<false, _>(Dynamic(self.stride / LANES), a, b, model, shift)
     }
 
     /// [`Riccati::factor`] compiled for AVX2 and FMA.
@@ -285,20 +205,21 @@ impl Riccati {
         model: &StageModel,
         shift: f64,
     ) -> bool {
-        self.factor_stages(a, b, model, shift)
+        with_width!(self.stride / LANES, |width| self
+            .factor_stages::<true, _>(width, a, b, model, shift))
     }
 
     #[inline(always)]
-    fn factor_stages(
+    fn factor_stages<const FUSED: bool, W: Width>(
         &mut self,
+        width: W,
         a: &DenseMatrix,
         b: &DenseMatrix,
         model: &StageModel,
         shift: f64,
     ) -> bool {
         let layout = model.layout();
-        self.resize(layout);
-        let (nx, nu) = (layout.state_dimension, layout.input_dimension);
+        let (nx, nu, stride) = (layout.state_dimension, layout.input_dimension, width.len());
         self.time_varying = model.has_dynamics();
         if self.time_varying {
             self.stage_a
@@ -312,28 +233,41 @@ impl Riccati {
                 }
             }
         } else {
-            self.a.load(a);
-            self.b.load(b);
+            self.a.load_columns(a.as_slice(), a.rows(), a.cols());
+            self.b.load_columns(b.as_slice(), b.rows(), b.cols());
         }
-        self.p.copy_from_slice(model.state_hessian(layout.stages));
+        let terminal = model.state_hessian(layout.stages);
+        for (target, q) in self
+            .p
+            .chunks_exact_mut(stride)
+            .zip(terminal.chunks_exact(nx))
+        {
+            target[..nx].copy_from_slice(q);
+            target[nx..].fill(0.0);
+        }
         for k in (0..layout.stages).rev() {
             let (sa, sb) = if self.time_varying {
                 (&self.stage_a[k], &self.stage_b[k])
             } else {
                 (&self.a, &self.b)
             };
-            // X = P A, Y = P B; AᵀPA = XᵀA, H_uxᵀ = XᵀB + S_kᵀ and BᵀPB = YᵀB (P symmetric).
-            sa.right_multiply(&self.p, nx, &mut self.pa);
-            sb.right_multiply(&self.p, nx, &mut self.pb);
-            transpose(&self.pa, nx, nx, &mut self.pa_transposed);
-            transpose(&self.pb, nx, nu, &mut self.pb_transposed);
+            // X = P A, Y = P B; BᵀPB = BᵀY, H_uxᵀ = XᵀB + S_kᵀ, AᵀPA = XᵀA (P symmetric).
+            sa.right_multiply::<FUSED, W>(width, &self.p, &mut self.pa);
+            sb.right_multiply::<FUSED, W>(width, &self.p, &mut self.pb);
+            transpose_square(&self.pa, stride, &mut self.pa_transposed);
             let factor = &mut self.factors[k * nu * nu..(k + 1) * nu * nu];
-            sb.right_multiply(&self.pb_transposed, nu, factor);
-            for (f, r) in factor.iter_mut().zip(model.input_hessian(k)) {
-                *f += r;
-            }
-            for i in 0..nu {
-                factor[i * nu + i] += shift;
+            let input_hessian = model.input_hessian(k);
+            for (j, ((column, y), r)) in factor
+                .chunks_exact_mut(nu)
+                .zip(self.pb.chunks_exact(stride))
+                .zip(input_hessian.chunks_exact(nu))
+                .enumerate()
+            {
+                sb.transpose_apply::<FUSED>(y, column);
+                for (f, r) in column.iter_mut().zip(r) {
+                    *f += r;
+                }
+                column[j] += shift;
             }
             let block_scale = crate::curvature_model::relative_scale(
                 (0..nu).fold(0.0_f64, |m, i| m.max(factor[i * nu + i].abs())),
@@ -341,40 +275,45 @@ impl Riccati {
             if !cholesky_in_place(factor, nu, self.pivot_tolerance * block_scale) {
                 return false;
             }
-            let reduced = &mut self.reduced[k * nx * nu..(k + 1) * nx * nu];
-            sb.right_multiply(&self.pa_transposed, nx, reduced);
+            // Mᵀ = (XᵀB + Sᵀ) L⁻ᵀ, column by column.
+            let reduced = &mut self.reduced[k * stride * nu..(k + 1) * stride * nu];
             let cross = model.cross_hessian(k);
-            for (i, column) in reduced.chunks_exact_mut(nx).enumerate() {
+            for (j, column) in self.cross_transposed.chunks_exact_mut(nx).enumerate() {
                 for (c, value) in column.iter_mut().enumerate() {
-                    *value += cross[c * nu + i];
+                    *value = cross[c * nu + j];
                 }
             }
-            // Mᵀ = H_uxᵀ L⁻ᵀ, column by column.
-            for i in 0..nu {
-                let (done, rest) = reduced.split_at_mut(i * nx);
-                let column = &mut rest[..nx];
-                for (j, previous) in done.chunks_exact(nx).enumerate() {
-                    axpy(-factor[j * nu + i], previous, column);
+            sb.right_multiply::<FUSED, W>(width, &self.pa_transposed, reduced);
+            for j in 0..nu {
+                for (i, weight) in self.row_weights[..j].iter_mut().enumerate() {
+                    *weight = factor[i * nu + j];
                 }
-                let diagonal = factor[i * nu + i];
-                for value in column.iter_mut() {
-                    *value /= diagonal;
-                }
+                let (done, rest) = reduced.split_at_mut(j * stride);
+                eliminate_column::<FUSED, W>(
+                    width,
+                    done,
+                    &self.row_weights[..j],
+                    &self.cross_transposed[j * nx..(j + 1) * nx],
+                    1.0 / factor[j * nu + j],
+                    &mut rest[..stride],
+                );
             }
             if k == 0 {
                 break;
             }
-            // P_k = Q_k + XᵀA − MᵀM.
-            sa.right_multiply(&self.pa_transposed, nx, &mut self.p);
-            for (p, q) in self.p.iter_mut().zip(model.state_hessian(k)) {
-                *p += q;
+            // P_k = Q_k + XᵀA − MᵀM, column by column.
+            sa.right_multiply::<FUSED, W>(width, &self.pa_transposed, &mut self.p);
+            let state_hessian = model.state_hessian(k);
+            let mut finite = true;
+            for (c, (target, q)) in self
+                .p
+                .chunks_exact_mut(stride)
+                .zip(state_hessian.chunks_exact(nx))
+                .enumerate()
+            {
+                finite &= add_outer_column::<FUSED, W>(width, reduced, c, q, target);
             }
-            for (col, target) in self.p.chunks_exact_mut(nx).enumerate() {
-                for column in reduced.chunks_exact(nx) {
-                    axpy(-column[col], column, target);
-                }
-            }
-            if self.p.iter().any(|v| !v.is_finite()) {
+            if !finite {
                 return false;
             }
         }
@@ -394,47 +333,52 @@ impl Riccati {
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
             return unsafe { self.solve_avx2(gradient, step) };
         }
-        self.solve_stages(gradient, step);
+        self.solve_stages::<false, _>(Dynamic(self.stride / LANES), gradient, step);
     }
 
     /// [`Riccati::solve`] compiled for AVX2 and FMA.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn solve_avx2(&mut self, gradient: &[f64], step: &mut [f64]) {
-        self.solve_stages(gradient, step);
+        with_width!(self.stride / LANES, |width| self
+            .solve_stages::<true, _>(width, gradient, step));
     }
 
     #[inline(always)]
-    fn solve_stages(&mut self, gradient: &[f64], step: &mut [f64]) {
+    fn solve_stages<const FUSED: bool, W: Width>(
+        &mut self,
+        width: W,
+        gradient: &[f64],
+        step: &mut [f64],
+    ) {
         let StageLayout {
             stages,
             state_dimension: nx,
             input_dimension: nu,
         } = self.layout;
-        // Backward: z_k = L⁻¹(g_k + Bᵀp_{k+1}), p_k = Aᵀp_{k+1} − M_kᵀ z_k.
+        let stride = width.len();
+        // Backward: z_k = L⁻¹(g_k + Bᵀp_{k+1}), p_k = Aᵀp_{k+1} − M_kᵀ z_k. The padding of the
+        // costates stays zero: only their first nx entries are written, M_kᵀ's padding is zero.
         self.costate.fill(0.0);
+        self.state_costate.fill(0.0);
         for k in (0..stages).rev() {
             let (sa, sb) = if self.time_varying {
                 (&self.stage_a[k], &self.stage_b[k])
             } else {
                 (&self.a, &self.b)
             };
-            sb.transpose_apply(&self.costate, &mut self.input_costate);
             let z = &mut self.reduced_gradient[k * nu..(k + 1) * nu];
-            for ((z, g), c) in z
-                .iter_mut()
-                .zip(&gradient[k * nu..(k + 1) * nu])
-                .zip(&self.input_costate)
-            {
-                *z = g + c;
+            sb.transpose_apply::<FUSED>(&self.costate, z);
+            for (z, g) in z.iter_mut().zip(&gradient[k * nu..(k + 1) * nu]) {
+                *z += g;
             }
             let factor = &self.factors[k * nu * nu..(k + 1) * nu * nu];
             forward_substitute(factor, nu, z);
-            sa.transpose_apply(&self.costate, &mut self.state_costate);
-            self.costate.copy_from_slice(&self.state_costate);
-            let reduced = &self.reduced[k * nx * nu..(k + 1) * nx * nu];
-            for (column, &zi) in reduced.chunks_exact(nx).zip(z.iter()) {
-                axpy(-zi, column, &mut self.costate);
+            sa.transpose_apply::<FUSED>(&self.costate, &mut self.state_costate[..nx]);
+            std::mem::swap(&mut self.costate, &mut self.state_costate);
+            let reduced = &self.reduced[k * stride * nu..(k + 1) * stride * nu];
+            for (column, &zi) in reduced.chunks_exact(stride).zip(z.iter()) {
+                axpy::<FUSED, W>(width, -zi, column, &mut self.costate);
             }
         }
         // Forward: u_k = −L⁻ᵀ(z_k + M_k δx_k), δx_{k+1} = A δx_k + B u_k.
@@ -446,19 +390,18 @@ impl Riccati {
                 (&self.a, &self.b)
             };
             let input = &mut step[k * nu..(k + 1) * nu];
-            let reduced = &self.reduced[k * nx * nu..(k + 1) * nx * nu];
+            let reduced = &self.reduced[k * stride * nu..(k + 1) * stride * nu];
             for ((u, column), z) in input
                 .iter_mut()
-                .zip(reduced.chunks_exact(nx))
+                .zip(reduced.chunks_exact(stride))
                 .zip(&self.reduced_gradient[k * nu..(k + 1) * nu])
             {
-                let mx: f64 = column.iter().zip(&self.state).map(|(m, x)| m * x).sum();
-                *u = -(z + mx);
+                *u = -(z + dot::<FUSED, W>(width, column, &self.state));
             }
             backward_substitute(&self.factors[k * nu * nu..(k + 1) * nu * nu], nu, input);
             self.next_state.fill(0.0);
-            sa.add_apply(&self.state, &mut self.next_state);
-            sb.add_apply(input, &mut self.next_state);
+            sa.add_apply::<FUSED>(&self.state, &mut self.next_state);
+            sb.add_apply::<FUSED>(input, &mut self.next_state);
             std::mem::swap(&mut self.state, &mut self.next_state);
         }
     }
@@ -600,7 +543,15 @@ mod tests {
     #[test]
     fn solves_the_condensed_system_of_random_models() {
         let mut rng = Lcg(7);
-        for (stages, nx, nu) in [(1, 1, 1), (3, 2, 1), (5, 4, 2), (8, 6, 3)] {
+        // Widths of 1, 2, 6 (the PPFC's nx = 21) and 10 chunks (run time, in two blocks).
+        for (stages, nx, nu) in [
+            (1, 1, 1),
+            (3, 2, 1),
+            (5, 4, 2),
+            (8, 6, 3),
+            (4, 21, 7),
+            (3, 37, 5),
+        ] {
             let layout = StageLayout {
                 stages,
                 state_dimension: nx,
@@ -641,6 +592,19 @@ mod tests {
             assert!(riccati.factor(&a, &b, &model, shift), "{layout:?}");
             let mut step = vec![0.0; m];
             riccati.solve(&gradient, &mut step);
+            // The portable path (no FMA, width at run time) solves the same system.
+            let mut portable = Riccati::new();
+            portable.resize(layout);
+            let width = Dynamic(portable.stride / LANES);
+            assert!(portable.factor_stages::<false, _>(width, &a, &b, &model, shift));
+            let mut portable_step = vec![0.0; m];
+            portable.solve_stages::<false, _>(width, &gradient, &mut portable_step);
+            for (d, p) in step.iter().zip(&portable_step) {
+                assert!(
+                    (d - p).abs() <= 1e-9 * (1.0 + d.abs()),
+                    "{layout:?}: {d} vs {p}"
+                );
+            }
             for i in 0..m {
                 let residual: f64 = (0..m).map(|j| h.get(i, j) * step[j]).sum::<f64>()
                     + shift * step[i]

@@ -1,0 +1,107 @@
+//! A small sparse matrix stored as its nonzeros in column order (the `A` and `B` of a stage
+//! model), with the products the Riccati recursion takes with dense padded columns.
+
+use crate::lanes::{combine_columns, mul_add, Width};
+
+/// One nonzero: its column, its row and its value.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    col: usize,
+    row: usize,
+    value: f64,
+}
+
+/// The nonzeros of a dense matrix, column by column.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SparseColumns {
+    entries: Vec<Entry>,
+    /// Where each column's entries start in `entries`, and the end (cols + 1).
+    starts: Vec<usize>,
+    cols: usize,
+}
+
+impl SparseColumns {
+    /// Rebuilds the pattern of the column-major `rows × cols` matrix `values` (allocates only
+    /// when the number of nonzeros grows).
+    pub(crate) fn load_columns(&mut self, values: &[f64], rows: usize, cols: usize) {
+        self.entries.clear();
+        self.starts.clear();
+        self.cols = cols;
+        for col in 0..cols {
+            self.starts.push(self.entries.len());
+            for (row, &value) in values[col * rows..(col + 1) * rows].iter().enumerate() {
+                if value != 0.0 {
+                    self.entries.push(Entry { col, row, value });
+                }
+            }
+        }
+        self.starts.push(self.entries.len());
+    }
+
+    /// `out = M · self` for a column-major `m` of stride `width.len()`; `out` has the same
+    /// stride and `self.cols` columns, each summed in registers and stored once.
+    #[inline(always)]
+    pub(crate) fn right_multiply<const FUSED: bool, W: Width>(
+        &self,
+        width: W,
+        m: &[f64],
+        out: &mut [f64],
+    ) {
+        let stride = width.len();
+        for (column, range) in out.chunks_exact_mut(stride).zip(self.starts.windows(2)) {
+            combine_columns::<FUSED, W>(
+                width,
+                self.entries[range[0]..range[1]]
+                    .iter()
+                    .map(|e| (e.value, &m[e.row * stride..(e.row + 1) * stride])),
+                column,
+            );
+        }
+    }
+
+    /// `out[c] = (selfᵀ v)[c]` for every column `c` (`out` holds at least `self.cols`
+    /// entries; the others are not written).
+    #[inline(always)]
+    pub(crate) fn transpose_apply<const FUSED: bool>(&self, v: &[f64], out: &mut [f64]) {
+        for (o, range) in out[..self.cols].iter_mut().zip(self.starts.windows(2)) {
+            *o = self.entries[range[0]..range[1]]
+                .iter()
+                .fold(0.0, |sum, e| mul_add::<FUSED>(e.value, v[e.row], sum));
+        }
+    }
+
+    /// `out += self · v`.
+    #[inline(always)]
+    pub(crate) fn add_apply<const FUSED: bool>(&self, v: &[f64], out: &mut [f64]) {
+        for e in &self.entries {
+            out[e.row] = mul_add::<FUSED>(e.value, v[e.col], out[e.row]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn products_match_the_dense_matrix() {
+        // S = [[1, 0], [0, 2], [3, 0]] (3 × 2), stored column-major.
+        let mut s = SparseColumns::default();
+        s.load_columns(&[1.0, 0.0, 3.0, 0.0, 2.0, 0.0], 3, 2);
+        let v = [1.0, 2.0, 3.0];
+        let mut out = [7.0; 3];
+        s.transpose_apply::<false>(&v, &mut out);
+        assert_eq!(out, [10.0, 4.0, 7.0]);
+        let mut sum = [1.0; 3];
+        s.add_apply::<false>(&[1.0, 1.0], &mut sum);
+        assert_eq!(sum, [2.0, 3.0, 4.0]);
+        // M (4 × 3, stride 4) = [e₀ e₁ e₂]: M · S is S padded to 4 rows.
+        let mut m = [0.0; 12];
+        for i in 0..3 {
+            m[i * 4 + i] = 1.0;
+        }
+        let mut product = [9.0; 8];
+        s.right_multiply::<true, _>(crate::lanes::Fixed::<1>, &m, &mut product);
+        assert_eq!(product, [1.0, 0.0, 3.0, 0.0, 0.0, 2.0, 0.0, 0.0]);
+    }
+}
