@@ -424,11 +424,17 @@ impl SqpStep for ActiveSetStep {
         true
     }
 
+    /// After a Riccati step: [`SqpStep::evaluate_after_step`] then starts from `∇f(µ₊)`.
+    fn wants_trial_gradient(&self) -> bool {
+        self.riccati_direction && self.settings.factor_reuse > 0.0
+    }
+
     fn trial_merit(&mut self, _set: &Constraints, _trial: &[f64], cost: f64) -> f64 {
         cost
     }
 
-    /// After an iteration whose step was the Riccati step, first `f` and `∇f` alone: the next
+    /// After an iteration whose step was the Riccati step, first `f` and `∇f` alone (those of
+    /// the line search's first trial when it was accepted, [`SqpStep::wants_trial_gradient`]): the next
     /// iteration reuses the Riccati factors when `‖∇f(µ₊)‖∞ ≤ max(factor_reuse · ‖∇f(µ)‖∞,
     /// tolerance)`; otherwise the curvature at `µ₊` too.
     fn evaluate_after_step<P: Problem>(
@@ -438,11 +444,15 @@ impl SqpStep for ActiveSetStep {
     ) -> (f64, usize) {
         self.reuse_factors = false;
         let mut evaluations = 0;
-        if self.riccati_direction && self.settings.factor_reuse > 0.0 {
-            let cost =
+        if self.wants_trial_gradient() {
+            let cost = if iterate.trial_gradient_is_current {
+                iterate.gradient.copy_from_slice(&iterate.trial_gradient);
+                iterate.trial_cost
+            } else {
+                evaluations = 1;
                 run.problem
-                    .cost_gradient(run.workspace, &iterate.trial, &mut iterate.gradient);
-            evaluations = 1;
+                    .cost_gradient(run.workspace, &iterate.trial, &mut iterate.gradient)
+            };
             if !(cost.is_finite() && all_finite(&iterate.gradient)) {
                 return (cost, evaluations);
             }

@@ -73,6 +73,13 @@ pub(crate) struct Iterate {
     pub(crate) step: Vec<f64>,
     /// The trial point of the line search, then the accepted iterate.
     pub(crate) trial: Vec<f64>,
+    /// `∇f` at the line search's first trial point, when the step asked for it
+    /// ([`SqpStep::wants_trial_gradient`]).
+    pub(crate) trial_gradient: Vec<f64>,
+    /// `f` at the accepted trial point, and whether `trial_gradient` is `∇f` there (the first
+    /// trial was accepted and its gradient evaluated).
+    pub(crate) trial_cost: f64,
+    pub(crate) trial_gradient_is_current: bool,
     /// Scratch of the problem's dimension.
     pub(crate) work: Vec<f64>,
 }
@@ -86,6 +93,9 @@ impl Iterate {
             previous_gradient: Vec::new(),
             step: Vec::new(),
             trial: Vec::new(),
+            trial_gradient: Vec::new(),
+            trial_cost: f64::NAN,
+            trial_gradient_is_current: false,
             work: Vec::new(),
         }
     }
@@ -96,6 +106,7 @@ impl Iterate {
             &mut self.previous_gradient,
             &mut self.step,
             &mut self.trial,
+            &mut self.trial_gradient,
             &mut self.work,
         ] {
             if buffer.len() != n {
@@ -290,6 +301,13 @@ pub(crate) trait SqpStep {
     /// Whether the trial points of the line search from `mu` are clamped into the bounds.
     fn clamps(&self, set: &Constraints, mu: &[f64]) -> bool;
 
+    /// Whether the line search evaluates `f` and `∇f` together at its first trial point (into
+    /// [`Iterate::trial_gradient`]): worth it when [`SqpStep::evaluate_after_step`] needs `∇f`
+    /// at the accepted point and the full step is usually accepted.
+    fn wants_trial_gradient(&self) -> bool {
+        false
+    }
+
     /// The merit at the trial point `trial`, whose cost is `cost`.
     fn trial_merit(&mut self, set: &Constraints, trial: &[f64], cost: f64) -> f64;
 
@@ -467,9 +485,12 @@ impl<Q: SubproblemQp> SqpDriver<Q> {
                 break SolveStatus::Stalled;
             }
             let clamp = step.clamps(set, run.mu);
+            let with_gradient = step.wants_trial_gradient();
             let (trial, direction) = (&mut iterate.trial, &iterate.step);
+            let trial_gradient = &mut iterate.trial_gradient;
             let (mu, workspace) = (&*run.mu, &mut *run.workspace);
             let mut cost_evaluations = 0;
+            let mut trial_cost = f64::NAN;
             let outcome = backtrack(&rules.line_search, merit, slope, |alpha| {
                 for ((t, m), d) in trial.iter_mut().zip(mu).zip(direction) {
                     *t = m + alpha * d;
@@ -478,10 +499,18 @@ impl<Q: SubproblemQp> SqpDriver<Q> {
                     set.project_onto_bounds(trial);
                 }
                 cost_evaluations += 1;
-                let cost = problem.cost(workspace, trial);
-                step.trial_merit(set, trial, cost)
+                trial_cost = if with_gradient && cost_evaluations == 1 {
+                    problem.cost_gradient(workspace, trial, trial_gradient)
+                } else {
+                    problem.cost(workspace, trial)
+                };
+                step.trial_merit(set, trial, trial_cost)
             });
-            run.report.cost_evaluations += cost_evaluations;
+            let first_with_gradient = usize::from(with_gradient && cost_evaluations > 0);
+            run.report.gradient_evaluations += first_with_gradient;
+            run.report.cost_evaluations += cost_evaluations - first_with_gradient;
+            iterate.trial_cost = trial_cost;
+            iterate.trial_gradient_is_current = with_gradient && cost_evaluations == 1;
             match outcome {
                 LineSearchOutcome::Accepted { .. } => {}
                 LineSearchOutcome::NoDecrease => break SolveStatus::Stalled,

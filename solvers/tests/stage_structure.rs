@@ -335,3 +335,28 @@ fn reused_factors_reach_the_dense_optimum_on_a_nonlinear_cost() {
     }
     assert!(reused > 0, "no factorisation was reused");
 }
+
+/// After a Riccati step the line search evaluates `f` and `∇f` together at its first trial, so
+/// an iteration whose full step is accepted costs one evaluation, not a cost and then a gradient.
+#[test]
+fn an_accepted_full_riccati_step_is_evaluated_once() {
+    let problem = Reach::new(10.0);
+    let mut solver = PgSqp::new();
+    let mut mu = vec![0.0; STAGES];
+    let report = solver
+        .solve(
+            &problem,
+            &mut problem.workspace(),
+            &mut mu,
+            &SolverSettings::default().with_tolerance(1e-10),
+        )
+        .unwrap();
+    assert!(report.status.is_converged(), "{report:?}");
+    assert!(solver.used_stage_structure() && solver.dense_qps() == 0);
+    assert!(report.iterations >= 2, "{report:?}");
+    assert_eq!(report.cost_evaluations, 0, "{report:?}");
+    let (dense, _) = solve(&problem, false);
+    for (s, d) in mu.iter().zip(&dense) {
+        assert!((s - d).abs() <= 1e-7, "{mu:?} vs {dense:?}");
+    }
+}
