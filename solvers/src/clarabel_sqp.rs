@@ -292,6 +292,7 @@ impl InteriorPointStep {
                 &iterate.step,
                 &mut iterate.trial,
                 self.settings.projection_feasibility_tolerance,
+                &mut iterate.violations,
             );
         self.unconstrained_active = feasible;
         feasible

@@ -126,6 +126,7 @@ mod sqp_driver;
 mod stage_step;
 mod subproblem;
 mod vectors;
+mod violation_cache;
 
 pub use clarabel_sqp::ClarabelSqp;
 pub use clarabel_sqp_settings::ClarabelSqpSettings;

@@ -253,6 +253,7 @@ impl ActiveSetStep {
             &iterate.step,
             &mut iterate.trial,
             self.settings.qp_feasibility_tolerance,
+            &mut iterate.violations,
         )
     }
 
@@ -397,7 +398,8 @@ impl SqpStep for ActiveSetStep {
     ) -> Option<f64> {
         let stationarity = norm_inf(&iterate.gradient);
         (stationarity <= run.tolerance
-            && run.problem.constraints().max_violation(run.mu) <= run.settings.constraint_tolerance)
+            && iterate.violations.at(run.problem.constraints(), run.mu)
+                <= run.settings.constraint_tolerance)
             .then_some(stationarity)
     }
 

@@ -8,6 +8,7 @@ use mpc_core::{
 };
 
 use crate::stage_step::{step_is_feasible, StageStep};
+use crate::violation_cache::ViolationCache;
 use crate::vectors::{all_finite, norm_inf};
 use crate::CurvatureSettings;
 
@@ -54,6 +55,8 @@ pub struct RealTimeIteration<S> {
     gradient: Vec<f64>,
     step: Vec<f64>,
     trial: Vec<f64>,
+    /// The constraint violation at the last point checked.
+    violations: ViolationCache,
     /// The µ the factors were prepared at: a feedback from another µ prepares again.
     prepared_at: Vec<f64>,
     prepared: bool,
@@ -71,6 +74,7 @@ impl<S: Solver> RealTimeIteration<S> {
             gradient: Vec::new(),
             step: Vec::new(),
             trial: Vec::new(),
+            violations: ViolationCache::new(),
             prepared_at: Vec::new(),
             prepared: false,
             last_path: None,
@@ -160,6 +164,7 @@ impl<S: Solver> RealTimeIteration<S> {
         check_solve_arguments(problem, mu, settings)?;
         let prepared = self.prepared_for(mu);
         self.prepared = false;
+        self.violations.clear();
         if prepared {
             let constraints = problem.constraints();
             let cost = problem.cost_gradient(workspace, mu, &mut self.gradient);
@@ -172,6 +177,7 @@ impl<S: Solver> RealTimeIteration<S> {
                     &self.step,
                     &mut self.trial,
                     settings.constraint_tolerance,
+                    &mut self.violations,
                 )
             {
                 // Feasible to the relative tolerance; the bounds are met exactly, as a runner
@@ -187,7 +193,7 @@ impl<S: Solver> RealTimeIteration<S> {
                 let mut report = SolveReport::new(status);
                 report.cost = cost;
                 report.optimality = norm_inf(&self.gradient);
-                report.max_violation = constraints.max_violation(mu);
+                report.max_violation = self.violations.at(constraints, mu);
                 report.iterations = 1;
                 report.gradient_evaluations = 1;
                 report.elapsed = start.elapsed();

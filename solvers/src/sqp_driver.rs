@@ -20,6 +20,7 @@ use crate::multiplier_estimate::{MultiplierEstimate, Multipliers, DEFAULT_ACTIVI
 use crate::stage_step::StageStep;
 use crate::subproblem::SubproblemQp;
 use crate::vectors::{all_finite, dot, norm_inf};
+use crate::violation_cache::ViolationCache;
 use crate::{CurvatureSettings, CurvatureSource, LineSearchSettings};
 
 /// The settings every path of both SQP solvers applies.
@@ -82,6 +83,8 @@ pub(crate) struct Iterate {
     pub(crate) trial_gradient_is_current: bool,
     /// Scratch of the problem's dimension.
     pub(crate) work: Vec<f64>,
+    /// The constraint violation at the last point checked.
+    pub(crate) violations: ViolationCache,
 }
 
 impl Iterate {
@@ -97,6 +100,7 @@ impl Iterate {
             trial_cost: f64::NAN,
             trial_gradient_is_current: false,
             work: Vec::new(),
+            violations: ViolationCache::new(),
         }
     }
 
@@ -408,6 +412,7 @@ impl<Q: SubproblemQp> SqpDriver<Q> {
         let set = problem.constraints();
         let iterate = &mut self.iterate;
         iterate.resize(problem.dimension());
+        iterate.violations.clear();
         self.source = None;
         let mut run = Run {
             problem,
@@ -443,7 +448,7 @@ impl<Q: SubproblemQp> SqpDriver<Q> {
         run.report.gradient_evaluations += 1;
         if !(run.report.cost.is_finite() && all_finite(&iterate.gradient)) {
             run.report.status = SolveStatus::NumericalFailure;
-            run.report.max_violation = set.max_violation(run.mu);
+            run.report.max_violation = iterate.violations.at(set, run.mu);
             run.report.elapsed = run.start.elapsed();
             return Ok(run.report);
         }
@@ -462,7 +467,7 @@ impl<Q: SubproblemQp> SqpDriver<Q> {
                 Err(status) => break status,
             };
             if run.report.optimality <= run.tolerance {
-                if set.max_violation(run.mu) <= settings.constraint_tolerance {
+                if iterate.violations.at(set, run.mu) <= settings.constraint_tolerance {
                     break SolveStatus::Converged;
                 }
                 if step.polish(iterate, &mut run) {
@@ -541,7 +546,7 @@ impl<Q: SubproblemQp> SqpDriver<Q> {
             run.report.iterations += 1;
         };
         step.finish(iterate, &mut run);
-        run.report.max_violation = set.max_violation(run.mu);
+        run.report.max_violation = iterate.violations.at(set, run.mu);
         run.report.elapsed = run.start.elapsed();
         Ok(run.report)
     }

@@ -5,6 +5,7 @@ use mpc_core::{Constraints, Problem, StageModel};
 
 use crate::riccati::Riccati;
 use crate::vectors::norm_inf;
+use crate::violation_cache::ViolationCache;
 use crate::CurvatureSettings;
 
 /// The stage model of the current iterate and its Riccati factorisation.
@@ -180,16 +181,20 @@ impl StageStep {
 }
 
 /// Whether `µ + d` (written into `trial`) satisfies every constraint of `set` to
-/// `tolerance · (1 + ‖µ + d‖∞)`: then the unconstrained minimiser is the QP's solution.
+/// `tolerance · (1 + ‖µ + d‖∞)`: then the unconstrained minimiser is the QP's solution. The
+/// violation at `µ + d` is recorded in `violations`.
 pub(crate) fn step_is_feasible(
     set: &Constraints,
     mu: &[f64],
     step: &[f64],
     trial: &mut [f64],
     tolerance: f64,
+    violations: &mut ViolationCache,
 ) -> bool {
     for ((t, m), d) in trial.iter_mut().zip(mu).zip(step) {
         *t = m + d;
     }
-    set.max_violation(trial) <= tolerance * (1.0 + norm_inf(trial))
+    let violation = set.max_violation(trial);
+    violations.record(trial, violation);
+    violation <= tolerance * (1.0 + norm_inf(trial))
 }
