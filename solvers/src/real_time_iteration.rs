@@ -8,8 +8,8 @@ use mpc_core::{
 };
 
 use crate::stage_step::{step_is_feasible, StageStep};
-use crate::violation_cache::ViolationCache;
 use crate::vectors::{all_finite, norm_inf};
+use crate::violation_cache::ViolationCache;
 use crate::CurvatureSettings;
 
 /// How the last feedback phase computed its step.
