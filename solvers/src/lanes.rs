@@ -108,7 +108,7 @@ pub(crate) fn mul_add<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
 
 /// `y += a · x` for one chunk.
 #[inline(always)]
-fn chunk_axpy<const FUSED: bool>(a: f64, x: &[f64], y: &mut [f64]) {
+pub(crate) fn chunk_axpy<const FUSED: bool>(a: f64, x: &[f64], y: &mut [f64]) {
     let x: &[f64; LANES] = x.try_into().expect("a chunk of LANES entries");
     let y: &mut [f64; LANES] = y.try_into().expect("a chunk of LANES entries");
     *y = [
@@ -117,18 +117,6 @@ fn chunk_axpy<const FUSED: bool>(a: f64, x: &[f64], y: &mut [f64]) {
         mul_add::<FUSED>(a, x[2], y[2]),
         mul_add::<FUSED>(a, x[3], y[3]),
     ];
-}
-
-/// `y += a · x` over the first `width.len()` entries.
-#[inline(always)]
-pub(crate) fn axpy<const FUSED: bool, W: Width>(width: W, a: f64, x: &[f64], y: &mut [f64]) {
-    let len = width.len();
-    for (y, x) in y[..len]
-        .chunks_exact_mut(LANES)
-        .zip(x[..len].chunks_exact(LANES))
-    {
-        chunk_axpy::<FUSED>(a, x, y);
-    }
 }
 
 /// `column = (column + base − Σ_{i<j} l_i c_i) · scale` over the first `width.len()` entries,
@@ -303,7 +291,9 @@ mod tests {
         assert_eq!(padded(8), 8);
         let x: Vec<f64> = (0..8).map(|i| i as f64).collect();
         let mut y = vec![1.0; 8];
-        axpy::<false, _>(Fixed::<2>, 2.0, &x, &mut y);
+        for (y, x) in y.chunks_exact_mut(LANES).zip(x.chunks_exact(LANES)) {
+            chunk_axpy::<false>(2.0, x, y);
+        }
         assert_eq!(y, [1.0, 3.0, 5.0, 7.0, 9.0, 11.0, 13.0, 15.0]);
         let expected: f64 = (0..8).map(|i| x[i] * y[i]).sum();
         assert_eq!(dot::<true, _>(Dynamic(2), &x, &y), expected);

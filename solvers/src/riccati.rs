@@ -4,10 +4,43 @@
 use mpc_core::{CoreError, DenseMatrix, StageLayout, StageModel};
 
 use crate::lanes::{
-    add_outer_column, axpy, dot, eliminate_column, padded, transpose_square, with_width, Dynamic,
-    Width, LANES,
+    add_outer_column, chunk_axpy, dot, eliminate_column, padded, transpose_square, with_width,
+    Dynamic, Width, LANES,
 };
 use crate::sparse_columns::SparseColumns;
+
+/// `A` and `B` of a stage as their nonzeros by column and by row (the rows give `A x + B u`
+/// chunk by chunk).
+#[derive(Debug, Clone, Default)]
+struct SparseDynamics {
+    a: SparseColumns,
+    b: SparseColumns,
+    a_rows: SparseColumns,
+    b_rows: SparseColumns,
+    /// The dense `A` then `B` the patterns were loaded from.
+    loaded: Vec<f64>,
+}
+
+impl SparseDynamics {
+    /// Loads the column-major `a` (nx × nx) and `b` (nx × nu), unless they are the ones loaded
+    /// last (allocates only when they grow).
+    fn load(&mut self, a: &[f64], b: &[f64], nx: usize, nu: usize) {
+        let (a, b) = (&a[..nx * nx], &b[..nx * nu]);
+        if self.loaded.len() == a.len() + b.len()
+            && self.loaded[..a.len()] == *a
+            && self.loaded[a.len()..] == *b
+        {
+            return;
+        }
+        self.a.load_columns(a, nx, nx);
+        self.b.load_columns(b, nx, nu);
+        self.a_rows.load_rows(a, nx, nx);
+        self.b_rows.load_rows(b, nx, nu);
+        self.loaded.clear();
+        self.loaded.extend_from_slice(a);
+        self.loaded.extend_from_slice(b);
+    }
+}
 
 /// Riccati factorisation of the condensed curvature `H` of a [`StageModel`] under the dynamics
 /// `δx_{k+1} = A δx_k + B δu_k`, `δx_0 = 0` (or, for a model with dynamics
@@ -51,11 +84,10 @@ pub struct Riccati {
     stride: usize,
     /// Smallest pivot of an `H_uu` factor, relative to the block's scale.
     pivot_tolerance: f64,
-    a: SparseColumns,
-    b: SparseColumns,
+    /// The constant `A`, `B`.
+    dynamics: SparseDynamics,
     /// With a time-varying model: `A_k`, `B_k` of every stage, and whether they are in use.
-    stage_a: Vec<SparseColumns>,
-    stage_b: Vec<SparseColumns>,
+    stage_dynamics: Vec<SparseDynamics>,
     time_varying: bool,
     /// P_{k+1} during the backward pass (nx columns of `stride` entries, zero padding).
     p: Vec<f64>,
@@ -101,10 +133,8 @@ impl Riccati {
             },
             stride: 0,
             pivot_tolerance: Self::DEFAULT_PIVOT_TOLERANCE,
-            a: SparseColumns::default(),
-            b: SparseColumns::default(),
-            stage_a: Vec::new(),
-            stage_b: Vec::new(),
+            dynamics: SparseDynamics::default(),
+            stage_dynamics: Vec::new(),
             time_varying: false,
             p: Vec::new(),
             pa: Vec::new(),
@@ -222,19 +252,15 @@ impl Riccati {
         let (nx, nu, stride) = (layout.state_dimension, layout.input_dimension, width.len());
         self.time_varying = model.has_dynamics();
         if self.time_varying {
-            self.stage_a
-                .resize_with(layout.stages, SparseColumns::default);
-            self.stage_b
-                .resize_with(layout.stages, SparseColumns::default);
+            self.stage_dynamics
+                .resize_with(layout.stages, SparseDynamics::default);
             for k in 0..layout.stages {
                 if let (Some(ak), Some(bk)) = (model.state_transition(k), model.input_matrix(k)) {
-                    self.stage_a[k].load_columns(ak, nx, nx);
-                    self.stage_b[k].load_columns(bk, nx, nu);
+                    self.stage_dynamics[k].load(ak, bk, nx, nu);
                 }
             }
         } else {
-            self.a.load_columns(a.as_slice(), a.rows(), a.cols());
-            self.b.load_columns(b.as_slice(), b.rows(), b.cols());
+            self.dynamics.load(a.as_slice(), b.as_slice(), nx, nu);
         }
         let terminal = model.state_hessian(layout.stages);
         for (target, q) in self
@@ -246,11 +272,12 @@ impl Riccati {
             target[nx..].fill(0.0);
         }
         for k in (0..layout.stages).rev() {
-            let (sa, sb) = if self.time_varying {
-                (&self.stage_a[k], &self.stage_b[k])
+            let dynamics = if self.time_varying {
+                &self.stage_dynamics[k]
             } else {
-                (&self.a, &self.b)
+                &self.dynamics
             };
+            let (sa, sb) = (&dynamics.a, &dynamics.b);
             // X = P A, Y = P B; BᵀPB = BᵀY, H_uxᵀ = XᵀB + S_kᵀ, AᵀPA = XᵀA (P symmetric).
             sa.right_multiply::<FUSED, W>(width, &self.p, &mut self.pa);
             sb.right_multiply::<FUSED, W>(width, &self.p, &mut self.pb);
@@ -353,20 +380,20 @@ impl Riccati {
     ) {
         let StageLayout {
             stages,
-            state_dimension: nx,
             input_dimension: nu,
+            ..
         } = self.layout;
         let stride = width.len();
-        // Backward: z_k = L⁻¹(g_k + Bᵀp_{k+1}), p_k = Aᵀp_{k+1} − M_kᵀ z_k. The padding of the
-        // costates stays zero: only their first nx entries are written, M_kᵀ's padding is zero.
+        // Backward: z_k = L⁻¹(g_k + Bᵀp_{k+1}), p_k = Aᵀp_{k+1} − M_kᵀ z_k chunk by chunk in
+        // registers (zero in the padding: Aᵀp is zero past nx, M_kᵀ's padding is zero).
         self.costate.fill(0.0);
-        self.state_costate.fill(0.0);
         for k in (0..stages).rev() {
-            let (sa, sb) = if self.time_varying {
-                (&self.stage_a[k], &self.stage_b[k])
+            let dynamics = if self.time_varying {
+                &self.stage_dynamics[k]
             } else {
-                (&self.a, &self.b)
+                &self.dynamics
             };
+            let (sa, sb) = (&dynamics.a, &dynamics.b);
             let z = &mut self.reduced_gradient[k * nu..(k + 1) * nu];
             sb.transpose_apply::<FUSED>(&self.costate, z);
             for (z, g) in z.iter_mut().zip(&gradient[k * nu..(k + 1) * nu]) {
@@ -374,20 +401,27 @@ impl Riccati {
             }
             let factor = &self.factors[k * nu * nu..(k + 1) * nu * nu];
             forward_substitute(factor, nu, z);
-            sa.transpose_apply::<FUSED>(&self.costate, &mut self.state_costate[..nx]);
-            std::mem::swap(&mut self.costate, &mut self.state_costate);
             let reduced = &self.reduced[k * stride * nu..(k + 1) * stride * nu];
-            for (column, &zi) in reduced.chunks_exact(stride).zip(z.iter()) {
-                axpy::<FUSED, W>(width, -zi, column, &mut self.costate);
+            for (t, chunk) in self.state_costate[..stride]
+                .chunks_exact_mut(LANES)
+                .enumerate()
+            {
+                let first = t * LANES;
+                let mut sums = sa.transpose_apply_chunk::<FUSED>(&self.costate, first);
+                for (column, &zi) in reduced.chunks_exact(stride).zip(z.iter()) {
+                    chunk_axpy::<FUSED>(-zi, &column[first..first + LANES], &mut sums);
+                }
+                chunk.copy_from_slice(&sums);
             }
+            std::mem::swap(&mut self.costate, &mut self.state_costate);
         }
         // Forward: u_k = −L⁻ᵀ(z_k + M_k δx_k), δx_{k+1} = A δx_k + B u_k.
         self.state.fill(0.0);
         for k in 0..stages {
-            let (sa, sb) = if self.time_varying {
-                (&self.stage_a[k], &self.stage_b[k])
+            let dynamics = if self.time_varying {
+                &self.stage_dynamics[k]
             } else {
-                (&self.a, &self.b)
+                &self.dynamics
             };
             let input = &mut step[k * nu..(k + 1) * nu];
             let reduced = &self.reduced[k * stride * nu..(k + 1) * stride * nu];
@@ -399,9 +433,19 @@ impl Riccati {
                 *u = -(z + dot::<FUSED, W>(width, column, &self.state));
             }
             backward_substitute(&self.factors[k * nu * nu..(k + 1) * nu * nu], nu, input);
-            self.next_state.fill(0.0);
-            sa.add_apply::<FUSED>(&self.state, &mut self.next_state);
-            sb.add_apply::<FUSED>(input, &mut self.next_state);
+            for (t, chunk) in self.next_state[..stride]
+                .chunks_exact_mut(LANES)
+                .enumerate()
+            {
+                let first = t * LANES;
+                let ax = dynamics
+                    .a_rows
+                    .transpose_apply_chunk::<FUSED>(&self.state, first);
+                let bu = dynamics.b_rows.transpose_apply_chunk::<FUSED>(input, first);
+                for ((c, x), u) in chunk.iter_mut().zip(ax).zip(bu) {
+                    *c = x + u;
+                }
+            }
             std::mem::swap(&mut self.state, &mut self.next_state);
         }
     }

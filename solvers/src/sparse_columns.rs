@@ -1,12 +1,11 @@
 //! A small sparse matrix stored as its nonzeros in column order (the `A` and `B` of a stage
 //! model), with the products the Riccati recursion takes with dense padded columns.
 
-use crate::lanes::{combine_columns, mul_add, Width};
+use crate::lanes::{combine_columns, mul_add, Width, LANES};
 
-/// One nonzero: its column, its row and its value.
+/// One nonzero: its row and its value (its column is given by where it lies).
 #[derive(Debug, Clone, Copy)]
 struct Entry {
-    col: usize,
     row: usize,
     value: f64,
 }
@@ -31,11 +30,48 @@ impl SparseColumns {
             self.starts.push(self.entries.len());
             for (row, &value) in values[col * rows..(col + 1) * rows].iter().enumerate() {
                 if value != 0.0 {
-                    self.entries.push(Entry { col, row, value });
+                    self.entries.push(Entry { row, value });
                 }
             }
         }
         self.starts.push(self.entries.len());
+    }
+
+    /// Rebuilds the pattern of the transpose of the column-major `rows × cols` matrix `values`
+    /// (its rows become the columns here; allocates only when the number of nonzeros grows).
+    pub(crate) fn load_rows(&mut self, values: &[f64], rows: usize, cols: usize) {
+        self.entries.clear();
+        self.starts.clear();
+        self.cols = rows;
+        for row in 0..rows {
+            self.starts.push(self.entries.len());
+            for col in 0..cols {
+                let value = values[col * rows + row];
+                if value != 0.0 {
+                    self.entries.push(Entry { row: col, value });
+                }
+            }
+        }
+        self.starts.push(self.entries.len());
+    }
+
+    /// `(selfᵀ v)[first..first + LANES]`, zero past the last column: one chunk of
+    /// [`SparseColumns::transpose_apply`], built in registers.
+    #[inline(always)]
+    pub(crate) fn transpose_apply_chunk<const FUSED: bool>(
+        &self,
+        v: &[f64],
+        first: usize,
+    ) -> [f64; LANES] {
+        let mut chunk = [0.0; LANES];
+        for (c, o) in chunk.iter_mut().enumerate() {
+            if let Some(range) = self.starts.get(first + c..first + c + 2) {
+                *o = self.entries[range[0]..range[1]]
+                    .iter()
+                    .fold(0.0, |sum, e| mul_add::<FUSED>(e.value, v[e.row], sum));
+            }
+        }
+        chunk
     }
 
     /// `out = M · self` for a column-major `m` of stride `width.len()`; `out` has the same
@@ -69,14 +105,6 @@ impl SparseColumns {
                 .fold(0.0, |sum, e| mul_add::<FUSED>(e.value, v[e.row], sum));
         }
     }
-
-    /// `out += self · v`.
-    #[inline(always)]
-    pub(crate) fn add_apply<const FUSED: bool>(&self, v: &[f64], out: &mut [f64]) {
-        for e in &self.entries {
-            out[e.row] = mul_add::<FUSED>(e.value, v[e.col], out[e.row]);
-        }
-    }
 }
 
 #[cfg(test)]
@@ -92,9 +120,6 @@ mod tests {
         let mut out = [7.0; 3];
         s.transpose_apply::<false>(&v, &mut out);
         assert_eq!(out, [10.0, 4.0, 7.0]);
-        let mut sum = [1.0; 3];
-        s.add_apply::<false>(&[1.0, 1.0], &mut sum);
-        assert_eq!(sum, [2.0, 3.0, 4.0]);
         // M (4 × 3, stride 4) = [e₀ e₁ e₂]: M · S is S padded to 4 rows.
         let mut m = [0.0; 12];
         for i in 0..3 {
@@ -103,5 +128,16 @@ mod tests {
         let mut product = [9.0; 8];
         s.right_multiply::<true, _>(crate::lanes::Fixed::<1>, &m, &mut product);
         assert_eq!(product, [1.0, 0.0, 3.0, 0.0, 0.0, 2.0, 0.0, 0.0]);
+        // Chunks of Sᵀv (two columns, zero past them) and of S w through Sᵀ's pattern.
+        assert_eq!(
+            s.transpose_apply_chunk::<false>(&v, 0),
+            [10.0, 4.0, 0.0, 0.0]
+        );
+        let mut rows = SparseColumns::default();
+        rows.load_rows(&[1.0, 0.0, 3.0, 0.0, 2.0, 0.0], 3, 2);
+        assert_eq!(
+            rows.transpose_apply_chunk::<true>(&[1.0, 1.0], 0),
+            [1.0, 2.0, 3.0, 0.0]
+        );
     }
 }

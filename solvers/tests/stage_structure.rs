@@ -337,10 +337,11 @@ fn reused_factors_reach_the_dense_optimum_on_a_nonlinear_cost() {
 }
 
 /// After a Riccati step the line search evaluates `f` and `∇f` together at its first trial, so
-/// an iteration whose full step is accepted costs one evaluation, not a cost and then a gradient.
+/// an iteration whose full step is accepted costs one evaluation, not a cost and then a gradient
+/// (to a tolerance well above round-off, where a full step can fail the Armijo test on noise).
 #[test]
 fn an_accepted_full_riccati_step_is_evaluated_once() {
-    let problem = Reach::new(10.0);
+    let problem = Reach::bent(10.0, 40.0);
     let mut solver = PgSqp::new();
     let mut mu = vec![0.0; STAGES];
     let report = solver
@@ -348,7 +349,7 @@ fn an_accepted_full_riccati_step_is_evaluated_once() {
             &problem,
             &mut problem.workspace(),
             &mut mu,
-            &SolverSettings::default().with_tolerance(1e-10),
+            &SolverSettings::default().with_tolerance(1e-7),
         )
         .unwrap();
     assert!(report.status.is_converged(), "{report:?}");
@@ -357,6 +358,6 @@ fn an_accepted_full_riccati_step_is_evaluated_once() {
     assert_eq!(report.cost_evaluations, 0, "{report:?}");
     let (dense, _) = solve(&problem, false);
     for (s, d) in mu.iter().zip(&dense) {
-        assert!((s - d).abs() <= 1e-7, "{mu:?} vs {dense:?}");
+        assert!((s - d).abs() <= 1e-5, "{mu:?} vs {dense:?}");
     }
 }
