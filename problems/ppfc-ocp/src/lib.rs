@@ -50,6 +50,7 @@ mod parameters;
 mod path;
 mod path_csv;
 mod path_progress;
+mod position_cache;
 mod prediction;
 mod problem;
 mod rotation;

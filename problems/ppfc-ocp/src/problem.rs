@@ -12,6 +12,7 @@ use nalgebra::Vector3;
 
 use crate::cost_term::{CostTerm, TermMask};
 use crate::error::PpfcError;
+use crate::position_cache::next_generation;
 use crate::prediction::Prediction;
 use crate::workspace::{PpfcWorkspace, NONLINEAR_ROWS};
 use crate::{DesiredPath, PpfcParameters};
@@ -53,6 +54,9 @@ pub struct PpfcProblem {
     desired_speeds: Vec<f64>,
     state_offset: Vec<f64>,
     measurement: KinematicsWorkspace,
+    /// Names the data the predicted positions depend on: new on every change
+    /// ([`next_generation`]), so a workspace's cached positions are used only for this data.
+    generation: u64,
     /// Sides of the tilt-cone rows (`cos α_max` and `+∞`, one per stage), empty when the cone
     /// is off.
     pub(crate) tilt_lower: Vec<f64>,
@@ -134,6 +138,7 @@ impl PpfcProblem {
             desired_speeds: vec![parameters.desired_speed; hp],
             state_offset,
             measurement,
+            generation: next_generation(),
             tilt_lower: parameters
                 .tilt_cone_deg
                 .map_or(Vec::new(), |a| vec![a.to_radians().cos(); hp]),
@@ -167,6 +172,7 @@ impl PpfcProblem {
         u0: &[f64],
         k0: usize,
     ) -> Result<(), PpfcError> {
+        self.generation = next_generation();
         let n = self.dof();
         for (what, values) in [("q0", q0), ("qdot0", qdot0), ("u0", u0)] {
             if values.len() != n {
@@ -223,6 +229,7 @@ impl PpfcProblem {
     /// empty position range, or a velocity or acceleration limit that is not > 0.
     pub fn set_joint_limits(&mut self, limits: &JointLimits) -> Result<(), PpfcError> {
         check_ocp_limits(limits, self.dof())?;
+        self.generation = next_generation();
         let HorizonBounds {
             lower,
             upper,
@@ -329,6 +336,7 @@ impl PpfcProblem {
             ws.state_gradient_qdot.fill(0.0);
         }
         let derivatives = with_gradient || residual_blocks;
+        ws.positions.invalidate();
         let mut cost = 0.0;
         for s in 0..hp {
             let stage = s * n..(s + 1) * n;
@@ -381,6 +389,9 @@ impl PpfcProblem {
             self.prediction
                 .add_state_gradient(&ws.state_gradient_q, &ws.state_gradient_qdot, g);
         }
+        if terms.needs_kinematics() {
+            ws.positions.complete(self.generation, mu);
+        }
         cost
     }
 
@@ -423,6 +434,7 @@ impl PpfcProblem {
         }
         let kin = &ws.kinematics;
         let position = *kin.position();
+        ws.positions.set(s, position);
         let axis = kin.tool_axis();
         let jp = kin.linear_jacobian_columns();
         let jr = kin.angular_jacobian_columns();
@@ -1013,7 +1025,17 @@ impl DiscreteModes for PpfcProblem {
     }
 
     /// Algorithm 1 chained along the horizon on the predicted tool positions.
+    /// From the positions of the last evaluation when it was at this µ of this problem's data
+    /// (the solver's last iterate, say), else from the forward kinematics.
     fn modes_for(&self, ws: &mut PpfcWorkspace, mu: &[f64], modes: &mut [usize]) {
+        if let Some(positions) = ws.positions.positions(self.generation, mu) {
+            let mut previous = self.k0;
+            for (mode, position) in modes.iter_mut().zip(positions) {
+                previous = self.path.closest_segment(position, previous).0;
+                *mode = previous;
+            }
+            return;
+        }
         self.prediction
             .states(&self.q0, &self.qdot0, mu, &mut ws.q, &mut ws.qdot);
         let n = self.dof();

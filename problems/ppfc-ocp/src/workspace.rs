@@ -2,6 +2,8 @@
 
 use mpc_kinematics::KinematicsWorkspace;
 
+use crate::position_cache::PositionCache;
+
 /// Rows of the nonlinear Gauss-Newton residuals per stage: plane distance (1), alignment
 /// n × n_{d,t} (3), tangential velocity (1).
 pub(crate) const NONLINEAR_ROWS: usize = 5;
@@ -19,6 +21,8 @@ pub struct PpfcWorkspace {
     pub(crate) q: Vec<f64>,
     /// Predicted q̇_i, stage-major (rad/s).
     pub(crate) qdot: Vec<f64>,
+    /// The predicted tool positions of the last evaluation (m, base frame).
+    pub(crate) positions: PositionCache,
     /// ∂ℓ/∂q_i per stage.
     pub(crate) state_gradient_q: Vec<f64>,
     /// ∂ℓ/∂q̇_i per stage.
@@ -45,6 +49,7 @@ impl PpfcWorkspace {
             kinematics,
             q: vec![0.0; stage],
             qdot: vec![0.0; stage],
+            positions: PositionCache::new(horizon, stage),
             state_gradient_q: vec![0.0; stage],
             state_gradient_qdot: vec![0.0; stage],
             residual_jacobian_q: vec![0.0; stage * NONLINEAR_ROWS],
