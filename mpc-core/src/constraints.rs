@@ -1,6 +1,11 @@
 //! Constraints in the one general form `lo ≤ µ ≤ hi`, `l ≤ A µ + c ≤ u`.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use crate::{CoreError, DenseMatrix, JacobianPattern};
+
+/// The source of [`LinearConstraints::matrix_generation`] numbers.
+static MATRIX_GENERATIONS: AtomicU64 = AtomicU64::new(1);
 
 /// Linear two-sided constraints `l ≤ A µ + c ≤ u`.
 ///
@@ -8,9 +13,11 @@ use crate::{CoreError, DenseMatrix, JacobianPattern};
 /// pattern, [`LinearConstraints::with_pattern`]) the values of `A` may change between solves (in
 /// the PPFC the offset is the free response of the prediction (2) from the measured state). Rows
 /// with `l = u` are equalities; an infinite `l` or `u` leaves that side free.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct LinearConstraints {
     matrix: DenseMatrix,
+    /// Names the current values of `A` ([`LinearConstraints::matrix_generation`]).
+    matrix_generation: u64,
     /// Start of each row's nonzeros in `row_columns` / `row_values`, and the end (rows + 1).
     row_starts: Vec<usize>,
     /// Column of each nonzero of `A`, row by row (compressed sparse rows).
@@ -56,6 +63,7 @@ impl LinearConstraints {
         row_starts.push(row_columns.len());
         Ok(Self {
             matrix,
+            matrix_generation: MATRIX_GENERATIONS.fetch_add(1, Ordering::Relaxed),
             row_starts,
             row_columns,
             row_values,
@@ -153,12 +161,21 @@ impl LinearConstraints {
         self.matrix
             .as_mut_slice()
             .copy_from_slice(matrix.as_slice());
+        self.matrix_generation = MATRIX_GENERATIONS.fetch_add(1, Ordering::Relaxed);
         for row in 0..self.rows() {
             for entry in self.row_starts[row]..self.row_starts[row + 1] {
                 self.row_values[entry] = matrix.get(row, self.row_columns[entry]);
             }
         }
         Ok(())
+    }
+
+    /// A number naming the current values of `A`: new whenever `A` is built or changed
+    /// ([`LinearConstraints::set_matrix`]), shared by clones (their `A` is the same) and kept by
+    /// [`LinearConstraints::set_offset`] and [`LinearConstraints::set_bounds`]. A solver may keep
+    /// what it derived from `A` while the number stays the same.
+    pub fn matrix_generation(&self) -> u64 {
+        self.matrix_generation
     }
 
     /// Number of rows of `A`.
@@ -255,6 +272,19 @@ impl LinearConstraints {
                 interval_violation(self.row_value(row, mu), self.lower[row], self.upper[row])
             })
             .fold(0.0, f64::max)
+    }
+}
+
+/// Equal when `A`, `c` and the sides are (whatever their [`LinearConstraints::matrix_generation`]).
+impl PartialEq for LinearConstraints {
+    fn eq(&self, other: &Self) -> bool {
+        self.matrix == other.matrix
+            && self.row_starts == other.row_starts
+            && self.row_columns == other.row_columns
+            && self.row_values == other.row_values
+            && self.offset == other.offset
+            && self.lower == other.lower
+            && self.upper == other.upper
     }
 }
 
@@ -464,6 +494,23 @@ pub(crate) fn check_interval(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_matrix_generation_changes_with_the_matrix_only() {
+        let a = DenseMatrix::from_rows(&[&[1.0, 1.0]], 2).unwrap();
+        let mut row = LinearConstraints::new(a.clone(), vec![0.0], vec![0.0], vec![1.0]).unwrap();
+        let other = LinearConstraints::new(a, vec![0.0], vec![0.0], vec![1.0]).unwrap();
+        assert_ne!(row.matrix_generation(), other.matrix_generation());
+        assert_eq!(row, other, "equality ignores the generation");
+        let first = row.matrix_generation();
+        row.set_offset(&[0.5]).unwrap();
+        row.set_bounds(&[-1.0], &[1.0]).unwrap();
+        assert_eq!(row.matrix_generation(), first);
+        assert_eq!(row.clone().matrix_generation(), first);
+        row.set_matrix(&DenseMatrix::from_rows(&[&[2.0, 1.0]], 2).unwrap())
+            .unwrap();
+        assert_ne!(row.matrix_generation(), first);
+    }
 
     fn triangle() -> Constraints {
         // 0 ≤ µ ≤ 2, 1 ≤ µ₀ − µ₁ + 0.5 ≤ 1 (an equality), −∞ < µ₀ + µ₁ ≤ 3

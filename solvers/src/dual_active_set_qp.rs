@@ -71,6 +71,9 @@ pub(crate) struct DualActiveSetQp {
     row_columns: Vec<usize>,
     /// Value of each nonzero of `C`, row by row.
     row_values: Vec<f64>,
+    /// The [`LinearConstraints::matrix_generation`] of the `C` loaded (`None`: none, or sizes
+    /// changed since).
+    loaded_generation: Option<u64>,
     row_lower: Vec<f64>,
     row_upper: Vec<f64>,
     row_norms: Vec<f64>,
@@ -100,6 +103,7 @@ impl DualActiveSetQp {
             row_starts: Vec::new(),
             row_columns: Vec::new(),
             row_values: Vec::new(),
+            loaded_generation: None,
             row_lower: Vec::new(),
             row_upper: Vec::new(),
             row_norms: Vec::new(),
@@ -126,6 +130,7 @@ impl DualActiveSetQp {
         }
         self.n = n;
         self.rows = rows;
+        self.loaded_generation = None;
         for (buffer, len) in [
             (&mut self.lower, n),
             (&mut self.upper, n),
@@ -163,6 +168,11 @@ impl DualActiveSetQp {
     /// Copies the nonzeros of `A` of the linear constraints (row by row) and computes the row
     /// norms. Allocates only when the number of nonzeros grows.
     pub(crate) fn load_matrix(&mut self, linear: Option<&LinearConstraints>) {
+        let generation = linear.map(LinearConstraints::matrix_generation);
+        if generation.is_some() && generation == self.loaded_generation {
+            return;
+        }
+        self.loaded_generation = generation;
         self.row_starts.clear();
         self.row_columns.clear();
         self.row_values.clear();
@@ -634,6 +644,31 @@ mod tests {
         qp.solve(QpHessian::Factored(&h), &[-2.0, 4.0]).unwrap();
         assert_close(qp.solution(), &[1.0, -1.0], 1e-14);
         assert_eq!(qp.iterations(), 0);
+    }
+
+    /// A projection after the constraint matrix changed uses the new matrix (the loaded one is
+    /// kept only while its generation is unchanged).
+    #[test]
+    fn a_changed_matrix_is_loaded_again() {
+        // µ₀ + µ₁ ≤ 1, then 2µ₀ + µ₁ ≤ 1: the projection of (1, 1).
+        let row = |a: f64| {
+            let a = DenseMatrix::from_rows(&[&[a, 1.0]], 2).unwrap();
+            LinearConstraints::new(a, vec![0.0], vec![-INF], vec![1.0]).unwrap()
+        };
+        let mut set = Constraints::unconstrained(2).with_linear(row(1.0)).unwrap();
+        let mut qp = DualActiveSetQp::new();
+        qp.resize(2, 1);
+        let mut mu = [1.0, 1.0];
+        qp.load_matrix(set.linear());
+        qp.project(&set, &mut mu).unwrap();
+        assert_close(&mu, &[0.5, 0.5], 1e-12);
+        let changed = DenseMatrix::from_rows(&[&[2.0, 1.0]], 2).unwrap();
+        set.linear_mut().unwrap().set_matrix(&changed).unwrap();
+        let mut mu = [1.0, 1.0];
+        qp.load_matrix(set.linear());
+        qp.project(&set, &mut mu).unwrap();
+        // The closest point of 2µ₀ + µ₁ = 1 to (1, 1): (1, 1) − (2/5)(2, 1).
+        assert_close(&mu, &[0.2, 0.6], 1e-12);
     }
 
     /// The example of R's quadprog: min −(0,5,0)ᵀx + ½xᵀx s.t. Aᵀx ≥ b with
