@@ -816,12 +816,15 @@ impl StageStructure for PpfcProblem {
                     .zip(k.chunks_exact(NONLINEAR_ROWS))
                     .enumerate()
                 {
-                    let gk = column_dot(ga, kb);
+                    // K = ∂r/∂q̇ has one nonzero row, the tangential velocity's (the last:
+                    // geometric_stage zeroes the others), so GᵀK and KᵀK take one product.
+                    let last = NONLINEAR_ROWS - 1;
+                    let gk = ga[last] * kb[last];
                     q[(n + b) * nx + a] = gk;
                     q[a * nx + n + b] = gk;
                     if b <= a {
                         // GᵀG and KᵀK are symmetric: their entries (a, b) and (b, a) are equal.
-                        let (gg, kk) = (column_dot(ga, gb), column_dot(ka, kb));
+                        let (gg, kk) = (column_dot(ga, gb), ka[last] * kb[last]);
                         q[b * nx + a] = gg;
                         q[a * nx + b] = gg;
                         q[(n + b) * nx + n + a] = kk;
