@@ -23,32 +23,27 @@ impl SparseColumns {
     /// Rebuilds the pattern of the column-major `rows × cols` matrix `values` (allocates only
     /// when the number of nonzeros grows).
     pub(crate) fn load_columns(&mut self, values: &[f64], rows: usize, cols: usize) {
-        self.entries.clear();
-        self.starts.clear();
-        self.cols = cols;
-        for col in 0..cols {
-            self.starts.push(self.entries.len());
-            for (row, &value) in values[col * rows..(col + 1) * rows].iter().enumerate() {
-                if value != 0.0 {
-                    self.entries.push(Entry { row, value });
-                }
-            }
-        }
-        self.starts.push(self.entries.len());
+        self.load(cols, rows, |col, row| values[col * rows + row]);
     }
 
     /// Rebuilds the pattern of the transpose of the column-major `rows × cols` matrix `values`
     /// (its rows become the columns here; allocates only when the number of nonzeros grows).
     pub(crate) fn load_rows(&mut self, values: &[f64], rows: usize, cols: usize) {
+        self.load(rows, cols, |row, col| values[col * rows + row]);
+    }
+
+    /// Rebuilds the pattern of the `length × cols` matrix whose entry (row, col) is
+    /// `value(col, row)`.
+    fn load(&mut self, cols: usize, length: usize, value: impl Fn(usize, usize) -> f64) {
         self.entries.clear();
         self.starts.clear();
-        self.cols = rows;
-        for row in 0..rows {
+        self.cols = cols;
+        for col in 0..cols {
             self.starts.push(self.entries.len());
-            for col in 0..cols {
-                let value = values[col * rows + row];
+            for row in 0..length {
+                let value = value(col, row);
                 if value != 0.0 {
-                    self.entries.push(Entry { row: col, value });
+                    self.entries.push(Entry { row, value });
                 }
             }
         }

@@ -38,16 +38,9 @@ impl ViolationCache {
     }
 
     /// The largest violation of `set` at `point`: the recorded one when `point` is the
-    /// recorded point bit for bit, else evaluated.
+    /// recorded point, else evaluated.
     pub(crate) fn at(&self, set: &Constraints, point: &[f64]) -> f64 {
-        let recorded = !self.violation.is_nan()
-            && self.point.len() == point.len()
-            && self
-                .point
-                .iter()
-                .zip(point)
-                .all(|(a, b)| a.to_bits() == b.to_bits());
-        if recorded {
+        if !self.violation.is_nan() && self.point == point {
             self.violation
         } else {
             set.max_violation(point)

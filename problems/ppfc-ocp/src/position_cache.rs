@@ -55,17 +55,9 @@ impl PositionCache {
         self.generation = generation;
     }
 
-    /// The positions at `mu` for problem `generation`, when they are the stored ones (µ bit for
-    /// bit).
+    /// The positions at `mu` for problem `generation`, when they are the stored ones.
     pub(crate) fn positions(&self, generation: u64, mu: &[f64]) -> Option<&[Vector3<f64>]> {
-        let stored = self.generation != 0
-            && self.generation == generation
-            && self.mu.len() == mu.len()
-            && self
-                .mu
-                .iter()
-                .zip(mu)
-                .all(|(a, b)| a.to_bits() == b.to_bits());
+        let stored = self.generation != 0 && self.generation == generation && self.mu == mu;
         stored.then_some(&self.positions[..])
     }
 }
