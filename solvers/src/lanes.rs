@@ -9,7 +9,7 @@
 pub(crate) const LANES: usize = 4;
 
 /// Chunks a kernel keeps in registers at once.
-const BLOCK: usize = 8;
+pub(crate) const BLOCK: usize = 8;
 
 /// `n` rounded up to a multiple of [`LANES`]: the stride of a padded column of `n` entries.
 pub(crate) fn padded(n: usize) -> usize {
@@ -156,33 +156,6 @@ pub(crate) fn eliminate_column<const FUSED: bool, W: Width>(
     }
 }
 
-/// `out = Σ_i a_i x_i` over the first `width.len()` entries, for the weighted columns `(a_i,
-/// x_i)`, chunk by chunk in registers (each chunk of `out` is stored once).
-#[inline(always)]
-pub(crate) fn combine_columns<'a, const FUSED: bool, W: Width>(
-    width: W,
-    terms: impl Iterator<Item = (f64, &'a [f64])> + Clone,
-    out: &mut [f64],
-) {
-    let chunks = width.chunks();
-    for first in (0..chunks).step_by(BLOCK) {
-        let count = BLOCK.min(chunks - first);
-        let mut sums = [[0.0; LANES]; BLOCK];
-        for (a, x) in terms.clone() {
-            let entries = &x[first * LANES..(first + count) * LANES];
-            for (sum, x) in sums.iter_mut().zip(entries.chunks_exact(LANES)) {
-                chunk_axpy::<FUSED>(a, x, sum);
-            }
-        }
-        for (sum, chunk) in sums
-            .iter()
-            .zip(out[first * LANES..(first + count) * LANES].chunks_exact_mut(LANES))
-        {
-            chunk.copy_from_slice(sum);
-        }
-    }
-}
-
 /// `xᵀy` over the first `width.len()` entries, summed in [`LANES`] partial sums.
 #[inline(always)]
 pub(crate) fn dot<const FUSED: bool, W: Width>(width: W, x: &[f64], y: &[f64]) -> f64 {
@@ -209,13 +182,9 @@ pub(crate) fn dot<const FUSED: bool, W: Width>(width: W, x: &[f64], y: &[f64]) -
 fn chunk_or_zero(values: &[f64], start: usize) -> [f64; LANES] {
     match values.get(start..start + LANES) {
         Some(chunk) => chunk.try_into().expect("a chunk of LANES entries"),
-        None => {
-            let mut chunk = [0.0; LANES];
-            for (c, v) in chunk.iter_mut().zip(values.get(start..).unwrap_or(&[])) {
-                *c = *v;
-            }
-            chunk
-        }
+        // Entry by entry (a copy of the partial slice would be a call to `memcpy` whose
+        // byte-wise stores stall the vector load of the chunk that follows).
+        None => std::array::from_fn(|c| values.get(start + c).copied().unwrap_or(0.0)),
     }
 }
 

@@ -4,8 +4,8 @@
 use mpc_core::{CoreError, DenseMatrix, StageLayout, StageModel};
 
 use crate::lanes::{
-    add_outer_column, chunk_axpy, dot, eliminate_column, padded, transpose_square, with_width,
-    Dynamic, Width, LANES,
+    add_outer_column, chunk_axpy, dot, eliminate_column, mul_add, padded, transpose_square,
+    with_width, Dynamic, Width, LANES,
 };
 use crate::sparse_columns::SparseColumns;
 
@@ -101,7 +101,8 @@ pub struct Riccati {
     /// S_kᵀ of the stage being factored (nu columns of nx entries) and one row of its L_k.
     cross_transposed: Vec<f64>,
     row_weights: Vec<f64>,
-    /// Cholesky factor L_k of H_uu per stage (nu × nu, lower triangle, column-major).
+    /// Cholesky factor L_k of H_uu per stage (nu × nu, lower triangle, column-major), its
+    /// diagonal stored as the reciprocals 1 / (L_k)_jj.
     factors: Vec<f64>,
     /// z_k = L_k⁻¹ (g_k + Bᵀp_{k+1}) per stage (nu each).
     reduced_gradient: Vec<f64>,
@@ -321,7 +322,7 @@ impl Riccati {
                     done,
                     &self.row_weights[..j],
                     &self.cross_transposed[j * nx..(j + 1) * nx],
-                    1.0 / factor[j * nu + j],
+                    factor[j * nu + j],
                     &mut rest[..stride],
                 );
             }
@@ -400,7 +401,7 @@ impl Riccati {
                 *z += g;
             }
             let factor = &self.factors[k * nu * nu..(k + 1) * nu * nu];
-            forward_substitute(factor, nu, z);
+            forward_substitute::<FUSED>(factor, nu, z);
             let reduced = &self.reduced[k * stride * nu..(k + 1) * stride * nu];
             for (t, chunk) in self.state_costate[..stride]
                 .chunks_exact_mut(LANES)
@@ -432,7 +433,7 @@ impl Riccati {
             {
                 *u = -(z + dot::<FUSED, W>(width, column, &self.state));
             }
-            backward_substitute(&self.factors[k * nu * nu..(k + 1) * nu * nu], nu, input);
+            backward_substitute::<FUSED>(&self.factors[k * nu * nu..(k + 1) * nu * nu], nu, input);
             for (t, chunk) in self.next_state[..stride]
                 .chunks_exact_mut(LANES)
                 .enumerate()
@@ -452,8 +453,9 @@ impl Riccati {
 }
 
 /// In-place Cholesky `M = LLᵀ` of a column-major `n × n` matrix (lower triangle used and
-/// overwritten). Returns `false` when `M` is not numerically positive definite: some pivot is
-/// below `min_pivot` (or not finite).
+/// overwritten by `L`, its diagonal by the reciprocals `1 / L_jj`, so that the substitutions
+/// multiply instead of divide). Returns `false` when `M` is not numerically positive definite:
+/// some pivot is below `min_pivot` (or not finite).
 #[inline(always)]
 fn cholesky_in_place(m: &mut [f64], n: usize, min_pivot: f64) -> bool {
     for j in 0..n {
@@ -464,40 +466,42 @@ fn cholesky_in_place(m: &mut [f64], n: usize, min_pivot: f64) -> bool {
         if !(diagonal > 0.0 && diagonal >= min_pivot && diagonal.is_finite()) {
             return false;
         }
-        let root = diagonal.sqrt();
-        m[j * n + j] = root;
+        let inverse_root = 1.0 / diagonal.sqrt();
+        m[j * n + j] = inverse_root;
         for i in j + 1..n {
             let mut value = m[j * n + i];
             for k in 0..j {
                 value -= m[k * n + i] * m[k * n + j];
             }
-            m[j * n + i] = value / root;
+            m[j * n + i] = value * inverse_root;
         }
     }
     true
 }
 
-/// Solves `L x = v` in place with the factor of [`cholesky_in_place`].
+/// Solves `L x = v` in place with the factor of [`cholesky_in_place`], column by column (the
+/// updates of the entries below the pivot are independent of each other).
 #[inline(always)]
-fn forward_substitute(l: &[f64], n: usize, v: &mut [f64]) {
-    for i in 0..n {
-        let mut value = v[i];
-        for k in 0..i {
-            value -= l[k * n + i] * v[k];
+fn forward_substitute<const FUSED: bool>(l: &[f64], n: usize, v: &mut [f64]) {
+    for (k, column) in l.chunks_exact(n).enumerate() {
+        let x = v[k] * column[k];
+        v[k] = x;
+        for (value, entry) in v[k + 1..n].iter_mut().zip(&column[k + 1..]) {
+            *value = mul_add::<FUSED>(-entry, x, *value);
         }
-        v[i] = value / l[i * n + i];
     }
 }
 
-/// Solves `Lᵀ x = v` in place with the factor of [`cholesky_in_place`].
+/// Solves `Lᵀ x = v` in place with the factor of [`cholesky_in_place`], from the last entry up
+/// (row `i` of `L` updates the entries above it independently of each other).
 #[inline(always)]
-fn backward_substitute(l: &[f64], n: usize, v: &mut [f64]) {
+fn backward_substitute<const FUSED: bool>(l: &[f64], n: usize, v: &mut [f64]) {
     for i in (0..n).rev() {
-        let mut value = v[i];
-        for k in i + 1..n {
-            value -= l[i * n + k] * v[k];
+        let x = v[i] * l[i * n + i];
+        v[i] = x;
+        for (k, value) in v[..i].iter_mut().enumerate() {
+            *value = mul_add::<FUSED>(-l[k * n + i], x, *value);
         }
-        v[i] = value / l[i * n + i];
     }
 }
 

@@ -1,7 +1,7 @@
 //! A small sparse matrix stored as its nonzeros in column order (the `A` and `B` of a stage
 //! model), with the products the Riccati recursion takes with dense padded columns.
 
-use crate::lanes::{combine_columns, mul_add, Width, LANES};
+use crate::lanes::{chunk_axpy, mul_add, Width, BLOCK, LANES};
 
 /// One nonzero: its row and its value (its column is given by where it lies).
 #[derive(Debug, Clone, Copy)]
@@ -80,13 +80,7 @@ impl SparseColumns {
     ) {
         let stride = width.len();
         for (column, range) in out.chunks_exact_mut(stride).zip(self.starts.windows(2)) {
-            combine_columns::<FUSED, W>(
-                width,
-                self.entries[range[0]..range[1]]
-                    .iter()
-                    .map(|e| (e.value, &m[e.row * stride..(e.row + 1) * stride])),
-                column,
-            );
+            combine_columns::<FUSED, W>(width, m, &self.entries[range[0]..range[1]], column);
         }
     }
 
@@ -98,6 +92,38 @@ impl SparseColumns {
             *o = self.entries[range[0]..range[1]]
                 .iter()
                 .fold(0.0, |sum, e| mul_add::<FUSED>(e.value, v[e.row], sum));
+        }
+    }
+}
+
+/// `out = Σ_e e.value · m_{e.row}` over the first `width.len()` entries, for the columns
+/// `m_i` of `m` (column-major, stride `width.len()`), chunk by chunk in registers (each chunk of
+/// `out` is stored once).
+#[inline(always)]
+fn combine_columns<const FUSED: bool, W: Width>(
+    width: W,
+    m: &[f64],
+    terms: &[Entry],
+    out: &mut [f64],
+) {
+    let (stride, chunks) = (width.len(), width.chunks());
+    for first in (0..chunks).step_by(BLOCK) {
+        let count = BLOCK.min(chunks - first);
+        let mut sums = [[0.0; LANES]; BLOCK];
+        for term in terms {
+            let start = term.row * stride + first * LANES;
+            for (sum, x) in sums
+                .iter_mut()
+                .zip(m[start..start + count * LANES].chunks_exact(LANES))
+            {
+                chunk_axpy::<FUSED>(term.value, x, sum);
+            }
+        }
+        for (sum, chunk) in sums
+            .iter()
+            .zip(out[first * LANES..(first + count) * LANES].chunks_exact_mut(LANES))
+        {
+            chunk.copy_from_slice(sum);
         }
     }
 }
