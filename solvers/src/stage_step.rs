@@ -4,7 +4,7 @@
 use mpc_core::{Constraints, Problem, StageModel};
 
 use crate::riccati::Riccati;
-use crate::vectors::norm_inf;
+use crate::vectors::{diagonal_norm_inf, norm_inf};
 use crate::violation_cache::ViolationCache;
 use crate::CurvatureSettings;
 
@@ -130,10 +130,9 @@ impl StageStep {
         let mut scale = 0.0_f64;
         for k in 0..=layout.stages {
             let q = model.state_hessian(k);
-            scale = (0..nx).fold(scale, |m, i| m.max(q[i * nx + i].abs()));
+            scale = scale.max(diagonal_norm_inf(q, nx));
             if k < layout.stages {
-                let r = model.input_hessian(k);
-                scale = (0..nu).fold(scale, |m, i| m.max(r[i * nu + i].abs()));
+                scale = scale.max(diagonal_norm_inf(model.input_hessian(k), nu));
             }
         }
         settings.semidefinite_shift * crate::curvature_model::relative_scale(scale)
