@@ -208,7 +208,9 @@ impl Riccati {
     /// Factors `H + δI` for the model and the dynamics `a` (nx × nx), `b` (nx × nu) — or the
     /// model's own `A_k`, `B_k` when it has them (`a` and `b` are then not read). Returns
     /// `false` when some `H_uu` is not finite or not numerically positive definite (a pivot below
-    /// the pivot tolerance times its scale): `H + δI` is then not (safely) positive definite.
+    /// the pivot tolerance times its scale): `H + δI` is then not (safely) positive definite. Also
+    /// `false`, with nothing factored, for a layout without states or without inputs (there is no
+    /// recursion to run: a dense factorisation of `H` serves).
     pub fn factor(
         &mut self,
         a: &DenseMatrix,
@@ -216,7 +218,11 @@ impl Riccati {
         model: &StageModel,
         shift: f64,
     ) -> bool {
-        self.resize(model.layout());
+        let layout = model.layout();
+        if layout.state_dimension == 0 || layout.input_dimension == 0 {
+            return false;
+        }
+        self.resize(layout);
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
         {
@@ -660,6 +666,42 @@ mod tests {
                 assert!(residual.abs() < 1e-10, "{layout:?} row {i}: {residual}");
             }
         }
+    }
+
+    #[test]
+    fn a_layout_without_states_or_inputs_is_not_factored() {
+        let one = DenseMatrix::from_rows(&[&[1.0]], 1).unwrap();
+        let mut riccati = Riccati::new();
+        let no_inputs = StageLayout {
+            stages: 2,
+            state_dimension: 1,
+            input_dimension: 0,
+        };
+        let no_input_matrix = DenseMatrix::zeros(1, 0);
+        let model = StageModel::new(no_inputs);
+        assert!(!riccati.factor(&one, &no_input_matrix, &model, 0.0));
+        let no_states = StageLayout {
+            stages: 2,
+            state_dimension: 0,
+            input_dimension: 1,
+        };
+        let mut model = StageModel::new(no_states);
+        for k in 0..2 {
+            model.input_hessian_mut(k)[0] = 2.0;
+        }
+        let (none, no_rows) = (DenseMatrix::zeros(0, 0), DenseMatrix::zeros(0, 1));
+        assert!(!riccati.factor(&none, &no_rows, &model, 0.0));
+        // The factorisation of a proper layout afterwards is unaffected.
+        let mut model = StageModel::new(StageLayout {
+            stages: 1,
+            state_dimension: 1,
+            input_dimension: 1,
+        });
+        model.input_hessian_mut(0)[0] = 2.0;
+        assert!(riccati.factor(&one, &one, &model, 0.0));
+        let mut step = [0.0];
+        riccati.solve(&[4.0], &mut step);
+        assert!((step[0] + 2.0).abs() < 1e-15, "{step:?}");
     }
 
     #[test]

@@ -52,7 +52,7 @@ impl StageStep {
     }
 
     /// Activates the step for `problem` when `enabled` and the problem offers a stage structure
-    /// whose layout matches its dimension and whose `A` (nx × nx) and `B` (nx × nu) have the
+    /// whose layout has states and inputs and matches its dimension and whose `A` (nx × nx) and `B` (nx × nu) have the
     /// layout's sizes (or which is time-varying: its model then carries `A_k`, `B_k`), and sizes
     /// the model.
     pub(crate) fn prepare<P: Problem>(&mut self, problem: &P, enabled: bool) {
@@ -69,7 +69,11 @@ impl StageStep {
             let (a, b) = (stages.state_transition(), stages.input_matrix());
             (a.rows(), a.cols(), b.rows(), b.cols()) == (nx, nx, nx, nu)
         };
-        if layout.stages * nu != problem.dimension() || !(time_varying || constant_sizes_fit()) {
+        if nx == 0
+            || nu == 0
+            || layout.stages * nu != problem.dimension()
+            || !(time_varying || constant_sizes_fit())
+        {
             return;
         }
         let fits = self
