@@ -8,6 +8,7 @@ use crate::lanes::{
     with_width, Dynamic, Width, LANES,
 };
 use crate::sparse_columns::SparseColumns;
+use crate::vectors::diagonal_norm_inf;
 
 /// `A` and `B` of a stage as their nonzeros by column and by row (the rows give `A x + B u`
 /// chunk by chunk).
@@ -303,9 +304,7 @@ impl Riccati {
                 }
                 column[j] += shift;
             }
-            let block_scale = crate::curvature_model::relative_scale(
-                (0..nu).fold(0.0_f64, |m, i| m.max(factor[i * nu + i].abs())),
-            );
+            let block_scale = crate::curvature_model::relative_scale(diagonal_norm_inf(factor, nu));
             if !cholesky_in_place(factor, nu, self.pivot_tolerance * block_scale) {
                 return false;
             }

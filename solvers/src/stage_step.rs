@@ -52,9 +52,9 @@ impl StageStep {
     }
 
     /// Activates the step for `problem` when `enabled` and the problem offers a stage structure
-    /// whose layout has states and inputs and matches its dimension and whose `A` (nx × nx) and `B` (nx × nu) have the
-    /// layout's sizes (or which is time-varying: its model then carries `A_k`, `B_k`), and sizes
-    /// the model.
+    /// whose layout has states and inputs and matches its dimension and whose `A` (nx × nx) and
+    /// `B` (nx × nu) have the layout's sizes (or which is time-varying: its model then carries
+    /// `A_k`, `B_k`), and sizes the model.
     pub(crate) fn prepare<P: Problem>(&mut self, problem: &P, enabled: bool) {
         self.active = false;
         self.suspended = false;

@@ -361,3 +361,139 @@ fn an_accepted_full_riccati_step_is_evaluated_once() {
         assert!((s - d).abs() <= 1e-5, "{mu:?} vs {dense:?}");
     }
 }
+
+/// Stages without states: µ = [u_0 … u_{N−1}], cost Σ_k ½ w_k (u_k − t_k)² with its exact
+/// curvature, no dynamics to recurse over (nx = 0).
+struct Stateless {
+    constraints: Constraints,
+    weights: Vec<f64>,
+    targets: Vec<f64>,
+    a: DenseMatrix,
+    b: DenseMatrix,
+}
+
+impl Stateless {
+    fn new() -> Self {
+        let n = 3;
+        Self {
+            constraints: Constraints::with_bounds(vec![-5.0; n], vec![5.0; n]).unwrap(),
+            weights: vec![1.0, 2.0, 4.0],
+            targets: vec![0.5, -1.5, 2.0],
+            a: DenseMatrix::zeros(0, 0),
+            b: DenseMatrix::zeros(0, 1),
+        }
+    }
+}
+
+impl Problem for Stateless {
+    type Workspace = ();
+
+    fn dimension(&self) -> usize {
+        self.weights.len()
+    }
+
+    fn workspace(&self) {}
+
+    fn constraints(&self) -> &Constraints {
+        &self.constraints
+    }
+
+    fn cost(&self, _: &mut (), mu: &[f64]) -> f64 {
+        (0..mu.len())
+            .map(|k| 0.5 * self.weights[k] * (mu[k] - self.targets[k]).powi(2))
+            .sum()
+    }
+
+    fn cost_gradient(&self, ws: &mut (), mu: &[f64], gradient: &mut [f64]) -> f64 {
+        for (k, g) in gradient.iter_mut().enumerate() {
+            *g = self.weights[k] * (mu[k] - self.targets[k]);
+        }
+        self.cost(ws, mu)
+    }
+
+    fn curvature(&self) -> Option<&dyn Curvature<Workspace = ()>> {
+        Some(self)
+    }
+
+    fn stage_structure(&self) -> Option<&dyn StageStructure<Workspace = ()>> {
+        Some(self)
+    }
+}
+
+impl Curvature for Stateless {
+    type Workspace = ();
+
+    fn curvature_kind(&self) -> CurvatureKind {
+        CurvatureKind::Exact
+    }
+
+    fn cost_gradient_curvature(
+        &self,
+        ws: &mut (),
+        mu: &[f64],
+        gradient: &mut [f64],
+        hessian: &mut DenseMatrix,
+    ) -> f64 {
+        hessian.as_mut_slice().fill(0.0);
+        for (k, w) in self.weights.iter().enumerate() {
+            hessian.set(k, k, *w);
+        }
+        self.cost_gradient(ws, mu, gradient)
+    }
+}
+
+impl StageStructure for Stateless {
+    type Workspace = ();
+
+    fn stage_layout(&self) -> StageLayout {
+        StageLayout {
+            stages: self.weights.len(),
+            state_dimension: 0,
+            input_dimension: 1,
+        }
+    }
+
+    fn state_transition(&self) -> &DenseMatrix {
+        &self.a
+    }
+
+    fn input_matrix(&self) -> &DenseMatrix {
+        &self.b
+    }
+
+    fn cost_gradient_stage_model(
+        &self,
+        ws: &mut (),
+        mu: &[f64],
+        gradient: &mut [f64],
+        model: &mut StageModel,
+    ) -> f64 {
+        model.clear();
+        for (k, w) in self.weights.iter().enumerate() {
+            model.input_hessian_mut(k)[0] = *w;
+        }
+        self.cost_gradient(ws, mu, gradient)
+    }
+}
+
+/// A stage structure without states has no Riccati recursion to run: the solvers take their
+/// dense path instead (they used to panic on a zero chunk size) and reach the optimum.
+#[test]
+fn a_stage_structure_without_states_is_solved_by_the_dense_path() {
+    let problem = Stateless::new();
+    let mut solver = PgSqp::new();
+    let mut mu = vec![0.0; problem.dimension()];
+    let report = solver
+        .solve(
+            &problem,
+            &mut (),
+            &mut mu,
+            &SolverSettings::default().with_tolerance(1e-10),
+        )
+        .unwrap();
+    assert!(report.status.is_converged(), "{report:?}");
+    assert!(!solver.used_stage_structure());
+    for (m, t) in mu.iter().zip(&problem.targets) {
+        assert!((m - t).abs() <= 1e-8, "{mu:?}");
+    }
+}
