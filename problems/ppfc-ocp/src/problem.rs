@@ -680,11 +680,6 @@ fn constant_curvature(parameters: &PpfcParameters, n: usize) -> DenseMatrix {
     h
 }
 
-/// `xᵀy` of two residual-Jacobian columns (stage blocks of G or K), summed in row order.
-fn column_dot(x: &[f64], y: &[f64]) -> f64 {
-    x.iter().zip(y).fold(0.0, |sum, (x, y)| sum + x * y)
-}
-
 /// `A` of x_{k+1} = A x_k + B u_k with x = [q; q̇; u_prev] (3n): q ← q + ∆t q̇, q̇ ← q̇, the
 /// stored input is replaced.
 fn state_transition(dt: f64, n: usize) -> DenseMatrix {
@@ -803,28 +798,14 @@ impl StageStructure for PpfcProblem {
         for s in 0..hp {
             let q = model.state_hessian_mut(s + 1);
             q.fill(0.0);
-            let rows = s * n * NONLINEAR_ROWS..(s + 1) * n * NONLINEAR_ROWS;
-            let g = &ws.residual_jacobian_q[rows.clone()];
-            let k = &ws.residual_jacobian_qdot[rows];
-            for (a, (ga, ka)) in g
-                .chunks_exact(NONLINEAR_ROWS)
-                .zip(k.chunks_exact(NONLINEAR_ROWS))
-                .enumerate()
-            {
-                for (b, (gb, kb)) in g
-                    .chunks_exact(NONLINEAR_ROWS)
-                    .zip(k.chunks_exact(NONLINEAR_ROWS))
-                    .enumerate()
-                {
-                    // K = ∂r/∂q̇ has one nonzero row, the tangential velocity's (the last:
-                    // geometric_stage zeroes the others), so GᵀK and KᵀK take one product.
-                    let last = NONLINEAR_ROWS - 1;
-                    let gk = ga[last] * kb[last];
+            for a in 0..n {
+                for b in 0..n {
+                    let (gk, kk) = ws.velocity_products(n, s, a, b);
                     q[(n + b) * nx + a] = gk;
                     q[a * nx + n + b] = gk;
                     if b <= a {
                         // GᵀG and KᵀK are symmetric: their entries (a, b) and (b, a) are equal.
-                        let (gg, kk) = (column_dot(ga, gb), ka[last] * kb[last]);
+                        let gg = ws.position_product(n, s, a, b);
                         q[b * nx + a] = gg;
                         q[a * nx + b] = gg;
                         q[(n + b) * nx + n + a] = kk;

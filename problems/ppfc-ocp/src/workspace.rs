@@ -71,25 +71,38 @@ impl PpfcWorkspace {
         a: usize,
         b: usize,
     ) -> (f64, f64, f64) {
-        fn block(jacobian: &[f64], start: usize) -> &[f64] {
-            &jacobian[start * NONLINEAR_ROWS..(start + 1) * NONLINEAR_ROWS]
-        }
+        let (gk, kk) = self.velocity_products(dof, stage, a, b);
+        (self.position_product(dof, stage, a, b), gk, kk)
+    }
+
+    /// Entry (a, b) of GᵀG of [`PpfcWorkspace::residual_products`], summed in row order.
+    #[inline]
+    pub(crate) fn position_product(&self, dof: usize, stage: usize, a: usize, b: usize) -> f64 {
+        let (ga, gb) = (
+            residual_block(&self.residual_jacobian_q, stage * dof + a),
+            residual_block(&self.residual_jacobian_q, stage * dof + b),
+        );
+        ga.iter().zip(gb).fold(0.0, |sum, (x, y)| sum + x * y)
+    }
+
+    /// Entries (a, b) of GᵀK and KᵀK of [`PpfcWorkspace::residual_products`]. K = ∂r/∂q̇ has one
+    /// nonzero row, the tangential velocity's (the last: the stage evaluation zeroes the others),
+    /// so each entry is one product.
+    #[inline]
+    pub(crate) fn velocity_products(
+        &self,
+        dof: usize,
+        stage: usize,
+        a: usize,
+        b: usize,
+    ) -> (f64, f64) {
+        let last = NONLINEAR_ROWS - 1;
         let (a, b) = (stage * dof + a, stage * dof + b);
-        let (ga, ka) = (
-            block(&self.residual_jacobian_q, a),
-            block(&self.residual_jacobian_qdot, a),
-        );
-        let (gb, kb) = (
-            block(&self.residual_jacobian_q, b),
-            block(&self.residual_jacobian_qdot, b),
-        );
-        let (mut gg, mut gk, mut kk) = (0.0, 0.0, 0.0);
-        for r in 0..NONLINEAR_ROWS {
-            gg += ga[r] * gb[r];
-            gk += ga[r] * kb[r];
-            kk += ka[r] * kb[r];
-        }
-        (gg, gk, kk)
+        let kb = residual_block(&self.residual_jacobian_qdot, b)[last];
+        (
+            residual_block(&self.residual_jacobian_q, a)[last] * kb,
+            residual_block(&self.residual_jacobian_qdot, a)[last] * kb,
+        )
     }
 
     /// Predicted joint positions of the last evaluation, stage-major (h_p · n, rad).
@@ -101,4 +114,9 @@ impl PpfcWorkspace {
     pub fn predicted_velocities(&self) -> &[f64] {
         &self.qdot
     }
+}
+
+/// The `NONLINEAR_ROWS` entries of residual-Jacobian column `column` (a stage's joint).
+fn residual_block(jacobian: &[f64], column: usize) -> &[f64] {
+    &jacobian[column * NONLINEAR_ROWS..(column + 1) * NONLINEAR_ROWS]
 }
