@@ -226,7 +226,7 @@ impl ModeLoop {
             totals.0 += last.iterations;
             totals.1 += last.cost_evaluations;
             totals.2 += last.gradient_evaluations;
-            if !last.status.is_usable() {
+            if !last.status.is_regular_stop() {
                 break ModeLoopStop::SolverFailed;
             }
             if best.is_none_or(|b| last.cost <= b.cost) {
@@ -402,7 +402,7 @@ mod tests {
             self.solves += 1;
             let mut g = [0.0];
             problem.cost_gradient(ws, mu, &mut g);
-            if self.status.is_usable() {
+            if self.status.is_regular_stop() {
                 mu[0] -= g[0] / 2.0;
             }
             let mut report = SolveReport::new(self.status);

@@ -114,10 +114,22 @@ impl<S: Solver> RecedingHorizon<S> {
     /// Sets the warm start of the next cycle (instead of the shifted solution; e.g. before the
     /// first cycle, whose default is zero projected onto the bounds). One of another length than
     /// the problem's dimension is replaced by that default at the next step.
-    pub fn set_warm_start(&mut self, mu: &[f64]) {
+    ///
+    /// # Errors
+    /// [`CoreError::NonFinite`] naming the first entry of `mu` that is NaN or infinite; the warm
+    /// start is then unchanged.
+    pub fn set_warm_start(&mut self, mu: &[f64]) -> Result<(), CoreError> {
+        if let Some((index, &value)) = mu.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(CoreError::NonFinite {
+                what: "warm start",
+                index,
+                value,
+            });
+        }
         self.solution.clear();
         self.solution.extend_from_slice(mu);
         self.started = false;
+        Ok(())
     }
 
     /// Restarts the warm start from zero (projected onto the bounds at the next step), e.g. after
@@ -253,6 +265,7 @@ impl<S: Solver> RecedingHorizon<S> {
         } else if self.started {
             problem.shift(&mut self.solution);
         }
+        zero_non_finite(&mut self.solution);
         problem
             .constraints()
             .project_onto_bounds(&mut self.solution);
@@ -271,6 +284,7 @@ impl<S: Solver> RecedingHorizon<S> {
         if self.started {
             problem.shift(&mut self.solution);
         }
+        zero_non_finite(&mut self.solution);
         problem
             .constraints()
             .project_onto_bounds(&mut self.solution);
@@ -294,7 +308,7 @@ impl<S: Solver> RecedingHorizon<S> {
         // The bounds are hard (the fallback always meets them); a row violation is accepted
         // when the fallback's is larger.
         let constraints = problem.constraints();
-        let usable = report.status.is_usable()
+        let usable = report.status.is_regular_stop()
             && self.solution.iter().all(|v| v.is_finite())
             && constraints.bound_violation(&self.solution) <= tolerance;
         let violation = report
@@ -335,6 +349,14 @@ impl<S: Solver> RecedingHorizon<S> {
         problem
             .constraints()
             .project_onto_bounds(&mut self.solution);
+    }
+}
+
+/// Replaces every entry that is not finite by 0 (a problem's `shift` may leave one): the warm
+/// start, and so the fallback and the input, stay finite.
+fn zero_non_finite(mu: &mut [f64]) {
+    for m in mu.iter_mut().filter(|m| !m.is_finite()) {
+        *m = 0.0;
     }
 }
 
@@ -435,6 +457,33 @@ mod tests {
     }
 
     #[test]
+    fn a_non_finite_warm_start_is_refused_and_the_input_stays_finite() {
+        // Issue #30 item 4: a NaN warm start made every later input NaN, for good.
+        let problem = track();
+        let solver = Scripted {
+            output: [f64::NAN, f64::NAN],
+            fail: true,
+        };
+        let mut runner = RecedingHorizon::new(solver, SolverSettings::default());
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let error = runner.set_warm_start(&[0.5, bad]).unwrap_err();
+            assert!(error.to_string().contains("warm start[1]"), "{error}");
+        }
+        for _ in 0..3 {
+            assert!(runner.step(&problem, &mut ()).is_err());
+            assert!(runner
+                .input()
+                .iter()
+                .all(|u| u.is_finite() && u.abs() <= 1.0));
+        }
+        // A solve that succeeds after the failures is applied.
+        let solver = runner.solver_mut();
+        (solver.output, solver.fail) = ([0.25, 0.5], false);
+        runner.step(&problem, &mut ()).unwrap();
+        assert_eq!(runner.input(), [0.25]);
+    }
+
+    #[test]
     fn a_violating_solve_is_applied_only_when_the_fallback_violates_more() {
         // Bounds [−1, 1] and the row µ₀ + µ₁ ≥ 3, which no point within the bounds meets.
         let row = crate::LinearConstraints::new(
@@ -456,7 +505,7 @@ mod tests {
             fail: false,
         };
         let mut runner = RecedingHorizon::new(solver, SolverSettings::default());
-        runner.set_warm_start(&[0.0, 0.0]);
+        runner.set_warm_start(&[0.0, 0.0]).unwrap();
         // The solve leaves the row short by 1, the zero fallback by 3: the solve is applied.
         let cycle = runner.step(&problem, &mut ()).unwrap();
         assert!(!cycle.fell_back, "{cycle:?}");

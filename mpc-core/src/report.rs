@@ -27,6 +27,9 @@ pub struct SolveReport {
     pub gradient_evaluations: usize,
     /// Wall time of the solve.
     pub elapsed: Duration,
+    /// The `constraint_tolerance` the solve ran with: [`SolveReport::is_usable`] asks
+    /// `max_violation` to be within it. 0 from [`SolveReport::new`], for a solver that sets none.
+    pub constraint_tolerance: f64,
 }
 
 impl SolveReport {
@@ -42,6 +45,18 @@ impl SolveReport {
             cost_evaluations: 0,
             gradient_evaluations: 0,
             elapsed: Duration::ZERO,
+            constraint_tolerance: 0.0,
         }
+    }
+
+    /// Whether a controller may apply the returned iterate: the solve stopped regularly
+    /// ([`SolveStatus::is_regular_stop`]: converged, stalled, or at its iteration or time
+    /// budget), its cost is finite, and its largest constraint violation (bounds, linear and
+    /// nonlinear rows) is within `constraint_tolerance`. An iterate cut short by a budget far from
+    /// feasibility is not usable, whatever its status.
+    pub fn is_usable(&self) -> bool {
+        self.status.is_regular_stop()
+            && self.cost.is_finite()
+            && self.max_violation <= self.constraint_tolerance
     }
 }

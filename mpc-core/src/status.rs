@@ -29,8 +29,11 @@ impl SolveStatus {
         self == SolveStatus::Converged
     }
 
-    /// Whether the returned iterate is feasible and finite, so a controller may apply it.
-    pub fn is_usable(self) -> bool {
+    /// Whether the solve stopped by its own test or a budget (converged, stalled, iteration or
+    /// time limit) rather than by a failure, so the iterate returned is the solver's best. It
+    /// says nothing about feasibility: a budget can cut a solve short far from the constraints.
+    /// Whether a controller may apply the iterate is [`crate::SolveReport::is_usable`].
+    pub fn is_regular_stop(self) -> bool {
         matches!(
             self,
             SolveStatus::Converged

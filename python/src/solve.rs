@@ -194,7 +194,7 @@ pub fn solve(
             )
         };
     let failure = workspace.state.failure.take();
-    let multipliers = if failure.is_none() && report.status.is_usable() {
+    let multipliers = if failure.is_none() && report.status.is_regular_stop() {
         multipliers_at(py, &instance, &mut workspace, &mu)?
     } else {
         None

@@ -230,6 +230,7 @@ impl<Q: SubproblemQp> MeritSqp<Q> {
         self.corrections = 0;
         self.source = None;
         let mut report = SolveReport::new(SolveStatus::Converged);
+        report.constraint_tolerance = settings.constraint_tolerance;
 
         // Bounds and linear rows hold at every iterate: the start is projected onto them.
         let deadline = match project_start(

@@ -191,6 +191,7 @@ impl<S: Solver> RealTimeIteration<S> {
                     SolveStatus::IterationLimit
                 };
                 let mut report = SolveReport::new(status);
+                report.constraint_tolerance = settings.constraint_tolerance;
                 report.cost = cost;
                 report.optimality = norm_inf(&self.gradient);
                 report.max_violation = self.violations.at(constraints, mu);

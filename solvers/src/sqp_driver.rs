@@ -202,6 +202,7 @@ pub(crate) fn project_start(
     trial.copy_from_slice(mu);
     if projection.project(set, trial).is_err() {
         let mut report = SolveReport::new(SolveStatus::InfeasibleStart);
+        report.constraint_tolerance = settings.constraint_tolerance;
         report.max_violation = set.max_violation(mu);
         report.worst_constraint = worst_row::<()>(set, None, mu, &[]);
         report.elapsed = start.elapsed();
@@ -421,7 +422,10 @@ impl<Q: SubproblemQp> SqpDriver<Q> {
             settings,
             start: Instant::now(),
             tolerance: settings.tolerance,
-            report: SolveReport::new(SolveStatus::Converged),
+            report: SolveReport {
+                constraint_tolerance: settings.constraint_tolerance,
+                ..SolveReport::new(SolveStatus::Converged)
+            },
         };
         if !step.begin(iterate, &mut run) {
             return Ok(run.report);

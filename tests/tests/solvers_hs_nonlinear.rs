@@ -275,7 +275,7 @@ fn a_jacobian_that_vanishes_at_the_solution_ends_without_looping() {
         assert!(report.iterations <= 200, "{kind}: {report:?}");
         assert!(mu[0].abs() <= 1e-3, "{kind}: {mu:?} {report:?}");
         if !report.status.is_converged() {
-            assert!(report.status.is_usable() || report.worst_constraint.is_some());
+            assert!(report.status.is_regular_stop() || report.worst_constraint.is_some());
         }
     });
 }
@@ -441,4 +441,57 @@ fn a_wrong_constraint_jacobian_entry_is_named_by_the_checker() {
     assert!(!report.passed);
     let worst = report.worst.expect("an entry fails");
     assert_eq!((worst.row, worst.column, report.failures), (1, 1, 1));
+}
+
+#[test]
+fn an_iterate_cut_short_far_from_feasibility_is_not_usable() {
+    // Issue #30 item 5: HS71 stopped by 1–3 iterations or a 1 ns budget reported an iteration or
+    // time limit, which counted as usable, with row violations of 0.06 to 12.
+    let case = hock_schittkowski::by_name("HS71").unwrap();
+    let problem = case.offering(Offer::ExactHessian).unwrap();
+    for kind in [SolverKind::PgSqp, SolverKind::ClarabelSqp] {
+        let budgets = [
+            settings().with_max_iterations(1),
+            settings().with_max_iterations(2),
+            settings().with_max_iterations(3),
+            settings().with_time_limit(Some(std::time::Duration::from_nanos(1))),
+        ];
+        for budget in budgets {
+            let mut mu = problem.start().to_vec();
+            let report = AnySolver::new(kind)
+                .solve(&problem, &mut (), &mut mu, &budget)
+                .unwrap();
+            let feasible = report.max_violation <= budget.constraint_tolerance;
+            assert_eq!(report.is_usable(), feasible, "{kind}: {report:?}");
+            assert_eq!(report.constraint_tolerance, budget.constraint_tolerance);
+        }
+        // Converged: usable.
+        let (_, report) = solve(kind, &problem, problem.start());
+        assert!(report.is_usable(), "{kind}: {report:?}");
+    }
+}
+
+#[test]
+fn a_stall_at_a_huge_violation_is_not_usable() {
+    // `1e200·(x0 + x1) = 1e200` stalled with a violation of 9e200, reported as usable.
+    let row = mpc_core::LinearConstraints::new(
+        DenseMatrix::from_rows(&[&[1e200, 1e200]], 2).unwrap(),
+        vec![0.0],
+        vec![1e200],
+        vec![1e200],
+    )
+    .unwrap();
+    let set = Constraints::with_bounds(vec![-10.0; 2], vec![10.0; 2])
+        .unwrap()
+        .with_linear(row)
+        .unwrap();
+    let problem = mpc_test_problems::Quadratic::new(set, &[3.0, 4.0]);
+    for kind in [SolverKind::PgSqp, SolverKind::ClarabelSqp] {
+        let mut mu = [0.0, 0.0];
+        let report = AnySolver::new(kind)
+            .solve(&problem, &mut (), &mut mu, &settings())
+            .unwrap();
+        let feasible = report.max_violation <= 1e-9;
+        assert_eq!(report.is_usable(), feasible, "{kind}: {report:?}");
+    }
 }

@@ -76,7 +76,7 @@ fn tight_exact_solution(problem: &Rosenbrock) -> (Vec<f64>, f64) {
     let report = PgSqp::new()
         .solve(&exact, &mut (), &mut mu, &settings().with_tolerance(1e-13))
         .expect("valid arguments");
-    assert!(report.status.is_usable(), "reference: {report:?}");
+    assert!(report.status.is_regular_stop(), "reference: {report:?}");
     let residual = projected_gradient(&exact, &mu);
     assert!(residual <= 1e-9, "reference KKT residual {residual:e}");
     let value = exact.cost(&mut (), &mu);

@@ -366,6 +366,7 @@ impl Solver for PanocSolver {
         let mut report = match outcome {
             Ok(status) => {
                 let mut report = SolveReport::new(map_status(status.exit_status()));
+                report.constraint_tolerance = settings.constraint_tolerance;
                 report.iterations = status.num_inner_iterations();
                 report.optimality = status.last_problem_norm_fpr();
                 report

@@ -50,7 +50,7 @@ fn every_solver_reaches_the_goal_it_swings_toward() {
                 )
                 .unwrap();
             assert!(
-                report.solve.status.is_usable(),
+                report.solve.status.is_regular_stop(),
                 "{kind}, step {step}: {report:?}"
             );
             assert!(

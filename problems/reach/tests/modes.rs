@@ -200,7 +200,7 @@ fn modes_switch_between_closed_loop_solves() {
                 &ModeLoopSettings::default(),
             )
             .unwrap();
-        assert!(report.solve.status.is_usable());
+        assert!(report.solve.status.is_regular_stop());
         assert_eq!(problem.modes(), &expected);
         // Apply the first input: the plant is the prediction model.
         problem.predict(&mu, &mut q, &mut qd);

@@ -106,7 +106,9 @@ fn unicycle_closed_loop_goes_around_the_obstacle() {
     let mut plant = Rk4::new(3, 2, STEP).unwrap();
     let settings = SolverSettings::default().with_max_iterations(100);
     let mut runner = RecedingHorizon::new(PgSqp::new(), settings);
-    runner.set_warm_start(&(0..HORIZON).flat_map(|_| [0.5, 0.5]).collect::<Vec<_>>());
+    runner
+        .set_warm_start(&(0..HORIZON).flat_map(|_| [0.5, 0.5]).collect::<Vec<_>>())
+        .unwrap();
     let mut state = problem.initial_state().to_vec();
     let (centre, radius) = problem.model().obstacle();
     let mut closest = f64::INFINITY;
