@@ -3,7 +3,8 @@
 //! `min ½dᵀPd + qᵀd` s.t. `A d + s = b`, `s ∈ {0}ᵉ × R₊ᵏ`, where `P` is the full upper triangle
 //! of the (shifted) curvature, and the rows are, equalities first: `dᵢ = hiᵢ − µᵢ` for fixed
 //! variables, `aⱼd = uⱼ − (Aµ + c)ⱼ` for equality rows; then `dᵢ ≤ hiᵢ − µᵢ`, `−dᵢ ≤ µᵢ − loᵢ`,
-//! `aⱼd ≤ uⱼ − (Aµ + c)ⱼ`, `−aⱼd ≤ (Aµ + c)ⱼ − lⱼ` for every finite side — except the sides of
+//! `aⱼd ≤ uⱼ − (Aµ + c)ⱼ`, `−aⱼd ≤ (Aµ + c)ⱼ − lⱼ` for every side below [`INFINITE_BOUND`] in
+//! magnitude (a larger one is taken as infinite, as Clarabel's presolve would) — except the sides of
 //! linear rows that no step within the bounds reaches (`max{aⱼd : lo − µ ≤ d ≤ hi − µ} ≤
 //! uⱼ − (Aµ + c)ⱼ`, and likewise below). Those are redundant (their multipliers are zero), and an
 //! MPC state-limit row usually is one: PPFC's position rows have coefficients of order ∆t² and
@@ -43,6 +44,12 @@ use crate::multiple_shooting::{MultipleShooting, StageCurvature};
 /// its QP holds active: well above an interior-point solution's distance to its active bounds
 /// (its gap tolerance), well below any step the SQP needs.
 const SNAP_DISTANCE: f64 = 1e-6;
+
+/// Magnitude from which a bound or row side counts as infinite and is left out of the QP: a slack
+/// of order 1e300 in an interior point without presolve and equilibration makes its first
+/// iterate overflow (`numerical failure` on a one-variable QP beside x ∈ [−1e300, 1e300]).
+/// Clarabel's own presolve takes 1e20 as infinity.
+pub(crate) const INFINITE_BOUND: f64 = 1e20;
 
 /// Which side of which constraint a Clarabel row encodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -308,13 +315,13 @@ impl ClarabelQp {
             if lower == upper {
                 continue;
             }
-            if upper < f64::INFINITY && reachable(index, Side::Upper) {
+            if upper < INFINITE_BOUND && reachable(index, Side::Upper) {
                 layout.push(Row {
                     index,
                     side: Side::Upper,
                 });
             }
-            if lower > f64::NEG_INFINITY && reachable(index, Side::Lower) {
+            if lower > -INFINITE_BOUND && reachable(index, Side::Lower) {
                 layout.push(Row {
                     index,
                     side: Side::Lower,

@@ -569,7 +569,7 @@ impl SqpStep for InteriorPointStep {
                 SolveStatus::InfeasibleStart
             }
             status
-                if status.is_usable()
+                if status.is_regular_stop()
                     && set.max_violation(run.mu) > run.settings.constraint_tolerance =>
             {
                 iterate.trial.copy_from_slice(run.mu);
@@ -656,6 +656,29 @@ mod tests {
             assert_close(&mu, &[1.0, 0.0], 1e-9);
             assert!(report.max_violation <= 1e-9);
             assert_eq!(solver.curvature_source(), Some(source));
+        }
+    }
+
+    #[test]
+    fn a_fixed_variable_beside_huge_finite_bounds_is_solved() {
+        // Issue #30 item 6: x0 ∈ [1, 1] (or [1, 1 + 1e-12]) and x1 ∈ [−1e300, 1e300] gave a
+        // numerical failure at (1, 1); bounds of 1e20 or ∞ worked.
+        for (upper, huge) in [
+            (1.0, 1e300),
+            (1.0 + 1e-12, 1e300),
+            (1.0, 1e200),
+            (1.0, 1e25),
+        ] {
+            let set = Constraints::with_bounds(vec![1.0, -huge], vec![upper, huge]).unwrap();
+            let problem = Quadratic::new(set, &[5.0, 0.0]);
+            let mut mu = [1.0, 1.0];
+            let report = solve(&problem, &mut mu, &SolverSettings::default());
+            assert_eq!(
+                report.status,
+                SolveStatus::Converged,
+                "[1, {upper}], ±{huge}: {report:?}"
+            );
+            assert_close(&mu, &[upper, 0.0], 1e-9);
         }
     }
 
