@@ -48,6 +48,7 @@ impl StateRecording {
             surface,
             path,
             start: q_start,
+            ..
         } = ExperimentSetup::new(config)?;
         let mut settings = config.controller_settings()?;
         settings.solver.time_limit = None;

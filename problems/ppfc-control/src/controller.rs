@@ -7,12 +7,14 @@ use mpc_core::{
     RecedingHorizon, RunStatistics, SolveStatus, Solver, SolverSettings,
 };
 use mpc_kinematics::{JointLimits, KinematicsWorkspace};
+use nalgebra::Vector3;
 
 use crate::decoupling::{normal_translation, remove_normal_translation};
 use crate::external_controller::ExternalController;
 use crate::limit_stage::{LimitAction, LimitStage};
 use crate::measurement_guard::{Implausible, MeasurementGuard, MeasurementGuardSettings};
 use crate::reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
+use crate::skin_guard::{SkinGuard, SkinModel};
 use ppfc_ocp::PpfcError;
 use ppfc_ocp::{PathProgress, PathProgressSettings};
 use ppfc_ocp::{PpfcProblem, PpfcWorkspace};
@@ -110,6 +112,8 @@ pub struct StepReport {
     pub normal_speed: f64,
     /// What the limit stage did.
     pub limit_action: LimitAction,
+    /// Whether the [`SkinGuard`] cut the command's approach to the skin.
+    pub skin_guarded: bool,
 }
 
 /// The scheme of Fig. 4 around a [`PpfcProblem`] and any [`Solver`]:
@@ -118,7 +122,8 @@ pub struct StepReport {
 /// previous solution, projected onto the bounds, when a solve cannot be applied); (b) u₁
 /// integrated into q̇′_f; (c) q̇′_f projected so that nᵀJ_p q̇_f = 0;
 /// (d) an [`ExternalController`] moving the tool along n only, its feedback passed through a
-/// [`ReadingGate`] that rejects outliers; then the final [`LimitStage`].
+/// [`ReadingGate`] that rejects outliers; then, with a skin model
+/// ([`PpfcController::with_skin_model`]), the [`SkinGuard`], and the final [`LimitStage`].
 /// [`PpfcController::brake`] replaces a cycle by one of a controlled stop.
 ///
 /// The OCP's initial state is x₀ = [q_measured; q̇_f,prev]: the measured joint positions and the
@@ -138,6 +143,7 @@ pub struct PpfcController<S: Solver> {
     limit_stage: LimitStage,
     gate: ReadingGate,
     guard: MeasurementGuard,
+    skin_guard: Option<SkinGuard>,
     progress: PathProgress,
     brake_positions: Vec<f64>,
     kinematics: KinematicsWorkspace,
@@ -189,7 +195,7 @@ impl<S: Solver> PpfcController<S> {
         let (n, horizon) = (problem.dof(), problem.horizon());
         let mut runner =
             RecedingHorizon::new(solver, settings.solver).with_mode_loop(settings.mode_loop);
-        runner.set_warm_start(&vec![0.0; problem.dimension()]);
+        runner.set_warm_start(&vec![0.0; problem.dimension()])?;
         let limits = problem.chain().limits().clone();
         let dt = problem.parameters().dt;
         Ok(Self {
@@ -199,6 +205,7 @@ impl<S: Solver> PpfcController<S> {
                 .with_response_delay(settings.response_delay, dt)?
                 .with_position_margin(settings.position_margin)?,
             guard: MeasurementGuard::new(limits, settings.measurement),
+            skin_guard: None,
             progress: PathProgress::new(settings.progress),
             brake_positions: vec![0.0; n],
             gate: ReadingGate::new(settings.reading_gate),
@@ -217,6 +224,16 @@ impl<S: Solver> PpfcController<S> {
             scratch: vec![0.0; n],
             command: vec![0.0; n],
         })
+    }
+
+    /// The scheme with a [`SkinGuard`] on `model`: from the next [`PpfcController::step`] on,
+    /// every command whose tool velocity approaches the skin faster than the barrier allows is
+    /// corrected before the limit stage (its rate from ∆t and the settings' `response_delay`).
+    /// A set-up call.
+    pub fn with_skin_model(mut self, model: Box<dyn SkinModel + Send>) -> Self {
+        let dt = self.problem.parameters().dt;
+        self.skin_guard = Some(SkinGuard::new(model, dt, self.settings.response_delay));
+        self
     }
 
     /// Replaces the joint limits everywhere the controller uses them, without rebuilding the
@@ -305,6 +322,7 @@ impl<S: Solver> PpfcController<S> {
                 normal_speed: 0.0,
                 limit_action,
                 implausible: Some(reason),
+                skin_guarded: false,
             });
         }
         let chain = self.problem.chain();
@@ -384,8 +402,12 @@ impl<S: Solver> PpfcController<S> {
         for l in 0..n {
             self.command[l] = self.ppfc_velocity[l] + self.external_velocity[l];
         }
+        let skin_guarded = self
+            .skin_guard
+            .as_ref()
+            .is_some_and(|g| g.limit(&self.kinematics, &mut self.command, &mut self.scratch));
         let limit_action = self.limit_stage.apply(q, dt, &mut self.command)?;
-        if limit_action != LimitAction::default() {
+        if skin_guarded || limit_action != LimitAction::default() {
             // Anti-windup: the integrator follows what was really sent.
             for l in 0..n {
                 self.ppfc_velocity[l] = self.command[l] - self.external_velocity[l];
@@ -406,6 +428,7 @@ impl<S: Solver> PpfcController<S> {
             normal_speed,
             limit_action,
             implausible: None,
+            skin_guarded,
         })
     }
 
@@ -431,24 +454,39 @@ impl<S: Solver> PpfcController<S> {
         self.brake_at_positions()
     }
 
-    /// One cycle moving the tool away from the surface, along −n at `speed` (m/s), through the
-    /// limit stage (so within every joint limit): the controlled stop after the nozzle came too
-    /// close to the skin, until it is clear (then [`PpfcController::brake`]). The OCP is not
-    /// solved. A reading the [`MeasurementGuard`] refuses brakes instead.
+    /// One cycle moving the tool away from the skin at `speed` (m/s) along `away`, the skin's
+    /// outward unit normal at the nozzle (base frame; from the cell's surface model), through the
+    /// limit stage (so within every joint limit), with no angular velocity: the controlled stop
+    /// after the nozzle came too close to the skin, until it is clear (then
+    /// [`PpfcController::brake`]). The OCP is not solved. The tool axis n plays no part: it may
+    /// point anywhere (a badly calibrated path, a tilted tool), and −n may lead into the skin.
+    ///
+    /// The target motion is J⁺[s·away; 0], whose tool velocity has a non-negative component along
+    /// `away` at any configuration (JJ⁺ is positive semi-definite), reached within the joints'
+    /// acceleration and jerk limits. A reading the [`MeasurementGuard`] refuses, and an `away`
+    /// that is not finite or not of unit length (within 1e-6), brake instead.
     ///
     /// # Errors
     /// [`PpfcError::InvalidState`] when `q` does not have one entry per joint; the previous
     /// command is then kept.
-    pub fn retract(&mut self, q: &[f64], speed: f64) -> Result<LimitAction, PpfcError> {
+    pub fn retract(
+        &mut self,
+        q: &[f64],
+        speed: f64,
+        away: &Vector3<f64>,
+    ) -> Result<LimitAction, PpfcError> {
         self.check_length(q)?;
         let dt = self.problem.parameters().dt;
+        let unit = away.iter().all(|v| v.is_finite()) && (away.norm() - 1.0).abs() <= 1e-6;
+        if !unit {
+            return self.brake(q);
+        }
         if self.guard.check(q, dt).is_err() {
             return self.brake_blind();
         }
         let resolved = self.problem.chain().update(q, &mut self.kinematics).is_ok() && {
-            let axis = self.kinematics.tool_axis();
-            let speed = if speed.is_finite() { -speed.abs() } else { 0.0 };
-            normal_translation(&self.kinematics, &axis, speed, &mut self.external_velocity)
+            let speed = if speed.is_finite() { speed.abs() } else { 0.0 };
+            normal_translation(&self.kinematics, away, speed, &mut self.external_velocity)
         };
         if !(resolved && self.external_velocity.iter().all(|v| v.is_finite())) {
             self.external_velocity.fill(0.0);

@@ -96,6 +96,62 @@ impl LayerHeightController {
     }
 }
 
+impl LayerHeightController {
+    /// Largest loop gain k_lh · (∆t + d) accepted by [`LayerHeightController::validate_loop`],
+    /// d being the plant's response delay (latency plus lag time constant, s). The discrete law
+    /// with a delayed, lagged plant is an integrator behind a delay: it approaches h_d without
+    /// overshoot for k·delay ≤ 1/e ≈ 0.37 in the continuous limit; 0.25 keeps a margin for the
+    /// sampling (measured over the valid ranges of ∆t, latency and τ, none overshoots h_d).
+    pub const MAX_LOOP_GAIN: f64 = 0.25;
+
+    /// Largest deceleration k_lh · `max_speed` (m/s²) the law may demand of the tool along n:
+    /// leaving its speed limit, the law decelerates at k_lh · v. Above what the joints'
+    /// acceleration limits give the tool, the limit stage would cut the braking and the nozzle
+    /// would overshoot into the skin; 1 m/s² is well inside an arm's reach (the default asks
+    /// 0.08 m/s²).
+    pub const MAX_DEMANDED_DECELERATION: f64 = 1.0;
+
+    /// Checks the closed loop the law makes with a control period `dt` (s) and a plant that
+    /// responds after `response_delay` (s: latency plus the lag's time constant): k_lh · (∆t +
+    /// delay) ≤ [`Self::MAX_LOOP_GAIN`] and k_lh · `max_speed` ≤
+    /// [`Self::MAX_DEMANDED_DECELERATION`], so that no reading drives the nozzle past h_d into
+    /// the skin.
+    ///
+    /// # Errors
+    /// [`PpfcError::InvalidSetting`] naming `[layer_height] gain` with the settings that make
+    /// the product and the largest gain they allow.
+    pub fn validate_loop(&self, dt: f64, response_delay: f64) -> Result<(), PpfcError> {
+        let delay = dt + response_delay;
+        let loop_gain = self.gain * delay;
+        if loop_gain.is_nan() || loop_gain > Self::MAX_LOOP_GAIN {
+            return Err(setting("layer_height", "gain")(format!(
+                "{} 1/s makes an unstable layer-height loop with [controller] dt = {dt} s and \
+                 the plant's response delay of {response_delay} s ([plant] latency + \
+                 time_constant): gain · (dt + delay) = {loop_gain:.3}, more than {}, so the \
+                 nozzle would overshoot h_d into the skin; use a gain of at most {:.4} 1/s, or a \
+                 shorter dt",
+                self.gain,
+                Self::MAX_LOOP_GAIN,
+                Self::MAX_LOOP_GAIN / delay
+            )));
+        }
+        let deceleration = self.gain * self.max_speed;
+        if deceleration.is_nan() || deceleration > Self::MAX_DEMANDED_DECELERATION {
+            return Err(setting("layer_height", "gain")(format!(
+                "{} 1/s with [layer_height] max_speed = {} m/s demands a braking of gain · \
+                 max_speed = {deceleration:.3} m/s² along the tool axis, more than {} m/s²: the \
+                 joints' acceleration limits would cut it and the nozzle overshoot into the \
+                 skin; lower the gain or max_speed (max_speed ≤ {:.4} m/s at this gain)",
+                self.gain,
+                self.max_speed,
+                Self::MAX_DEMANDED_DECELERATION,
+                Self::MAX_DEMANDED_DECELERATION / self.gain
+            )));
+        }
+        Ok(())
+    }
+}
+
 impl ExternalController for LayerHeightController {
     fn name(&self) -> &str {
         "layer height (22)"
@@ -119,8 +175,17 @@ impl ExternalController for LayerHeightController {
         } else {
             0.0
         };
-        let speed = (self.gain * (height - self.desired_height)).clamp(-max_speed, max_speed);
-        if !(dt.is_finite() && dt > 0.0 && speed.is_finite()) {
+        let error = height - self.desired_height;
+        // Never further in one cycle than the error itself (a gain beyond 1/∆t would step past
+        // h_d): the guard for a loop that skipped `validate_loop`.
+        let step_bound = error.abs() / dt;
+        if !(dt.is_finite() && dt > 0.0 && step_bound.is_finite()) {
+            return 0.0;
+        }
+        let speed = (self.gain * error)
+            .clamp(-max_speed, max_speed)
+            .clamp(-step_bound, step_bound);
+        if !speed.is_finite() {
             return 0.0;
         }
         let bound = if self.max_correction >= 0.0 {

@@ -8,7 +8,8 @@
 //!   ([`normal_translation`], [`remove_normal_translation`]); block (d), an
 //!   [`ExternalController`] such as the [`LayerHeightController`]; the [`LimitStage`] that keeps
 //!   every command within the velocity, acceleration and jerk limits; the [`MeasurementGuard`]
-//!   and [`ReadingGate`] on the inputs;
+//!   and [`ReadingGate`] on the inputs; the [`SkinGuard`], a velocity barrier on a
+//!   [`SkinModel`] that keeps the nozzle off the skin;
 //! - [`StopRule`]: when a run must stop (path lost, stall, limits).
 //!
 //! The simulated experiment, reports and the CLI are in `ppfc`, which re-exports this crate.
@@ -23,6 +24,7 @@ mod external_controller;
 mod limit_stage;
 mod measurement_guard;
 mod reading_gate;
+mod skin_guard;
 mod stop_rule;
 
 pub use controller::{ControllerSettings, PpfcController, StepReport};
@@ -33,4 +35,5 @@ pub use measurement_guard::{
     Implausible, MeasurementGuard, MeasurementGuardSettings, MAX_CONTINUOUS_ANGLE,
 };
 pub use reading_gate::{GateDecision, ReadingGate, ReadingGateSettings};
+pub use skin_guard::{SkinGuard, SkinModel};
 pub use stop_rule::{ProgressMonitor, StopReason, StopRule};

@@ -316,10 +316,14 @@ pub fn run_closed_loop_until<S: Solver>(
             // twice the minimum layer height, then brakes.
             let clear = 2.0 * plant.contact.min_layer_height;
             let too_close = depth > 0.0 || true_layer_height.is_some_and(|h| h < clear);
-            let action = if log.stop_reason == Some(StopReason::SurfaceContact) && too_close {
-                controller.retract(&measured, RETRACT_SPEED)?
-            } else {
-                controller.brake(&measured)?
+            // Away from the skin: its outward normal under the nozzle, from the surface model
+            // (the true surface, as the cell's registered model stands for it), never −n.
+            let away = plant.surface.outward_normal_near(&sensed);
+            let action = match away {
+                Some(away) if log.stop_reason == Some(StopReason::SurfaceContact) && too_close => {
+                    controller.retract(&measured, RETRACT_SPEED, &away)?
+                }
+                _ => controller.brake(&measured)?,
             };
             braking_cycles += 1;
             let (k, lambda) = path.closest_segment(&record.tool_position, segment);
@@ -360,6 +364,9 @@ pub fn run_closed_loop_until<S: Solver>(
             if report.fallback {
                 log.events
                     .record(cycle, time, EventKind::SolverFallback, "");
+            }
+            if report.skin_guarded {
+                log.events.record(cycle, time, EventKind::SkinGuard, "");
             }
             if report.time_limited {
                 log.events

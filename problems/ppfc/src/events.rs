@@ -16,6 +16,8 @@ pub enum EventKind {
     LimitClamped,
     /// The limit stage replaced a non-finite command.
     LimitNonFinite,
+    /// The skin guard cut the command's approach to the skin ([`crate::SkinGuard`]).
+    SkinGuard,
     /// The distance sensor returned no reading although a surface was within range.
     SensorDropout,
     /// No surface lay within the distance sensor's range.
@@ -41,12 +43,13 @@ pub enum EventKind {
 
 impl EventKind {
     /// Every kind, in the order of `summary.json`.
-    pub const ALL: [EventKind; 15] = [
+    pub const ALL: [EventKind; 16] = [
         EventKind::SolverFallback,
         EventKind::SolverTimeLimit,
         EventKind::LimitScaled,
         EventKind::LimitClamped,
         EventKind::LimitNonFinite,
+        EventKind::SkinGuard,
         EventKind::SensorDropout,
         EventKind::SensorOutOfRange,
         EventKind::OutlierRejected,
@@ -67,6 +70,7 @@ impl EventKind {
             EventKind::LimitScaled => "limit_scaled",
             EventKind::LimitClamped => "limit_clamped",
             EventKind::LimitNonFinite => "limit_non_finite",
+            EventKind::SkinGuard => "skin_guard",
             EventKind::SensorDropout => "sensor_dropout",
             EventKind::SensorOutOfRange => "sensor_out_of_range",
             EventKind::OutlierRejected => "outlier_rejected",

@@ -8,6 +8,7 @@ use nalgebra::Vector3;
 use crate::experiment::{apply_to_path, ForearmSurface};
 use crate::initial_configuration::{place_tool_from_seeds, start_seeds};
 use crate::robot_chain::RobotChain;
+use crate::start_approach::approach_from_above;
 use crate::{DesiredPath, PathError, ScenarioConfig};
 use ppfc_ocp::PpfcError;
 
@@ -22,10 +23,16 @@ pub struct ExperimentSetup {
     /// surface (the true raster moved by the calibration error), or the `run.path_csv` file.
     pub path: Arc<DesiredPath>,
     /// Joint positions (rad) putting the nozzle on the first path point, shifted sideways by
-    /// `run.start_offset`, with the tool axis along the first normal: of the configurations
+    /// `run.start_offset` and lifted clear of the skin (`start_lift`), with the tool axis along
+    /// the first normal: of the configurations
     /// reached from the robot's start seeds ([`start_seeds`](crate::start_seeds)), the one
     /// farthest from its joint limits.
     pub start: Vec<f64>,
+    /// How far (m) the start was lifted off that point along the skin's outward normal so that
+    /// the nozzle starts clear of the true skin (0 when the point already was): the approach
+    /// from above that ends where a sensor-guided approach would stop, at
+    /// max(h_d, 2 × `[contact] min_layer_height`) above the skin.
+    pub start_lift: f64,
 }
 
 impl ExperimentSetup {
@@ -60,14 +67,40 @@ impl ExperimentSetup {
             .cross(&path.normals()[0])
             .try_normalize(1e-12)
             .unwrap_or_else(Vector3::zeros);
-        let nozzle = path.points()[0] + lateral * config.run.start_offset;
+        let on_path = path.points()[0] + lateral * config.run.start_offset;
+        let clearance = config
+            .layer_height
+            .desired_height
+            .max(2.0 * config.contact.min_layer_height);
+        let (nozzle, start_lift) = approach_from_above(&surface, &on_path, clearance)?;
         let start =
             place_tool_from_seeds(&chain, &start_seeds(&chain), &nozzle, &path.normals()[0])?;
+        let mut kinematics = chain.workspace();
+        chain
+            .update(&start, &mut kinematics)
+            .map_err(|e| PpfcError::InvalidState {
+                what: "start pose",
+                reason: e.to_string(),
+            })?;
+        let reached = surface.implicit(kinematics.position());
+        if reached.is_nan() || reached < 0.5 * clearance {
+            return Err(PpfcError::InvalidState {
+                what: "start pose",
+                reason: format!(
+                    "the nozzle would start {:.3} mm from the skin (negative: inside), less \
+                     than half the {:.3} mm clearance the approach aims for; the run is not \
+                     started",
+                    reached * 1e3,
+                    clearance * 1e3
+                ),
+            });
+        }
         Ok(Self {
             chain,
             surface,
             path: Arc::new(path),
             start,
+            start_lift,
         })
     }
 }

@@ -53,7 +53,8 @@ pub use ppfc_control::{
     normal_translation, pseudo_inverse_apply, remove_normal_translation, ControllerSettings,
     ExternalController, GateDecision, Implausible, LayerHeightController, LimitAction, LimitStage,
     MeasurementGuard, MeasurementGuardSettings, PpfcController, ProgressMonitor, ReadingGate,
-    ReadingGateSettings, StepReport, StopReason, StopRule, MAX_CONTINUOUS_ANGLE,
+    ReadingGateSettings, SkinGuard, SkinModel, StepReport, StopReason, StopRule,
+    MAX_CONTINUOUS_ANGLE,
 };
 /// The OCP of the paper ([`ppfc_ocp`]), re-exported: the path and Algorithm 1, the prediction,
 /// `PpfcProblem`, Table I's parameters and the error types.
@@ -78,6 +79,7 @@ mod robot_chain;
 mod run_outcome;
 mod scenario;
 mod soak;
+mod start_approach;
 mod surface_contact;
 mod surface_shift;
 
@@ -108,5 +110,6 @@ pub use scenario::{
     ScenarioOutcome, SchemeConfig, SolverConfig,
 };
 pub use soak::{resident_memory_kib, run_soak, MemorySample, RunTiming, SoakReport};
+pub use start_approach::{approach_from_above, MAX_START_LIFT};
 pub use surface_contact::{Contact, SurfaceContactRule};
 pub use surface_shift::SurfaceShift;

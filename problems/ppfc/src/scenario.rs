@@ -329,6 +329,10 @@ impl ScenarioConfig {
         )?;
         self.plant.validate()?;
         self.plant.validate_for_period(self.controller.dt)?;
+        self.layer_height.validate_loop(
+            self.controller.dt,
+            self.plant.latency + self.plant.time_constant,
+        )?;
         self.surface.validate().map_err(in_section("surface"))?;
         self.raster.validate().map_err(in_section("raster"))?;
         self.calibration
@@ -505,6 +509,7 @@ pub fn run_scenario_until(
         surface,
         path,
         start,
+        ..
     } = ExperimentSetup::new(config)?;
     let kind = config.solver_kind()?;
     let settings = config.controller_settings()?;
@@ -514,7 +519,10 @@ pub fn run_scenario_until(
         AnySolver::new(kind),
         Box::new(config.layer_height),
         settings,
-    )?;
+    )?
+    // The guard's skin model: the simulated skin as it stands before any shift, for the surface
+    // model a cell registers before printing (a shift is seen by the sensor only).
+    .with_skin_model(Box::new(surface));
     let dt = config.controller.dt;
     let mut robot = SimulatedRobot::new(config.plant, &start, dt)?;
     let mut sensor = DistanceSensor::new(&config.sensor)?;

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::checks::{check_finite, invalid};
 use super::ExperimentError;
 use crate::scenario::within;
+use ppfc_control::SkinModel;
 
 /// Range (m) searched by [`ForearmSurface::ray_distance`].
 pub const DEFAULT_RAY_RANGE: f64 = 0.1;
@@ -196,6 +197,17 @@ impl ForearmSurface {
         Unit::new_normalize(self.frame.rotation * self.local_cross(a, s))
     }
 
+    /// The outward unit normal (base frame) at the surface point radially below or above the
+    /// base-frame point `p` (m), the direction that takes a nozzle at `p` away from the skin
+    /// whether it is outside or inside it. `None` for a non-finite `p`.
+    pub fn outward_normal_near(&self, p: &Vector3<f64>) -> Option<Unit<Vector3<f64>>> {
+        if !p.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let (a, s) = self.coordinates(p);
+        Some(self.outward_normal(a, s))
+    }
+
     /// The area element ‖∂P/∂a × ∂P/∂s‖ (m² of surface per m² of (a, s)) at a, s (m); 1 on the
     /// bare cylinder.
     pub fn area_element(&self, a: f64, s: f64) -> f64 {
@@ -289,6 +301,18 @@ impl ForearmSurface {
         let da = a - self.bump_centre[0];
         let ds = s - self.bump_centre[1];
         (-(da * da + ds * ds) / (2.0 * self.bump_width * self.bump_width)).exp()
+    }
+}
+
+/// The skin model of the simulated experiment: the clearance is the implicit function (≈ the
+/// radial distance to the skin, m) and the normal the outward one under the point.
+impl SkinModel for ForearmSurface {
+    fn clearance(&self, p: &Vector3<f64>) -> Option<(f64, Vector3<f64>)> {
+        let clearance = self.implicit(p);
+        let outward = self.outward_normal_near(p)?;
+        clearance
+            .is_finite()
+            .then(|| (clearance, outward.into_inner()))
     }
 }
 
