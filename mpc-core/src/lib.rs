@@ -11,13 +11,16 @@
 //!   [`ModeLoop`], the paper's Algorithm 2 with a cycle guard;
 //! - [`Solver`]: `solve(problem, warm start, settings) → report`, with [`SolveStatus`],
 //!   [`SolveReport`] and [`SolverSettings`];
-//! - [`CoreError`]: typed set-up errors naming what is wrong.
+//! - [`CoreError`]: typed set-up errors naming what is wrong;
+//! - [`read_bounded_text`]: a user's input file read as text, a regular file only and never
+//!   beyond a cap.
 //!
 //! Units are whatever the problem defines; the robot problems of this workspace use SI units in the
 //! robot's base frame.
 
 #![warn(missing_docs)]
 
+mod bounded_file;
 mod capabilities;
 mod constraint_row;
 mod constraints;
@@ -41,6 +44,7 @@ mod stage_structure;
 mod status;
 mod term_selection;
 
+pub use bounded_file::{read_bounded_text, BoundedFileError};
 pub use capabilities::{CostTerms, Curvature, CurvatureKind, GaussNewton};
 pub use constraint_row::{ConstraintKind, ConstraintRow};
 pub use constraints::{interval_violation, Constraints, LinearConstraints};

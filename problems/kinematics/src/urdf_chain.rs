@@ -167,13 +167,20 @@ fn smaller(a: f64, b: f64) -> f64 {
     }
 }
 
-/// The text of the URDF file `path`, refused from its metadata if it is larger than
+/// The text of the URDF file `path`, refused from its metadata if it is not a regular file (a
+/// device such as `/dev/zero`, a FIFO that would block the open) or is larger than
 /// [`URDF_MAX_BYTES`], and never read more than one byte beyond it.
 fn read_bounded(path: &Path, origin: &UrdfSource) -> Result<String, KinematicsError> {
     let read_error = |source| KinematicsError::UrdfRead {
         path: path.to_path_buf(),
         source,
     };
+    if !std::fs::metadata(path).map_err(read_error)?.is_file() {
+        return Err(read_error(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file (a directory, device, FIFO or socket)",
+        )));
+    }
     let file = File::open(path).map_err(read_error)?;
     check_size(file.metadata().map_err(read_error)?.len(), origin)?;
     // The metadata may not tell (a pipe, a file still growing): never

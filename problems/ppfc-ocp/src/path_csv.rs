@@ -123,28 +123,18 @@ impl DesiredPath {
     /// Reads a path CSV file (see [`DesiredPath::from_csv_str`]).
     ///
     /// # Errors
-    /// [`PathError::Io`] when the file cannot be read or is larger than [`MAX_CSV_BYTES`], then as [`DesiredPath::from_csv_str`].
+    /// [`PathError::Io`] when the file cannot be read, is not a regular file (a device, a FIFO)
+    /// or is larger than [`MAX_CSV_BYTES`] (never read beyond it), then as
+    /// [`DesiredPath::from_csv_str`].
     pub fn from_csv_file(path: impl AsRef<Path>) -> Result<Self, PathError> {
         let path = path.as_ref();
-        let bytes = std::fs::metadata(path)
-            .map_err(|e| PathError::Io {
-                path: path.to_owned(),
-                message: e.to_string(),
-            })?
-            .len();
-        if bytes > MAX_CSV_BYTES {
-            return Err(PathError::Io {
-                path: path.to_owned(),
-                message: format!(
-                    "the file has {bytes} bytes, more than the {MAX_CSV_BYTES} a path of the \
-                     largest allowed point count needs (not read)"
-                ),
-            });
-        }
-        let text = std::fs::read_to_string(path).map_err(|e| PathError::Io {
-            path: path.to_owned(),
-            message: e.to_string(),
-        })?;
+        let text =
+            mpc_core::read_bounded_text(path, MAX_CSV_BYTES, "path CSV file").map_err(|e| {
+                PathError::Io {
+                    path: path.to_owned(),
+                    message: e.to_string(),
+                }
+            })?;
         Self::from_csv_str(&text, &path.display().to_string())
     }
 

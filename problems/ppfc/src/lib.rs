@@ -68,6 +68,7 @@ pub use ppfc_ocp::{
 pub mod cli_values;
 mod closed_loop;
 mod events;
+mod exact_array;
 mod experiment_setup;
 mod initial_configuration;
 mod metric_floor;

@@ -207,15 +207,22 @@ pub struct ScenarioConfig {
 }
 
 impl ScenarioConfig {
+    /// Largest scenario file read (bytes): 1 MiB, some 600 times the full `--print-config` output.
+    pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
     /// Reads a TOML scenario; missing fields take their defaults, unknown fields are errors.
+    /// Only a regular file of at most [`Self::MAX_FILE_BYTES`] is read (never a device or a
+    /// FIFO, never beyond the cap).
     ///
     /// # Errors
-    /// [`PpfcError::InvalidParameter`] naming the file and the parser's message (line, field).
+    /// [`PpfcError::InvalidParameter`] naming the file and the parser's message (line, field),
+    /// or why the file was not read.
     pub fn from_toml_file(path: &Path) -> Result<Self, PpfcError> {
-        let text = std::fs::read_to_string(path).map_err(|e| PpfcError::InvalidParameter {
-            field: "config",
-            reason: format!("cannot read {}: {e}", path.display()),
-        })?;
+        let text = mpc_core::read_bounded_text(path, Self::MAX_FILE_BYTES, "scenario file")
+            .map_err(|e| PpfcError::InvalidParameter {
+                field: "config",
+                reason: e.to_string(),
+            })?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 

@@ -15,6 +15,7 @@ pub struct SurfaceShift {
     /// Time of the shift (s). Valid: [0, 10⁶] s (the longest run).
     pub time: f64,
     /// Translation of the surface (m, base frame). Valid: each component in [−1, 1] m.
+    #[serde(deserialize_with = "crate::exact_array::numbers")]
     pub translation: [f64; 3],
 }
 

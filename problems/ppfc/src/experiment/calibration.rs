@@ -35,6 +35,7 @@ pub struct CalibrationError {
     /// Centre of the rotation (m, base frame). Default (0.45, 0, 0.24), the top of the default
     /// forearm, so that the error at the skin is ≈ `translation`, not amplified by the lever arm
     /// from the base. Valid: each component in [−10, 10] m.
+    #[serde(deserialize_with = "crate::exact_array::numbers")]
     pub pivot: [f64; 3],
     /// Seed of the random axis and direction. Valid: any.
     pub seed: u64,

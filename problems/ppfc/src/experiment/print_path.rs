@@ -48,6 +48,7 @@ pub struct RasterConfig {
     pub point_spacing: f64,
     /// Centre (a, s) of the raster in surface coordinates (m). Default (0, 0). Valid: each
     /// coordinate in [−10, 10] m.
+    #[serde(deserialize_with = "crate::exact_array::numbers")]
     pub centre: [f64; 2],
 }
 

@@ -42,9 +42,11 @@ pub struct SurfaceConfig {
     pub radius: f64,
     /// A point of the cylinder's axis (m, base frame), the origin of a. Default (0.45, 0, 0.20).
     /// Valid: each component in [−10, 10] m.
+    #[serde(deserialize_with = "crate::exact_array::numbers")]
     pub axis_origin: [f64; 3],
     /// Direction of the axis (base frame, normalised on use; must not be vertical). Default +y.
     /// Valid: finite components, a non-zero finite length, not within 1e-6 of vertical.
+    #[serde(deserialize_with = "crate::exact_array::numbers")]
     pub axis_direction: [f64; 3],
     /// Bump height b (m), added to the radius; negative for a dent (> −R). Default 0.004.
     /// Valid: [−0.1, 0.1] m and > −R.
@@ -53,6 +55,7 @@ pub struct SurfaceConfig {
     pub bump_width: f64,
     /// Bump centre (a_b, s_b) in surface coordinates (m). Default (0, 0), the top of the patch.
     /// Valid: each coordinate in [−10, 10] m.
+    #[serde(deserialize_with = "crate::exact_array::numbers")]
     pub bump_centre: [f64; 2],
 }
 
