@@ -193,6 +193,15 @@ pub enum KinematicsError {
         detail: &'static str,
     },
 
+    /// Two `<link>` or two `<joint>` elements have the same name.
+    #[error("the URDF has two <{element}> elements named `{name}`: names must be unique")]
+    DuplicateName {
+        /// `link` or `joint`.
+        element: &'static str,
+        /// The repeated name.
+        name: String,
+    },
+
     /// The requested base or tip link is not in the URDF.
     #[error("{role} link `{link}` does not exist in the URDF")]
     LinkNotFound {

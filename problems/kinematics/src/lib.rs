@@ -89,6 +89,7 @@ mod panda;
 mod transform;
 mod urdf_chain;
 mod urdf_scan;
+mod urdf_tree;
 mod workspace;
 
 pub use chain::{Chain, MAX_CHAIN_REACH};

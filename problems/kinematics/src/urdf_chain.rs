@@ -18,6 +18,7 @@ use crate::limit_source::{known_robot, LimitSource, LimitSources};
 use crate::limits::JointLimits;
 use crate::transform::{rotation_with_z_along, RigidTransform};
 use crate::urdf_scan::{check_size, scan, URDF_MAX_BYTES};
+use crate::urdf_tree::check_tree;
 
 impl Chain {
     /// Parses URDF text and builds the chain from link `base` to link `tip`
@@ -212,6 +213,7 @@ fn from_text_auto(
     tip: Option<&str>,
 ) -> Result<(Chain, ChainEnds), KinematicsError> {
     let (robot, rates) = parse(text, origin)?;
+    check_tree(&robot)?;
     let ends = find_chain_ends(&robot, base, tip)?;
     let chain = build(&robot, &rates, &ends.base, &ends.tip)?;
     Ok((chain, ends))
@@ -260,6 +262,7 @@ fn build(
     base: &str,
     tip: &str,
 ) -> Result<Chain, KinematicsError> {
+    check_tree(robot)?;
     for (link, role) in [(base, LinkRole::Base), (tip, LinkRole::Tip)] {
         if !robot.links.iter().any(|candidate| candidate.name == link) {
             return Err(KinematicsError::LinkNotFound {

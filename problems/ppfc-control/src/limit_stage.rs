@@ -184,8 +184,10 @@ impl LimitStage {
             return Err(invalid(
                 "position_margin",
                 format!(
-                    "must be finite, ≥ 0 and less than half the narrowest joint range \
-                     ({narrowest}), got {position_margin}"
+                    "must be finite, ≥ 0 and less than half the narrowest joint range (twice \
+                     the margin, {}, must be below that range, {narrowest}), got \
+                     {position_margin}",
+                    2.0 * position_margin
                 ),
             ));
         }

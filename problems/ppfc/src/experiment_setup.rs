@@ -35,6 +35,36 @@ pub struct ExperimentSetup {
     pub start_lift: f64,
 }
 
+/// Refuses a joint whose position range is too narrow for the limit stage to keep it
+/// `position_margin` (rad or m) inside both ends, naming the robot file and the joint.
+fn check_joint_ranges(
+    chain: &Chain,
+    config: &ScenarioConfig,
+    position_margin: f64,
+) -> Result<(), PpfcError> {
+    let limits = chain.limits();
+    let ranges = limits.position_min.iter().zip(&limits.position_max);
+    for (name, (lo, hi)) in chain.joint_names().iter().zip(ranges) {
+        let width = hi - lo;
+        if width < 2.0 * position_margin {
+            let file = config.robot.urdf.as_ref().map_or_else(
+                || "the embedded Panda".to_owned(),
+                |f| f.display().to_string(),
+            );
+            return Err(PpfcError::InvalidParameter {
+                field: "robot.urdf",
+                reason: format!(
+                    "{file}: joint `{name}` has a position range of {width:.3e} (from {lo} to \
+                     {hi}), narrower than twice the {position_margin:e} margin the limit stage \
+                     keeps inside each end for the encoder noise: widen the joint's <limit> or \
+                     make it fixed"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 impl ExperimentSetup {
     /// Validates `config` and builds the set-up.
     ///
@@ -44,6 +74,11 @@ impl ExperimentSetup {
         config.validate()?;
         let robot = &config.robot;
         let (chain, _) = RobotChain::build(robot)?;
+        check_joint_ranges(
+            &chain,
+            config,
+            config.controller_settings()?.position_margin,
+        )?;
         let surface = ForearmSurface::new(&config.surface)?;
         let path = match &config.run.path_csv {
             Some(file) => DesiredPath::from_csv_file(file).map_err(|e| match e {

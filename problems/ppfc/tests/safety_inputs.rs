@@ -72,3 +72,27 @@ fn devices_fifos_and_huge_files_are_refused_before_they_are_read() {
     assert!(error.contains("more than 1048576 bytes"), "{error}");
     assert!(error.contains("scenario file"), "{error}");
 }
+
+#[test]
+fn a_joint_range_narrower_than_the_position_margin_names_the_file_and_the_joint() {
+    // Issue #30 item 11: refused as "`position_margin` … less than half the narrowest joint
+    // range (0.00000999…)", an internal parameter, with the full range printed as the half.
+    let urdf = mpc_kinematics::PANDA_URDF.replace(
+        r#"<limit lower="-2.8973" upper="2.8973" effort="12" velocity="2.61"/>"#,
+        r#"<limit lower="0.5" upper="0.50001" effort="12" velocity="2.61"/>"#,
+    );
+    let file = std::env::temp_dir().join(format!("ppfc-narrow-{}.urdf", std::process::id()));
+    std::fs::write(&file, urdf).unwrap();
+    let mut config = ScenarioConfig::default();
+    config.robot.urdf = Some(file.clone());
+    let error = ppfc::ExperimentSetup::new(&config).unwrap_err().to_string();
+    std::fs::remove_file(&file).ok();
+    for expected in [
+        file.display().to_string().as_str(),
+        "joint `panda_joint",
+        "1.000e-5",
+        "1e-4",
+    ] {
+        assert!(error.contains(expected), "{expected} not in: {error}");
+    }
+}

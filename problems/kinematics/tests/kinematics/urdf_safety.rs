@@ -411,3 +411,42 @@ fn structure_errors_name_the_line() {
     );
     assert!(error.to_string().contains("line 25"));
 }
+
+#[test]
+fn duplicate_names_missing_links_and_cycles_are_refused_with_the_panda_links_given() {
+    // Issue #30 item 11: a duplicate <link> name was accepted, and a cycle (a fixed joint
+    // panda_link8 → panda_link0) went unreported when the Panda's links were found.
+    let cycle = PANDA_URDF.replace(
+        "</robot>",
+        r#"<joint name="loop" type="fixed"><parent link="panda_link8"/><child link="panda_link0"/></joint></robot>"#,
+    );
+    let duplicate_link = PANDA_URDF.replace(
+        r#"<link name="panda_link8"/>"#,
+        r#"<link name="panda_link8"/><link name="panda_link8"/>"#,
+    );
+    let duplicate_joint = PANDA_URDF.replace(
+        "</robot>",
+        r#"<link name="extra"/><joint name="panda_joint8" type="fixed"><parent link="panda_link8"/><child link="extra"/></joint></robot>"#,
+    );
+    let missing_link = PANDA_URDF.replace(
+        "</robot>",
+        r#"<joint name="dangling" type="fixed"><parent link="panda_link8"/><child link="nowhere"/></joint></robot>"#,
+    );
+    for (urdf, expected) in [
+        (&cycle, "form a cycle"),
+        (&duplicate_link, "two <link> elements named `panda_link8`"),
+        (
+            &duplicate_joint,
+            "two <joint> elements named `panda_joint8`",
+        ),
+        (&missing_link, "`nowhere`"),
+    ] {
+        for result in [
+            panda_from(urdf).map(|_| ()),
+            Chain::from_urdf_str_auto(urdf, None, None).map(|_| ()),
+        ] {
+            let error = result.unwrap_err().to_string();
+            assert!(error.contains(expected), "{expected}: {error}");
+        }
+    }
+}

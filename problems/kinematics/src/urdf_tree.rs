@@ -1,0 +1,71 @@
+//! The structural checks every URDF passes before a chain is built from it: unique link and
+//! joint names, joints between links that exist, and a tree (every link the child of at most
+//! one joint, no cycle), whether or not the chain's ends are given.
+
+use std::collections::{HashMap, HashSet};
+
+use urdf_rs::Robot;
+
+use crate::error::KinematicsError;
+
+/// Checks that `robot` is a tree of uniquely named links and joints.
+///
+/// # Errors
+/// [`KinematicsError::DuplicateName`] for a link or joint name used twice;
+/// [`KinematicsError::NotATree`] for a joint naming a link that does not exist, a link that is
+/// the child of several joints, or joints that form a cycle.
+pub(crate) fn check_tree(robot: &Robot) -> Result<(), KinematicsError> {
+    let mut links = HashSet::new();
+    for link in &robot.links {
+        if !links.insert(link.name.as_str()) {
+            return Err(KinematicsError::DuplicateName {
+                element: "link",
+                name: link.name.clone(),
+            });
+        }
+    }
+    let mut joints = HashSet::new();
+    let mut parent_of = HashMap::new();
+    for joint in &robot.joints {
+        if !joints.insert(joint.name.as_str()) {
+            return Err(KinematicsError::DuplicateName {
+                element: "joint",
+                name: joint.name.clone(),
+            });
+        }
+        for link in [&joint.parent.link, &joint.child.link] {
+            if !links.contains(link.as_str()) {
+                return Err(KinematicsError::NotATree {
+                    link: link.clone(),
+                    detail: "a joint names it, but no <link> has that name",
+                });
+            }
+        }
+        if parent_of
+            .insert(joint.child.link.as_str(), joint.parent.link.as_str())
+            .is_some()
+        {
+            return Err(KinematicsError::NotATree {
+                link: joint.child.link.clone(),
+                detail: "it is the child of more than one joint",
+            });
+        }
+    }
+    // With one parent per link, a walk up from any link either reaches a root or cycles.
+    for start in &robot.links {
+        let mut link = start.name.as_str();
+        for _ in 0..=robot.links.len() {
+            match parent_of.get(link) {
+                Some(parent) => link = parent,
+                None => break,
+            }
+        }
+        if parent_of.contains_key(link) {
+            return Err(KinematicsError::NotATree {
+                link: start.name.clone(),
+                detail: "the joints above it form a cycle",
+            });
+        }
+    }
+    Ok(())
+}
