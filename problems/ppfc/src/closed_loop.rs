@@ -6,10 +6,11 @@ use std::time::Instant;
 
 use mpc_core::Solver;
 use mpc_kinematics::KinematicsWorkspace;
-use nalgebra::Vector3;
+use nalgebra::{Translation3, Vector3};
 
 use crate::events::{EventKind, EventLog};
 use crate::experiment::{DistanceSensor, ForearmSurface};
+use crate::shared_skin::SharedSkin;
 use crate::surface_contact::{Contact, SurfaceContactRule};
 use crate::surface_shift::SurfaceShift;
 use crate::{PpfcController, SimulatedRobot};
@@ -143,6 +144,9 @@ pub struct Plant<'a> {
     pub surface_shift: Option<SurfaceShift>,
     /// When the nozzle is too close to, or inside, the true surface.
     pub contact: SurfaceContactRule,
+    /// The skin model of the controller's skin guard, if it has one: moved with the surface
+    /// shift, so that the guard sees the true skin.
+    pub skin: Option<SharedSkin>,
 }
 
 /// Runs the closed loop until the path is completed or the run is stopped, and the robot then
@@ -230,6 +234,7 @@ pub fn run_closed_loop_until<S: Solver>(
     log.events.clear();
     let mut monitor = ProgressMonitor::new(stop_rule);
     let mut shifted = false;
+    let mut skin_offset = Vector3::zeros();
     let mut segment = 0;
     let max_braking_cycles = (MAX_BRAKING_TIME / dt).ceil() as usize;
     let mut braking_cycles = 0;
@@ -259,6 +264,16 @@ pub fn run_closed_loop_until<S: Solver>(
         if !shifted && offset != Vector3::zeros() {
             shifted = true;
             log.events.record(cycle, time, EventKind::SurfaceShift, "");
+        }
+        if offset != skin_offset {
+            skin_offset = offset;
+            if let Some(skin) = &plant.skin {
+                skin.set(
+                    plant
+                        .surface
+                        .transformed(&Translation3::from(offset).into()),
+                );
+            }
         }
         let sensed = nozzle - offset;
         let true_layer_height = plant.sensor.true_distance(plant.surface, &sensed, &axis);

@@ -79,6 +79,7 @@ mod report;
 mod robot_chain;
 mod run_outcome;
 mod scenario;
+mod shared_skin;
 mod soak;
 mod start_approach;
 mod surface_contact;
@@ -110,6 +111,7 @@ pub use scenario::{
     run_scenario, run_scenario_reusing, run_scenario_until, RobotConfig, RunConfig, ScenarioConfig,
     ScenarioOutcome, SchemeConfig, SolverConfig,
 };
+pub use shared_skin::SharedSkin;
 pub use soak::{resident_memory_kib, run_soak, MemorySample, RunTiming, SoakReport};
 pub use start_approach::{approach_from_above, MAX_START_LIFT};
 pub use surface_contact::{Contact, SurfaceContactRule};

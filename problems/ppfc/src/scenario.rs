@@ -17,6 +17,7 @@ use crate::experiment::{
 use crate::experiment_setup::ExperimentSetup;
 use crate::metric_floor::metric_floor;
 use crate::metrics::{evaluate_run, RunMetrics};
+use crate::shared_skin::SharedSkin;
 use crate::surface_contact::SurfaceContactRule;
 use crate::surface_shift::SurfaceShift;
 use crate::MeasurementGuardSettings;
@@ -520,6 +521,7 @@ pub fn run_scenario_until(
     } = ExperimentSetup::new(config)?;
     let kind = config.solver_kind()?;
     let settings = config.controller_settings()?;
+    let skin = SharedSkin::new(surface);
     let problem = PpfcProblem::new(chain.clone(), path.clone(), config.controller)?;
     let mut controller = PpfcController::new(
         problem,
@@ -527,9 +529,8 @@ pub fn run_scenario_until(
         Box::new(config.layer_height),
         settings,
     )?
-    // The guard's skin model: the simulated skin as it stands before any shift, for the surface
-    // model a cell registers before printing (a shift is seen by the sensor only).
-    .with_skin_model(Box::new(surface));
+    // The guard's skin model: the simulated skin, moved by the loop with any surface shift.
+    .with_skin_model(Box::new(skin.clone()));
     let dt = config.controller.dt;
     let mut robot = SimulatedRobot::new(config.plant, &start, dt)?;
     let mut sensor = DistanceSensor::new(&config.sensor)?;
@@ -542,6 +543,7 @@ pub fn run_scenario_until(
             surface: &surface,
             surface_shift: config.surface_shift,
             contact: config.contact,
+            skin: Some(skin),
         },
         config.stop_rule,
         max_cycles,
