@@ -26,6 +26,19 @@ pub struct CycleReport {
     pub mode_loop: Option<ModeLoopReport>,
 }
 
+impl CycleReport {
+    /// Whether the applied solution is a solve that did not converge (an iteration or time
+    /// limit, a stall): applied, but not an optimum.
+    pub fn applied_unconverged(&self) -> bool {
+        !self.fell_back && !self.status.is_converged()
+    }
+
+    /// Whether the cycle made no progress: it fell back, or its solve took no iteration.
+    pub fn idle(&self) -> bool {
+        self.fell_back || self.iterations == 0
+    }
+}
+
 /// Totals over the cycles of a [`crate::RecedingHorizon`] run.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RunStatistics {
@@ -35,6 +48,12 @@ pub struct RunStatistics {
     pub converged: usize,
     /// Cycles that fell back to the shifted previous solution.
     pub fallbacks: usize,
+    /// Cycles that applied a solve that did not converge ([`CycleReport::applied_unconverged`]).
+    pub applied_unconverged: usize,
+    /// Cycles without progress ([`CycleReport::idle`]).
+    pub idle: usize,
+    /// Cycles without progress in a row, up to the last one (0 after a cycle with progress).
+    pub idle_in_a_row: usize,
     /// Solver iterations over all cycles.
     pub iterations: usize,
     /// Total solve wall time.
@@ -49,6 +68,13 @@ impl RunStatistics {
         self.cycles += 1;
         self.converged += usize::from(cycle.status.is_converged());
         self.fallbacks += usize::from(cycle.fell_back);
+        self.applied_unconverged += usize::from(cycle.applied_unconverged());
+        self.idle += usize::from(cycle.idle());
+        self.idle_in_a_row = if cycle.idle() {
+            self.idle_in_a_row + 1
+        } else {
+            0
+        };
         self.iterations += cycle.iterations;
         self.total_solve_time += cycle.solve_time;
         self.max_solve_time = self.max_solve_time.max(cycle.solve_time);

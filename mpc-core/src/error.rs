@@ -2,7 +2,8 @@
 
 use thiserror::Error;
 
-/// A set-up mistake detected by mpc-core: dimensions, settings or constraint data that do not fit.
+/// A set-up mistake detected by mpc-core: dimensions, settings or constraint data that do not fit;
+/// or a [`crate::RecedingHorizon`] that made no progress for too many cycles in a row.
 ///
 /// What happens *during* a solve is reported as a [`crate::SolveStatus`], never as an error.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -56,5 +57,19 @@ pub enum CoreError {
         value: usize,
         /// Why it is rejected.
         reason: String,
+    },
+    /// The receding-horizon runner made no progress for `cycles` cycles in a row: each fell back
+    /// to the shifted previous solution or applied a solve that took no iteration
+    /// ([`crate::RecedingHorizon::with_idle_limit`]).
+    #[error(
+        "no progress for {cycles} control cycles in a row (each fell back or its solve took no \
+         iteration; the last ended `{status}`): the problem may have no feasible point from this \
+         state, or the per-cycle budget is too small for one iteration"
+    )]
+    NoProgress {
+        /// Consecutive cycles without progress.
+        cycles: usize,
+        /// The status of the last of them.
+        status: crate::SolveStatus,
     },
 }

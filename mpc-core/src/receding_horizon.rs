@@ -74,6 +74,7 @@ pub struct RecedingHorizon<S> {
     started: bool,
     input_len: usize,
     statistics: RunStatistics,
+    idle_limit: Option<usize>,
 }
 
 impl<S: Solver> RecedingHorizon<S> {
@@ -92,7 +93,21 @@ impl<S: Solver> RecedingHorizon<S> {
             started: false,
             input_len: 0,
             statistics: RunStatistics::default(),
+            idle_limit: Some(Self::DEFAULT_IDLE_LIMIT),
         }
+    }
+
+    /// Default of [`RecedingHorizon::with_idle_limit`]: 25 cycles in a row without progress.
+    pub const DEFAULT_IDLE_LIMIT: usize = 25;
+
+    /// The same runner stopping a loop that makes no progress: once `limit` cycles in a row have
+    /// each fallen back or applied a solve that took no iteration ([`CycleReport::idle`]), the
+    /// step returns [`CoreError::NoProgress`] (its input is still the fallback's, within the
+    /// bounds). `None` never stops (a caller with its own stop rule). Default
+    /// [`Self::DEFAULT_IDLE_LIMIT`].
+    pub fn with_idle_limit(mut self, limit: Option<usize>) -> Self {
+        self.idle_limit = limit;
+        self
     }
 
     /// The same runner with the mode-loop settings of [`RecedingHorizon::step_with_modes`].
@@ -162,7 +177,9 @@ impl<S: Solver> RecedingHorizon<S> {
     /// Set-up mistakes the solver reports (a warm start of the wrong size, invalid settings).
     /// The solution is then the fallback, as after a solve that cannot be applied, so
     /// [`RecedingHorizon::input`] still gives an input within the bounds; the cycle is not counted
-    /// in the statistics.
+    /// in the statistics. [`CoreError::NoProgress`] when this cycle reaches the idle limit
+    /// ([`RecedingHorizon::with_idle_limit`]): the cycle is counted and its input applies, but the
+    /// loop should stop.
     pub fn step<P: Shift>(
         &mut self,
         problem: &P,
@@ -176,7 +193,8 @@ impl<S: Solver> RecedingHorizon<S> {
         match outcome {
             Ok(report) => {
                 let iterations = report.iterations;
-                Ok(self.finish(problem, workspace, report, iterations, None, start))
+                let cycle = self.finish(problem, workspace, report, iterations, None, start);
+                self.check_progress(cycle)
             }
             Err(error) => {
                 self.fall_back(problem);
@@ -208,7 +226,8 @@ impl<S: Solver> RecedingHorizon<S> {
             Ok(report) => {
                 let iterations = report.total_iterations;
                 let solve = report.solve;
-                Ok(self.finish(problem, workspace, solve, iterations, Some(report), start))
+                let cycle = self.finish(problem, workspace, solve, iterations, Some(report), start);
+                self.check_progress(cycle)
             }
             Err(error) => {
                 self.fall_back(problem);
@@ -332,6 +351,17 @@ impl<S: Solver> RecedingHorizon<S> {
         cycle
     }
 
+    /// `cycle`, or [`CoreError::NoProgress`] once the idle limit is reached.
+    fn check_progress(&self, cycle: CycleReport) -> Result<CycleReport, CoreError> {
+        match self.idle_limit {
+            Some(limit) if self.statistics.idle_in_a_row >= limit => Err(CoreError::NoProgress {
+                cycles: self.statistics.idle_in_a_row,
+                status: cycle.status,
+            }),
+            _ => Ok(cycle),
+        }
+    }
+
     /// The largest constraint violation of the fallback (bounds, linear and nonlinear rows).
     fn fallback_violation<P: Shift>(&mut self, problem: &P, workspace: &mut P::Workspace) -> f64 {
         let mut violation = problem.constraints().max_violation(&self.warm_start);
@@ -403,6 +433,80 @@ mod tests {
     struct Scripted {
         output: [f64; 2],
         fail: bool,
+    }
+
+    /// A solver that ends every solve with `status` after `iterations` iterations, µ unchanged.
+    struct Idle {
+        status: SolveStatus,
+        iterations: usize,
+    }
+
+    impl Solver for Idle {
+        fn name(&self) -> &'static str {
+            "idle"
+        }
+        fn solve<P: Problem>(
+            &mut self,
+            _: &P,
+            _: &mut P::Workspace,
+            _: &mut [f64],
+            settings: &SolverSettings,
+        ) -> Result<SolveReport, CoreError> {
+            let mut report = SolveReport::new(self.status);
+            report.cost = 0.0;
+            report.max_violation = 0.0;
+            report.iterations = self.iterations;
+            report.constraint_tolerance = settings.constraint_tolerance;
+            Ok(report)
+        }
+    }
+
+    #[test]
+    fn a_loop_without_progress_stops_with_a_reason_and_unconverged_cycles_are_counted() {
+        // Issue #30 item 7: every cycle a time limit after 0 iterations, applied without a word.
+        let problem = track();
+        let idle = Idle {
+            status: SolveStatus::TimeLimit,
+            iterations: 0,
+        };
+        let mut runner = RecedingHorizon::new(idle, SolverSettings::default());
+        for cycle in 1..RecedingHorizon::<Idle>::DEFAULT_IDLE_LIMIT {
+            let report = runner.step(&problem, &mut ()).unwrap();
+            assert!(report.idle() && report.applied_unconverged(), "{cycle}");
+            assert_eq!(runner.statistics().idle_in_a_row, cycle);
+        }
+        let error = runner.step(&problem, &mut ()).unwrap_err();
+        assert_eq!(
+            error,
+            CoreError::NoProgress {
+                cycles: 25,
+                status: SolveStatus::TimeLimit
+            }
+        );
+        assert!(error
+            .to_string()
+            .contains("no progress for 25 control cycles"));
+        let statistics = *runner.statistics();
+        assert_eq!((statistics.idle, statistics.applied_unconverged), (25, 25));
+        assert!(runner.input().iter().all(|u| u.is_finite()));
+        // Iterations that do not converge are progress, but are counted; the idle run restarts.
+        runner.solver_mut().iterations = 3;
+        let report = runner.step(&problem, &mut ()).unwrap();
+        assert!(!report.idle() && report.applied_unconverged());
+        assert_eq!(runner.statistics().idle_in_a_row, 0);
+        assert_eq!(runner.statistics().applied_unconverged, 26);
+        // Without a limit the runner goes on.
+        let mut patient = RecedingHorizon::new(
+            Idle {
+                status: SolveStatus::TimeLimit,
+                iterations: 0,
+            },
+            SolverSettings::default(),
+        )
+        .with_idle_limit(None);
+        for _ in 0..100 {
+            patient.step(&problem, &mut ()).unwrap();
+        }
     }
 
     impl Solver for Scripted {

@@ -193,8 +193,11 @@ impl<S: Solver> PpfcController<S> {
             }
         }
         let (n, horizon) = (problem.dof(), problem.horizon());
-        let mut runner =
-            RecedingHorizon::new(solver, settings.solver).with_mode_loop(settings.mode_loop);
+        // The scheme's own stop rule judges progress along the path (a stalled or lost tool,
+        // repeated fallbacks), so the runner's idle limit is off.
+        let mut runner = RecedingHorizon::new(solver, settings.solver)
+            .with_mode_loop(settings.mode_loop)
+            .with_idle_limit(None);
         runner.set_warm_start(&vec![0.0; problem.dimension()])?;
         let limits = problem.chain().limits().clone();
         let dt = problem.parameters().dt;
