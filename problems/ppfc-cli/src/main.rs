@@ -15,6 +15,10 @@ use ppfc::{
     PpfcParameters, RobotChain, ScenarioConfig, Summary,
 };
 
+mod slow_run;
+
+use slow_run::SlowRunWatch;
+
 /// Most control cycles of a soak: about 14 h at 50 µs per cycle.
 const MAX_SOAK_CYCLES: usize = 1_000_000_000;
 
@@ -211,14 +215,17 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
         ProgressBar::new(1000)
     };
     bar.set_style(
-        ProgressStyle::with_template("{spinner} printing [{bar:40}] {percent:>3}% {elapsed}")
+        ProgressStyle::with_template("{spinner} printing [{bar:40}] {percent:>3}% {elapsed} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    let mut watch = SlowRunWatch::start(&bar, &config);
     let outcome = run_scenario(&config, &mut |fraction| {
         bar.set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
-    })
-    .map_err(|e| e.to_string())?;
+        watch.cycle_done(fraction);
+    });
+    drop(watch);
     bar.finish_and_clear();
+    let outcome = outcome.map_err(|e| e.to_string())?;
     let summary = Summary::new(&outcome, &config).with_robot(robot);
     say(table_two(&summary))?;
 
