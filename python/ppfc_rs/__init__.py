@@ -9,7 +9,15 @@ positions and normals in the robot's base frame.
 
 import os
 
-from .errors import ConfigError, Error, ExperimentError, InvalidInput, PathError, RobotError
+from .errors import (
+    ConfigError,
+    Error,
+    ExperimentError,
+    InvalidInput,
+    InvalidType,
+    PathError,
+    RobotError,
+)
 from ._native import (
     Controller,
     DerivativeCheck,

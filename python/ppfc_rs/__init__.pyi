@@ -24,6 +24,7 @@ from .errors import (
     Error as Error,
     ExperimentError as ExperimentError,
     InvalidInput as InvalidInput,
+    InvalidType as InvalidType,
     PathError as PathError,
     RobotError as RobotError,
 )

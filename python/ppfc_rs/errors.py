@@ -14,6 +14,11 @@ class InvalidInput(Error, ValueError):
     """Bad input: a wrong dimension, a non-finite number, an empty interval, an unknown name."""
 
 
+class InvalidType(InvalidInput, TypeError):
+    """An argument, or a callback's result, of the wrong type: strings, booleans or objects where
+    numbers are expected (they are never converted). Also a ``TypeError``."""
+
+
 class ConfigError(InvalidInput):
     """An invalid scenario, parameter or setting (the message names the field)."""
 

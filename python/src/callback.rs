@@ -51,6 +51,24 @@ impl CallbackState {
         }
     }
 
+    /// Records a result that could not be converted to numbers; one whose entries are not
+    /// numbers (strings, booleans) carries an `InvalidType` (a `TypeError`) naming the callback
+    /// as the result's exception.
+    fn record_conversion(&mut self, callback: &str, message: String, error: &PyErr) {
+        let type_error = Python::with_gil(|py| {
+            error
+                .is_instance_of::<pyo3::exceptions::PyTypeError>(py)
+                .then(|| format!("{message}: {}", error.value(py)))
+        });
+        match type_error {
+            Some(message) => {
+                let exception = crate::errors::invalid_type(callback, &message);
+                self.record(callback, message, Some(exception));
+            }
+            None => self.record(callback, message, None),
+        }
+    }
+
     /// Calls `function(*args)`, recording a raise. `None` after a failure.
     pub fn call<'py>(
         &mut self,
@@ -79,11 +97,9 @@ impl CallbackState {
             return f64::NAN;
         };
         if value.is_instance_of::<pyo3::types::PyBool>() {
-            self.record(
-                name,
-                "returned a bool where a float was expected".into(),
-                None,
-            );
+            let message = "returned a bool where a float was expected";
+            let exception = crate::errors::invalid_type(name, message);
+            self.record(name, message.into(), Some(exception));
             return f64::NAN;
         }
         match value.extract::<f64>() {
@@ -119,13 +135,13 @@ impl CallbackState {
                 }
                 Some(())
             }
-            Err(_) => {
+            Err(error) => {
                 let message = format!(
                     "returned {} where a 1-D array of {} floats was expected",
                     type_name(&value),
                     out.len()
                 );
-                self.record(name, message, None);
+                self.record_conversion(name, message, &error);
                 None
             }
         });
@@ -170,12 +186,12 @@ impl CallbackState {
                 }
                 Some(())
             }
-            Err(_) => {
+            Err(error) => {
                 let message = format!(
                     "returned {} where a ({rows}, {cols}) array of floats was expected",
                     type_name(&value)
                 );
-                self.record(name, message, None);
+                self.record_conversion(name, message, &error);
                 None
             }
         });
@@ -235,34 +251,47 @@ pub fn with_vector<R>(
             return f(slice);
         }
     }
-    let converted = as_vector(value)
-        .map_err(|e| crate::errors::invalid(what, format!("not a 1-D float array ({e})")))?;
+    let converted =
+        as_vector(value).map_err(|e| crate::errors::array_error(what, "a 1-D float array", &e))?;
     let values = converted.as_array().to_vec();
     f(&values)
 }
 
-/// Any 1-D array-like of floats (array, list, tuple; integers are converted).
+/// `value` as a float64 numpy array: integers are converted, entries that are not numbers
+/// (strings, booleans, objects) are refused with a `TypeError`, never converted.
+fn numeric_array<'py>(value: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let numpy = value.py().import("numpy")?;
+    let array = numpy.call_method1("asarray", (value,))?;
+    let dtype = array.getattr("dtype")?;
+    let kind: String = dtype.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "f" | "i" | "u") {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "its entries are of type {}, not numbers",
+            dtype.str()?
+        )));
+    }
+    numpy.call_method1("asarray", (array, "float64"))
+}
+
+/// Any 1-D array-like of numbers (array, list, tuple; integers are converted; strings,
+/// booleans and objects are a `TypeError`).
 pub fn as_vector<'py>(value: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArray1<'py, f64>> {
     if let Ok(array) = value.downcast::<PyArray1<f64>>() {
         return Ok(array.readonly());
     }
-    let py = value.py();
-    let numpy = py.import("numpy")?;
-    let converted = numpy.call_method1("asarray", (value, "float64"))?;
+    let converted = numeric_array(value)?;
     if converted.getattr("ndim")?.extract::<usize>()? != 1 {
         return Err(pyo3::exceptions::PyValueError::new_err("not 1-D"));
     }
     Ok(converted.downcast_into::<PyArray1<f64>>()?.readonly())
 }
 
-/// Any 2-D array-like of floats.
+/// Any 2-D array-like of numbers (as [`as_vector`]).
 pub fn as_matrix<'py>(value: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArray2<'py, f64>> {
     if let Ok(array) = value.downcast::<numpy::PyArray2<f64>>() {
         return Ok(array.readonly());
     }
-    let py = value.py();
-    let numpy = py.import("numpy")?;
-    let converted = numpy.call_method1("asarray", (value, "float64"))?;
+    let converted = numeric_array(value)?;
     if converted.getattr("ndim")?.extract::<usize>()? != 2 {
         return Err(pyo3::exceptions::PyValueError::new_err("not 2-D"));
     }

@@ -1,6 +1,8 @@
 //! A nonlinear program defined by Python callables: cost, gradient, optional Gauss-Newton
 //! residuals, named cost terms, bounds, linear rows, nonlinear rows and discrete modes.
 
+use std::sync::atomic::AtomicBool;
+
 use mpc_core::{
     Constraints, CoreError, CostTerms, DenseMatrix, DiscreteModes, GaussNewton, LinearConstraints,
     NonlinearConstraints, Problem,
@@ -9,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 use crate::callback::{array, as_matrix, as_vector, CallbackState};
-use crate::errors::{core_error, invalid};
+use crate::errors::{array_error, core_error, invalid};
 use crate::limits::{check_rows, check_variables, count};
 
 /// Gauss-Newton residuals `r(x)` with Jacobian `∂r/∂x`; the cost is `½‖r‖² + offset`.
@@ -370,6 +372,8 @@ pub struct PyProblem {
     rows: Option<Rows>,
     terms: Vec<(String, Py<PyAny>)>,
     modes: Option<Modes>,
+    /// Whether a solve or check of this problem is running (re-entry is refused).
+    pub busy: AtomicBool,
 }
 
 /// `value` as a vector of `n` floats (`None` → `fill`), for a problem's data.
@@ -382,8 +386,7 @@ fn data_vector(
     let Some(value) = value else {
         return Ok(vec![fill; n]);
     };
-    let array =
-        as_vector(value).map_err(|e| invalid(what, format!("not a 1-D float array ({e})")))?;
+    let array = as_vector(value).map_err(|e| array_error(what, "a 1-D float array", &e))?;
     let values = array.as_array().to_vec();
     if values.len() != n {
         return Err(invalid(
@@ -454,7 +457,7 @@ impl PyProblem {
         let mut set = Constraints::with_bounds(lower, upper).map_err(core_error)?;
         if let Some(matrix) = linear_matrix {
             let a = as_matrix(matrix)
-                .map_err(|e| invalid("linear_matrix", format!("not a 2-D float array ({e})")))?;
+                .map_err(|e| array_error("linear_matrix", "a 2-D float array", &e))?;
             let a = a.as_array();
             let (rows, cols) = (a.nrows(), a.ncols());
             if cols != dimension {
@@ -483,7 +486,9 @@ impl PyProblem {
                 let count =
                     match (constraints_lower, constraints_upper) {
                         (Some(l), _) | (None, Some(l)) => as_vector(l)
-                            .map_err(|e| invalid("constraints_lower/upper", e))?
+                            .map_err(|e| {
+                                array_error("constraints_lower/upper", "a 1-D float array", &e)
+                            })?
                             .len()?,
                         (None, None) => return Err(invalid(
                             "constraints",
@@ -568,6 +573,7 @@ impl PyProblem {
             rows,
             terms,
             modes,
+            busy: AtomicBool::new(false),
         })
     }
 

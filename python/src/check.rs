@@ -12,7 +12,8 @@ use pyo3::types::PyDict;
 
 use crate::callback::as_vector;
 use crate::callback_problem::PyProblem;
-use crate::errors::{core_error, invalid};
+use crate::errors::{array_error, core_error, invalid};
+use crate::reentry::SolveGuard;
 
 /// The derivative checks at one point. Each part is a dict (see the stubs); `str()` is the
 /// checkers' own report, naming every failing component, term, row and entry.
@@ -143,9 +144,10 @@ pub fn check_derivatives(
         .with_absolute_tolerance(absolute_tolerance);
     options.validate().map_err(core_error)?;
     let mu = as_vector(x)
-        .map_err(|e| invalid("x", format!("not a 1-D float array ({e})")))?
+        .map_err(|e| array_error("x", "a 1-D float array", &e))?
         .as_array()
         .to_vec();
+    let _checking = SolveGuard::enter(&problem.busy, "problem")?;
     let instance = problem.instance(py);
     let mut workspace = instance.workspace();
     let gradient = check_gradient(&instance, &mut workspace, &mu, &options).map_err(core_error)?;

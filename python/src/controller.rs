@@ -18,7 +18,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::callback::{as_matrix, with_vector};
-use crate::errors::{invalid, path_error, ppfc_error, robot_error};
+use crate::errors::{array_error, invalid, path_error, ppfc_error, robot_error};
 use crate::experiment::vectors3;
 use crate::scenario::PyScenario;
 
@@ -196,8 +196,7 @@ pub struct PyPath {
 
 /// An (n, 3) array-like as 3-vectors.
 fn rows3(what: &str, value: &Bound<'_, PyAny>) -> PyResult<Vec<Vector3<f64>>> {
-    let array =
-        as_matrix(value).map_err(|e| invalid(what, format!("not an (n, 3) float array ({e})")))?;
+    let array = as_matrix(value).map_err(|e| array_error(what, "an (n, 3) float array", &e))?;
     let view = array.as_array();
     if view.ncols() != 3 {
         return Err(invalid(

@@ -91,3 +91,21 @@ pub fn config(message: String) -> PyErr {
 pub fn invalid(what: &str, reason: impl std::fmt::Display) -> PyErr {
     raise("InvalidInput", format!("{what}: {reason}"))
 }
+
+/// An argument or callback result of the wrong type (`what` names it): `InvalidType`, an
+/// `InvalidInput` that is also a `TypeError`.
+pub fn invalid_type(what: &str, reason: impl std::fmt::Display) -> PyErr {
+    raise("InvalidType", format!("{what}: {reason}"))
+}
+
+/// The error of converting the argument `what` to an array (`expected`, e.g. "a 1-D float
+/// array"): entries that are not numbers give `InvalidType`, any other failure `InvalidInput`.
+pub fn array_error(what: &str, expected: &str, error: &PyErr) -> PyErr {
+    Python::with_gil(|py| {
+        if error.is_instance_of::<pyo3::exceptions::PyTypeError>(py) {
+            invalid_type(what, format!("not {expected}: {}", error.value(py)))
+        } else {
+            invalid(what, format!("not {expected} ({error})"))
+        }
+    })
+}

@@ -14,6 +14,7 @@ mod errors;
 mod experiment;
 mod limits;
 mod ocp;
+mod reentry;
 mod scenario;
 mod solve;
 

@@ -5,15 +5,18 @@
 //! A Jacobian callable left out is replaced by central differences of the function (2 calls per
 //! state and input entry, step `ε^(1/3)·max(1, |zᵢ|)`).
 
+use std::sync::atomic::AtomicBool;
+
 use mpc_core::ocp::{OcpDimensions, OcpModel, ShootingProblem, StageJacobians};
 use mpc_core::{DenseMatrix, Problem, Solver};
 use numpy::PyArray2;
 use pyo3::prelude::*;
 
 use crate::callback::{array, as_matrix, as_vector, CallbackState};
-use crate::errors::{core_error, invalid};
+use crate::errors::{array_error, core_error, invalid};
 use crate::experiment::matrix;
 use crate::limits::{check_rows, check_variables, count};
+use crate::reentry::SolveGuard;
 use crate::solve::{solver_named, solver_settings};
 
 /// A stage function `f(k, x, u)` with its optional Jacobian callable `(k, x, u) -> (∂f/∂x, ∂f/∂u)`.
@@ -321,6 +324,7 @@ pub struct PyOcp {
     terminal: Option<(Py<PyAny>, Option<Py<PyAny>>)>,
     path: Option<(Py<PyAny>, Option<Py<PyAny>>)>,
     bounds: [Vec<f64>; 6],
+    busy: AtomicBool,
 }
 
 fn bound(what: &str, value: Option<&Bound<'_, PyAny>>, n: usize, fill: f64) -> PyResult<Vec<f64>> {
@@ -328,7 +332,7 @@ fn bound(what: &str, value: Option<&Bound<'_, PyAny>>, n: usize, fill: f64) -> P
         return Ok(vec![fill; n]);
     };
     let values = as_vector(value)
-        .map_err(|e| invalid(what, format!("not a 1-D float array ({e})")))?
+        .map_err(|e| array_error(what, "a 1-D float array", &e))?
         .as_array()
         .to_vec();
     if values.len() != n {
@@ -510,6 +514,7 @@ impl PyOcp {
             terminal,
             path,
             bounds,
+            busy: AtomicBool::new(false),
         })
     }
 
@@ -532,12 +537,13 @@ impl PyOcp {
             solver_settings(tolerance, constraint_tolerance, max_iterations, time_limit)?;
         let mut algorithm = solver_named(solver)?;
         let x0 = bound("x0", Some(x0), self.dimensions.state, 0.0)?;
+        let _solving = SolveGuard::enter(&self.busy, "ocp")?;
         let problem = ShootingProblem::new(self.model(py), &x0).map_err(core_error)?;
         let (n, nu) = (self.dimensions.horizon, self.dimensions.input);
         let mut mu = match inputs {
             Some(warm) => {
-                let warm = as_matrix(warm)
-                    .map_err(|e| invalid("inputs", format!("not a 2-D float array ({e})")))?;
+                let warm =
+                    as_matrix(warm).map_err(|e| array_error("inputs", "a 2-D float array", &e))?;
                 let warm = warm.as_array();
                 if warm.shape() != [n, nu] {
                     return Err(invalid(

@@ -10,8 +10,9 @@ use pyo3::prelude::*;
 
 use crate::callback::as_vector;
 use crate::callback_problem::{CallbackWorkspace, PyProblem};
-use crate::errors::{core_error, invalid};
+use crate::errors::{array_error, core_error, invalid};
 use crate::limits::count;
+use crate::reentry::SolveGuard;
 
 /// The multipliers at a solution, in the convention `∇f = Σ yᵢ ∇cᵢ` (`yᵢ > 0` where a lower side
 /// holds, `< 0` at an upper side, 0 for an inactive constraint), estimated on the constraints
@@ -154,9 +155,10 @@ pub fn solve(
     loop_settings.validate().map_err(core_error)?;
     let mut algorithm = solver_named(solver)?;
     let mut mu = as_vector(x0)
-        .map_err(|e| invalid("x0", format!("not a 1-D float array ({e})")))?
+        .map_err(|e| array_error("x0", "a 1-D float array", &e))?
         .as_array()
         .to_vec();
+    let _solving = SolveGuard::enter(&problem.busy, "problem")?;
     let mut instance = problem.instance(py);
     let mut workspace = instance.workspace();
     let with_modes = instance.mode_count() > 0;
