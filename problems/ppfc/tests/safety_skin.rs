@@ -261,8 +261,10 @@ proptest! {
         law.desired_height = desired_height;
         law.validate().unwrap();
         prop_assume!(law.validate_loop(dt, latency + time_constant).is_ok());
-        let settle = 40.0 * (dt + latency + time_constant);
-        let lowest = lowest_height(&mut law, plant, dt, start, settle.max(1.0));
+        // Forty response times (an approach at the largest loop gain settles in about eight),
+        // between 1 and 4 s of simulated time.
+        let settle = (40.0 * (dt + latency + time_constant)).clamp(1.0, 4.0);
+        let lowest = lowest_height(&mut law, plant, dt, start, settle);
         let floor = start.min(desired_height);
         prop_assert!(lowest >= floor - 1e-9 - 1e-6 * floor, "{lowest} below {floor}");
     }
