@@ -328,9 +328,12 @@ pub fn run_closed_loop_until<S: Solver>(
         };
         let limit_action = if log.stop_reason.is_some() || log.completed {
             // After a contact, the nozzle first backs away from the skin until it is clear by
-            // twice the minimum layer height, then brakes.
+            // twice the minimum layer height, then brakes: clear by its distance to the skin
+            // (the implicit function) as well as along the tool axis, which may not point at the
+            // skin at all.
             let clear = 2.0 * plant.contact.min_layer_height;
-            let too_close = depth > 0.0 || true_layer_height.is_some_and(|h| h < clear);
+            let too_close = plant.surface.implicit(&sensed) < clear
+                || true_layer_height.is_some_and(|h| h < clear);
             // Away from the skin: its outward normal under the nozzle, from the surface model
             // (the true surface, as the cell's registered model stands for it), never −n.
             let away = plant.surface.outward_normal_near(&sensed);

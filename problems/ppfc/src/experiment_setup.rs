@@ -24,9 +24,8 @@ pub struct ExperimentSetup {
     pub path: Arc<DesiredPath>,
     /// Joint positions (rad) putting the nozzle on the first path point, shifted sideways by
     /// `run.start_offset` and lifted clear of the skin (`start_lift`), with the tool axis along
-    /// the first normal: of the configurations
-    /// reached from the robot's start seeds ([`start_seeds`](crate::start_seeds)), the one
-    /// farthest from its joint limits.
+    /// the first normal: of the configurations reached from the robot's start seeds
+    /// ([`start_seeds`](crate::start_seeds)), the one farthest from its joint limits.
     pub start: Vec<f64>,
     /// How far (m) the start was lifted off that point along the skin's outward normal so that
     /// the nozzle starts clear of the true skin (0 when the point already was): the approach

@@ -15,9 +15,10 @@ pub struct SurfaceContactRule {
     /// quarter of the 0.8 mm layer height h_d, 8 times the default run's largest layer-height
     /// error after the first second. Valid: [0, 0.1] m.
     pub min_layer_height: f64,
-    /// Time (s) from the start during which only penetration counts, not a small layer height:
-    /// the nozzle starts on the camera's estimate of the surface and the layer-height controller
-    /// lifts it to h_d. Default 1 s. Valid: finite, in [0, 60] s.
+    /// Time (s) from the start during which only penetration counts, not a small layer height,
+    /// while the layer-height controller brings the nozzle from its start (at least h_d above
+    /// the skin, [`crate::ExperimentSetup::start_lift`]) to h_d. Default 1 s. Valid: finite, in
+    /// [0, 60] s.
     pub settle_time: f64,
 }
 

@@ -258,15 +258,16 @@ fn every_numeric_setting_has_a_checked_range() {
     assert!(checked > 100, "{checked}");
 }
 
-/// The ranges' ends are valid: the documented range is the checked one.
+/// The ranges' ends are valid: the documented range is the checked one. A long period or
+/// latency needs a layer-height gain low enough for a stable loop (`validate_loop`).
 #[test]
 fn range_ends_are_accepted() {
     for text in [
         "[controller]\nhorizon = 1\n",
         "[controller]\nhorizon = 200\n[run]\nmax_duration = 1.0\n",
-        "[controller]\ndt = 1.0\n",
+        "[controller]\ndt = 1.0\n[layer_height]\ngain = 0.2\n",
         "[controller]\ndt = 0.0001\n[run]\nmax_duration = 100.0\n",
-        "[plant]\nlatency = 1.0\nsubsteps = 1000\n",
+        "[plant]\nlatency = 1.0\nsubsteps = 1000\n[layer_height]\ngain = 0.2\n",
         "[solver]\nmax_outer_iterations = 100\nmax_iterations = 10000\n",
         "[run]\nmax_duration = 10000.0\n",
     ] {

@@ -6,6 +6,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+use nalgebra::Vector3;
 use ppfc::experiment::{apply_to_path, ForearmSurface, RasterConfig};
 use ppfc::ExternalController;
 use ppfc::{
@@ -71,6 +72,15 @@ fn the_contact_stop_backs_away_from_the_skin_with_upward_path_normals() {
         assert!(pair[1] <= pair[0] + 1e-9, "cycle {}: {pair:?}", contact + k);
     }
     assert_eq!(*depth.last().unwrap(), 0.0, "{depth:?}");
+    // Clear of the risen skin by twice the minimum layer height, although no reading along the
+    // tool axis (pointing up) ever saw it.
+    let surface = ForearmSurface::new(&config.surface).unwrap();
+    let last = outcome.log.cycles.last().unwrap();
+    let clearance = surface.implicit(&(last.true_position - Vector3::new(0.0, 0.0, 3e-3)));
+    assert!(
+        clearance >= 2.0 * config.contact.min_layer_height - 1e-6,
+        "{clearance}"
+    );
 }
 
 #[test]
