@@ -34,6 +34,17 @@ pub fn pseudo_inverse_apply(
     true
 }
 
+/// The tool's linear velocity J_p q̇ (m/s, base frame) for the joint velocities `velocity`
+/// (rad/s or m/s) at the configuration of the last kinematics update.
+pub fn tool_linear_velocity(kinematics: &KinematicsWorkspace, velocity: &[f64]) -> Vector3<f64> {
+    kinematics
+        .linear_jacobian_columns()
+        .iter()
+        .zip(velocity)
+        .map(|(column, rate)| column * *rate)
+        .sum()
+}
+
 /// Block (c): q̇_f = q̇′_f − J⁺ [n nᵀ J_p q̇′_f; 0], which removes the tool translation along the
 /// tool axis n and leaves every other tool velocity unchanged (the "selection matrix" form; the
 /// errata's notes report that removing the component along Jₚᵀn in joint space also changes the
@@ -44,12 +55,7 @@ pub fn remove_normal_translation(
     velocity: &mut [f64],
     scratch: &mut [f64],
 ) -> bool {
-    let tool_velocity: Vector3<f64> = kinematics
-        .linear_jacobian_columns()
-        .iter()
-        .zip(velocity.iter())
-        .map(|(column, rate)| column * *rate)
-        .sum();
+    let tool_velocity = tool_linear_velocity(kinematics, velocity);
     let along = axis * axis.dot(&tool_velocity);
     let twist = Vector6::new(along.x, along.y, along.z, 0.0, 0.0, 0.0);
     if !pseudo_inverse_apply(kinematics, &twist, scratch) {

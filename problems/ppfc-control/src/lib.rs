@@ -28,7 +28,9 @@ mod skin_guard;
 mod stop_rule;
 
 pub use controller::{ControllerSettings, PpfcController, StepReport};
-pub use decoupling::{normal_translation, pseudo_inverse_apply, remove_normal_translation};
+pub use decoupling::{
+    normal_translation, pseudo_inverse_apply, remove_normal_translation, tool_linear_velocity,
+};
 pub use external_controller::{ExternalController, LayerHeightController};
 pub use limit_stage::{LimitAction, LimitStage};
 pub use measurement_guard::{

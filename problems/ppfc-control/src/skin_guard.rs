@@ -4,7 +4,7 @@
 use mpc_kinematics::KinematicsWorkspace;
 use nalgebra::Vector3;
 
-use crate::decoupling::normal_translation;
+use crate::decoupling::{normal_translation, tool_linear_velocity};
 use crate::external_controller::LayerHeightController;
 
 /// What the controller knows of the skin: a surface model in the robot's base frame (a
@@ -68,13 +68,7 @@ impl SkinGuard {
         let Some((clearance, outward)) = self.model.clearance(kinematics.position()) else {
             return false;
         };
-        let velocity: Vector3<f64> = kinematics
-            .linear_jacobian_columns()
-            .iter()
-            .zip(command.iter())
-            .map(|(column, rate)| column * *rate)
-            .sum();
-        let approach = -outward.dot(&velocity);
+        let approach = -outward.dot(&tool_linear_velocity(kinematics, command));
         let allowed = self.rate * (clearance - self.stop_clearance);
         let excess = approach - allowed;
         if excess.is_nan() || excess <= 0.0 {
@@ -106,14 +100,6 @@ mod tests {
         }
     }
 
-    fn tool_velocity(ws: &KinematicsWorkspace, qdot: &[f64]) -> Vector3<f64> {
-        ws.linear_jacobian_columns()
-            .iter()
-            .zip(qdot)
-            .map(|(c, r)| c * *r)
-            .sum()
-    }
-
     #[test]
     fn a_fast_approach_is_cut_to_the_barrier_and_the_rest_of_the_motion_kept() {
         let chain = Chain::panda();
@@ -129,7 +115,7 @@ mod tests {
         let twist = nalgebra::Vector6::new(0.05, 0.0, -0.1, 0.0, 0.0, 0.0);
         assert!(crate::pseudo_inverse_apply(&ws, &twist, &mut command));
         assert!(guard.limit(&ws, &mut command, &mut scratch));
-        let v = tool_velocity(&ws, &command);
+        let v = tool_linear_velocity(&ws, &command);
         assert!((-v.z - allowed).abs() < 1e-9, "{v:?} vs {allowed}");
         assert!((v.x - 0.05).abs() < 1e-9, "{v:?}");
         // A slow approach is left alone; inside d_stop the tool is pushed out.
@@ -142,6 +128,6 @@ mod tests {
         let inside = SkinGuard::new(Box::new(Floor(z + 1e-3)), 0.01, 0.0);
         let mut rest = [0.0; 7];
         assert!(inside.limit(&ws, &mut rest, &mut scratch));
-        assert!(tool_velocity(&ws, &rest).z > 0.0);
+        assert!(tool_linear_velocity(&ws, &rest).z > 0.0);
     }
 }
