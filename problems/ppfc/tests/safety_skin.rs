@@ -248,12 +248,13 @@ fn lowest_height(
 proptest! {
     #![proptest_config(fuzz::fuzz_config(64))]
 
-    /// Over the valid ranges of the gain, speed, correction, period, latency and lag: a setting
-    /// the loop check accepts never takes the nozzle below the lower of its start and h_d.
+    /// Over the valid ranges of the period, latency, lag, correction and h_d, and every gain and
+    /// speed the loop check accepts there (drawn as fractions of the largest ones it accepts): the
+    /// nozzle never goes below the lower of its start and h_d.
     #[test]
     fn fuzz_accepted_layer_height_loops_never_overshoot_into_the_skin(
-        log_gain in -2.0..3.0f64,
-        log_speed in -4.0..0.0f64,
+        gain_fraction in 0.0..=1.0f64,
+        speed_fraction in 0.0..=1.0f64,
         max_correction in 0.0..0.1f64,
         desired_height in 0.0..0.1f64,
         log_dt in -3.0..0.0f64,
@@ -263,17 +264,23 @@ proptest! {
     ) {
         let dt = 10f64.powf(log_dt);
         let plant = PlantConfig { latency, time_constant, position_noise: 0.0, ..PlantConfig::default() };
-        prop_assume!(plant.validate_for_period(dt).is_ok());
+        plant.validate_for_period(dt).unwrap();
+        let delay = dt + latency + time_constant;
         let mut law = LayerHeightController::default();
-        law.gain = 10f64.powf(log_gain);
-        law.max_speed = 10f64.powf(log_speed);
+        law.gain = gain_fraction * (LayerHeightController::MAX_LOOP_GAIN / delay).min(1000.0);
+        let fastest = if law.gain > 0.0 {
+            LayerHeightController::MAX_DEMANDED_DECELERATION / law.gain
+        } else {
+            1.0
+        };
+        law.max_speed = speed_fraction * fastest.min(1.0);
         law.max_correction = max_correction;
         law.desired_height = desired_height;
         law.validate().unwrap();
-        prop_assume!(law.validate_loop(dt, latency + time_constant).is_ok());
+        law.validate_loop(dt, latency + time_constant).unwrap();
         // Forty response times (an approach at the largest loop gain settles in about eight),
         // between 1 and 4 s of simulated time.
-        let settle = (40.0 * (dt + latency + time_constant)).clamp(1.0, 4.0);
+        let settle = (40.0 * delay).clamp(1.0, 4.0);
         let lowest = lowest_height(&mut law, plant, dt, start, settle);
         let floor = start.min(desired_height);
         prop_assert!(lowest >= floor - 1e-9 - 1e-6 * floor, "{lowest} below {floor}");
