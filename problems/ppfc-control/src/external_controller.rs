@@ -94,9 +94,7 @@ impl LayerHeightController {
             setting(SECTION, "hold_cycles"),
         )
     }
-}
 
-impl LayerHeightController {
     /// Largest loop gain k_lh · (∆t + d) accepted by [`LayerHeightController::validate_loop`],
     /// d being the plant's response delay (latency plus lag time constant, s). The discrete law
     /// with a delayed, lagged plant is an integrator behind a delay: it approaches h_d without
