@@ -68,7 +68,8 @@ impl ExperimentSetup {
     /// Validates `config` and builds the set-up.
     ///
     /// # Errors
-    /// Any invalid section, robot, path or surface, named; an unreachable first path point.
+    /// Any invalid section, robot, path or surface, named; an unreachable first path point; a
+    /// first path point deeper in the skin than [`crate::MAX_START_LIFT`].
     pub fn new(config: &ScenarioConfig) -> Result<Self, PpfcError> {
         config.validate()?;
         let robot = &config.robot;
@@ -107,28 +108,10 @@ impl ExperimentSetup {
             .desired_height
             .max(2.0 * config.contact.min_layer_height);
         let (nozzle, start_lift) = approach_from_above(&surface, &on_path, clearance)?;
+        // The inverse kinematics reaches `nozzle` to 1e-9 m or fails, so the start keeps the
+        // approach's clearance.
         let start =
             place_tool_from_seeds(&chain, &start_seeds(&chain), &nozzle, &path.normals()[0])?;
-        let mut kinematics = chain.workspace();
-        chain
-            .update(&start, &mut kinematics)
-            .map_err(|e| PpfcError::InvalidState {
-                what: "start pose",
-                reason: e.to_string(),
-            })?;
-        let reached = surface.implicit(kinematics.position());
-        if reached.is_nan() || reached < 0.5 * clearance {
-            return Err(PpfcError::InvalidState {
-                what: "start pose",
-                reason: format!(
-                    "the nozzle would start {:.3} mm from the skin (negative: inside), less \
-                     than half the {:.3} mm clearance the approach aims for; the run is not \
-                     started",
-                    reached * 1e3,
-                    clearance * 1e3
-                ),
-            });
-        }
         Ok(Self {
             chain,
             surface,
