@@ -15,24 +15,13 @@ use crate::error::KinematicsError;
 /// [`KinematicsError::NotATree`] for a joint naming a link that does not exist, a link that is
 /// the child of several joints, or joints that form a cycle.
 pub(crate) fn check_tree(robot: &Robot) -> Result<(), KinematicsError> {
-    let mut links = HashSet::new();
-    for link in &robot.links {
-        if !links.insert(link.name.as_str()) {
-            return Err(KinematicsError::DuplicateName {
-                element: "link",
-                name: link.name.clone(),
-            });
-        }
-    }
-    let mut joints = HashSet::new();
+    let links = unique_names("link", robot.links.iter().map(|link| link.name.as_str()))?;
+    unique_names(
+        "joint",
+        robot.joints.iter().map(|joint| joint.name.as_str()),
+    )?;
     let mut parent_of = HashMap::new();
     for joint in &robot.joints {
-        if !joints.insert(joint.name.as_str()) {
-            return Err(KinematicsError::DuplicateName {
-                element: "joint",
-                name: joint.name.clone(),
-            });
-        }
         for link in [&joint.parent.link, &joint.child.link] {
             if !links.contains(link.as_str()) {
                 return Err(KinematicsError::NotATree {
@@ -68,4 +57,24 @@ pub(crate) fn check_tree(robot: &Robot) -> Result<(), KinematicsError> {
         }
     }
     Ok(())
+}
+
+/// The set of `names` of the URDF's `element`s (`link` or `joint`).
+///
+/// # Errors
+/// [`KinematicsError::DuplicateName`] for the first name given twice.
+fn unique_names<'a>(
+    element: &'static str,
+    names: impl Iterator<Item = &'a str>,
+) -> Result<HashSet<&'a str>, KinematicsError> {
+    let mut seen = HashSet::new();
+    for name in names {
+        if !seen.insert(name) {
+            return Err(KinematicsError::DuplicateName {
+                element,
+                name: name.to_owned(),
+            });
+        }
+    }
+    Ok(seen)
 }
