@@ -103,8 +103,8 @@ impl<S: Solver> RecedingHorizon<S> {
     /// The same runner stopping a loop that makes no progress: once `limit` cycles in a row have
     /// each fallen back or applied a solve that took no iteration ([`CycleReport::idle`]), the
     /// step returns [`CoreError::NoProgress`] (its input is still the fallback's, within the
-    /// bounds). `None` never stops (a caller with its own stop rule). Default
-    /// [`Self::DEFAULT_IDLE_LIMIT`].
+    /// bounds). A cycle with progress never returns it, so `Some(0)` acts as `Some(1)`. `None`
+    /// never stops (a caller with its own stop rule). Default [`Self::DEFAULT_IDLE_LIMIT`].
     pub fn with_idle_limit(mut self, limit: Option<usize>) -> Self {
         self.idle_limit = limit;
         self
@@ -353,9 +353,10 @@ impl<S: Solver> RecedingHorizon<S> {
 
     /// `cycle`, or [`CoreError::NoProgress`] once the idle limit is reached.
     fn check_progress(&self, cycle: CycleReport) -> Result<CycleReport, CoreError> {
+        let idle = self.statistics.idle_in_a_row;
         match self.idle_limit {
-            Some(limit) if self.statistics.idle_in_a_row >= limit => Err(CoreError::NoProgress {
-                cycles: self.statistics.idle_in_a_row,
+            Some(limit) if idle > 0 && idle >= limit => Err(CoreError::NoProgress {
+                cycles: idle,
                 status: cycle.status,
             }),
             _ => Ok(cycle),
@@ -495,6 +496,18 @@ mod tests {
         assert!(!report.idle() && report.applied_unconverged());
         assert_eq!(runner.statistics().idle_in_a_row, 0);
         assert_eq!(runner.statistics().applied_unconverged, 26);
+        // A limit of 0 stops at the first idle cycle only, not at one with progress.
+        let mut eager = RecedingHorizon::new(
+            Idle {
+                status: SolveStatus::Converged,
+                iterations: 2,
+            },
+            SolverSettings::default(),
+        )
+        .with_idle_limit(Some(0));
+        eager.step(&problem, &mut ()).unwrap();
+        eager.solver_mut().iterations = 0;
+        assert!(eager.step(&problem, &mut ()).is_err());
         // Without a limit the runner goes on.
         let mut patient = RecedingHorizon::new(
             Idle {
