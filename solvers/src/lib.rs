@@ -117,6 +117,7 @@ mod multiple_shooting;
 mod multiplier_estimate;
 mod pg_sqp;
 mod pg_sqp_settings;
+mod qp;
 mod qp_form;
 mod real_time_iteration;
 mod riccati;
@@ -135,6 +136,10 @@ pub use line_search::LineSearchSettings;
 pub use multiplier_estimate::{MultiplierEstimate, Multipliers, DEFAULT_ACTIVITY_TOLERANCE};
 pub use pg_sqp::PgSqp;
 pub use pg_sqp_settings::PgSqpSettings;
+pub use qp::ocp::{
+    OcpQp, OcpQpDimensions, OcpQpIpm, OcpQpIpmSettings, OcpQpReport, OcpQpResiduals, OcpQpSolution,
+    OcpQpStage, OcpQpStatus,
+};
 pub use qp_form::QpForm;
 pub use real_time_iteration::{FeedbackPath, RealTimeIteration};
 pub use riccati::Riccati;
