@@ -1,0 +1,129 @@
+//! Multiple-shooting SQP on the book's `ToGoal` unicycle (the disc active): the same optimum as
+//! single-shooting PG-SQP, convergence from zero inputs at N = 25, 50, 100, and a closed loop.
+
+use mpc_core::ocp::{OcpModel, ShootingProblem};
+use mpc_core::{Problem, SolveStatus, Solver, SolverSettings};
+use mpc_solvers::{MultipleShootingSqp, PgSqp};
+use mpc_test_problems::ToGoal;
+
+const ORIGIN: [f64; 3] = [0.0, 0.0, 0.0];
+
+/// From the chapter's guess, multiple shooting goes round the disc on the other side and ends at
+/// a lower local minimum than single-shooting PG-SQP does; PG-SQP started there stays there.
+#[test]
+fn the_optimum_is_a_single_shooting_pg_sqp_optimum() {
+    let model = ToGoal::new(25);
+    let guess = model.chapter_guess();
+    let settings = SolverSettings::default();
+    let mut sqp = MultipleShootingSqp::new(&model).expect("sizes");
+    sqp.set_guess(&guess, None).expect("fitting guess");
+    let report = sqp.solve(&model, &ORIGIN, &settings).expect("valid set-up");
+    assert!(report.status.is_converged(), "{report:?}");
+
+    let problem = ShootingProblem::new(ToGoal::new(25), &ORIGIN).expect("valid model");
+    let mut chapter = guess;
+    let from_guess = PgSqp::new()
+        .solve(&problem, &mut problem.workspace(), &mut chapter, &settings)
+        .expect("valid set-up");
+    assert!(from_guess.status.is_converged());
+    assert!(
+        report.cost < from_guess.cost,
+        "{} vs {}",
+        report.cost,
+        from_guess.cost
+    );
+    let mut mu = sqp.inputs().to_vec();
+    let pg = PgSqp::new()
+        .solve(&problem, &mut problem.workspace(), &mut mu, &settings)
+        .expect("valid set-up");
+    assert!(pg.status.is_converged());
+    let gap = mu
+        .iter()
+        .zip(sqp.inputs())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(gap < 1e-5, "the inputs differ by {gap:e}");
+    assert!(
+        (report.cost - pg.cost).abs() <= 1e-8 * pg.cost,
+        "{} vs {}",
+        report.cost,
+        pg.cost
+    );
+    // The disc is active, and the states are the rollout of the inputs.
+    let closest = sqp.states()[3..]
+        .chunks(3)
+        .map(|x| ((x[0] - 1.0).powi(2) + (x[1] - 0.05).powi(2)).sqrt())
+        .fold(f64::INFINITY, f64::min);
+    assert!((closest - 0.3).abs() < 1e-6, "closest approach {closest}");
+    assert!(report.infeasibility <= settings.constraint_tolerance);
+}
+
+#[test]
+fn zero_inputs_converge_at_every_horizon_within_forty_iterations() {
+    for horizon in [25, 50, 100] {
+        let model = ToGoal::new(horizon);
+        let mut sqp = MultipleShootingSqp::new(&model).expect("sizes");
+        let report = sqp
+            .solve(&model, &ORIGIN, &SolverSettings::default())
+            .expect("valid set-up");
+        assert!(report.status.is_converged(), "N = {horizon}: {report:?}");
+        assert!(report.iterations <= 40, "N = {horizon}: {report:?}");
+    }
+}
+
+/// A closed loop of 40 cycles from the chapter's guess, shifting the iterate between cycles.
+/// Every cycle's solve ends feasible and near-optimal and the plant keeps out of the disc and
+/// reaches the goal. Not yet every cycle `Converged`: without a second-order correction the ℓ1
+/// line search stalls in some cycles at stationarity 1e-8 … 2e-7 (the Maratos effect, recorded
+/// in issue #31's note), which this test bounds.
+#[test]
+fn a_closed_loop_stays_feasible_and_out_of_the_disc() {
+    let model = ToGoal::new(25);
+    let mut sqp = MultipleShootingSqp::new(&model).expect("sizes");
+    sqp.set_guess(&model.chapter_guess(), None)
+        .expect("fitting guess");
+    let mut workspace = model.workspace();
+    let mut state = ORIGIN.to_vec();
+    let mut next = vec![0.0; 3];
+    let settings = SolverSettings::default();
+    for cycle in 0..40 {
+        let report = sqp.solve(&model, &state, &settings).expect("valid set-up");
+        let near_optimal = report.status.is_converged()
+            || (report.status == SolveStatus::Stalled && report.stationarity <= 1e-6);
+        assert!(near_optimal, "cycle {cycle}: {report:?}");
+        assert!(
+            report.infeasibility <= settings.constraint_tolerance,
+            "cycle {cycle}"
+        );
+        model.dynamics(
+            &mut workspace,
+            0,
+            &state,
+            &sqp.inputs()[..2],
+            &mut next,
+            None,
+        );
+        state.copy_from_slice(&next);
+        let distance = ((state[0] - 1.0).powi(2) + (state[1] - 0.05).powi(2)).sqrt();
+        assert!(distance >= 0.3 - 1e-6, "cycle {cycle}: {distance}");
+        sqp.shift();
+    }
+    assert!(
+        (state[0] - 2.0).abs() < 0.05 && state[1].abs() < 0.05,
+        "{state:?}"
+    );
+}
+
+#[test]
+fn set_up_mistakes_are_errors() {
+    let model = ToGoal::new(5);
+    let mut sqp = MultipleShootingSqp::new(&model).expect("sizes");
+    assert!(sqp.set_guess(&[0.0; 3], None).is_err());
+    assert!(sqp.set_guess(&[0.0; 10], Some(&[0.0; 4])).is_err());
+    assert!(sqp.set_guess(&[f64::NAN; 10], None).is_err());
+    let settings = SolverSettings::default();
+    assert!(sqp.solve(&model, &[0.0, 0.0], &settings).is_err());
+    assert!(sqp
+        .solve(&model, &[0.0, f64::INFINITY, 0.0], &settings)
+        .is_err());
+}
