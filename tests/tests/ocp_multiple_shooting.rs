@@ -58,6 +58,22 @@ fn the_optimum_is_a_single_shooting_pg_sqp_optimum() {
     assert!(report.infeasibility <= settings.constraint_tolerance);
 }
 
+/// From the chapter's guess at N = 100 the heading, which no cost weighs, left a cost-to-go
+/// block that is only semidefinite, which the Riccati factorisation once refused.
+#[test]
+fn the_chapters_guess_converges_at_every_horizon() {
+    for horizon in [25, 50, 100] {
+        let model = ToGoal::new(horizon);
+        let mut sqp = MultipleShootingSqp::new(&model).expect("sizes");
+        sqp.set_guess(&model.chapter_guess(), None)
+            .expect("fitting guess");
+        let report = sqp
+            .solve(&model, &ORIGIN, &SolverSettings::default())
+            .expect("valid set-up");
+        assert!(report.status.is_converged(), "N = {horizon}: {report:?}");
+    }
+}
+
 #[test]
 fn zero_inputs_converge_at_every_horizon_within_forty_iterations() {
     for horizon in [25, 50, 100] {

@@ -70,7 +70,10 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
         let (n, nx, nu) = (d.horizon, d.state, d.input);
         let qp_dimensions = OcpQpDimensions::uniform(n, nx, nu, d.path_constraints, 0);
         let qp = OcpQp::new(qp_dimensions.clone())?;
-        let ipm = OcpQpIpm::new(OcpQpIpmSettings::default())?;
+        let ipm = OcpQpIpm::new(OcpQpIpmSettings {
+            warm_start: true,
+            ..OcpQpIpmSettings::default()
+        })?;
         let residual_rows = d.stage_residuals.max(d.terminal_residuals);
         Ok(Self {
             dimensions: d,
@@ -183,7 +186,10 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
             let scale = *gradient_scale.get_or_insert(gradient.max(1.0));
             let qp = self.ipm.solve(&self.qp, &mut self.step)?;
             report.qp_iterations += qp.iterations;
-            if !matches!(qp.status, OcpQpStatus::Solved | OcpQpStatus::IterationLimit) {
+            if !matches!(
+                qp.status,
+                OcpQpStatus::Solved | OcpQpStatus::AccuracyLimit | OcpQpStatus::IterationLimit
+            ) {
                 report.status = match qp.status {
                     OcpQpStatus::Infeasible => SolveStatus::LocallyInfeasible,
                     _ => SolveStatus::NumericalFailure,

@@ -47,9 +47,9 @@ pub(crate) fn add_transpose_vector(y: &mut [f64], alpha: f64, a: &[f64], x: &[f6
 /// Overwrites the lower triangle of the column-major `n × n` matrix `m` with its Cholesky factor
 /// `L` (`m = L Lᵀ`), the strict upper triangle with zeros. The leading `definite` columns must
 /// have pivots `Lⱼⱼ²` that are finite and above `min_pivot` (else `false`: not numerically
-/// positive definite); a later column whose pivot is at rounding level of its diagonal entry or
-/// below is set to zero (a positive semidefinite trailing block, as the cost-to-go of a state
-/// entry without cost has).
+/// positive definite); a later column whose pivot is below `min_pivot` or at rounding level of
+/// its diagonal entry is set to zero (a positive semidefinite trailing block, as the cost-to-go
+/// of a state entry without cost has).
 pub(crate) fn cholesky_in_place(m: &mut [f64], n: usize, definite: usize, min_pivot: f64) -> bool {
     for j in 0..n {
         let diagonal = m[j * n + j];
@@ -60,7 +60,7 @@ pub(crate) fn cholesky_in_place(m: &mut [f64], n: usize, definite: usize, min_pi
         for i in 0..j {
             m[j * n + i] = 0.0;
         }
-        if j >= definite && pivot <= 16.0 * f64::EPSILON * diagonal.abs() {
+        if j >= definite && pivot <= min_pivot.max(16.0 * f64::EPSILON * diagonal.abs()) {
             for i in j..n {
                 m[j * n + i] = 0.0;
             }

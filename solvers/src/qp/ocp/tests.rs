@@ -21,7 +21,7 @@ const COMPLEMENTARITY: f64 = 1e-14;
 /// than that once the barrier terms reach `λ/t ≈ 1e14`).
 fn tight() -> OcpQpIpmSettings {
     OcpQpIpmSettings {
-        tolerance: 1e-8,
+        tolerance: 1e-10,
         complementarity_tolerance: COMPLEMENTARITY,
         max_iterations: 100,
         ..OcpQpIpmSettings::default()
@@ -339,6 +339,13 @@ fn full_cost(full: &FullSpace, z: &[f64]) -> f64 {
 fn assert_matches_dense_to(qp: &OcpQp, what: &str, primal: f64) -> OcpQpReport {
     let d = qp.dimensions().clone();
     let (report, solution) = solve(qp);
+    assert!(
+        matches!(
+            report.status,
+            OcpQpStatus::Solved | OcpQpStatus::AccuracyLimit
+        ),
+        "{what}: {report:?}"
+    );
     let full = full_space(qp);
     let reference = dense_solution(&full);
     let ours = stacked(&solution, d.horizon, d.state, d.input);
@@ -347,7 +354,6 @@ fn assert_matches_dense_to(qp: &OcpQp, what: &str, primal: f64) -> OcpQpReport {
         .zip(&reference)
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
-    assert_eq!(report.status, OcpQpStatus::Solved, "{what}: {report:?}");
     assert!(gap <= primal, "{what}: the solutions differ by {gap:e}");
     let (cost, reference_cost) = (full_cost(&full, &ours), full_cost(&full, &reference));
     assert!(
@@ -386,6 +392,55 @@ fn random_stage_wise_qps_match_the_dense_qp() {
         most_iterations = most_iterations.max(report.iterations);
     }
     assert!(most_iterations <= 40, "took {most_iterations} iterations");
+}
+
+/// A warm start from the last solve reaches the changed QP's solution as accurately as a cold
+/// start does (within 1e-9 of the dense QP, or within twice the cold start's error where a side
+/// with a small multiplier keeps both further away). On these random QPs at this tolerance it
+/// saves no iterations (its fallback to a cold start costs some); its gain is in an SQP, where
+/// the subproblems' active sides persist (see `OcpQpIpmSettings::warm_start`).
+#[test]
+fn a_warm_start_reaches_the_cold_solution_of_a_changed_qp() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut warm = OcpQpIpm::new(OcpQpIpmSettings {
+        warm_start: true,
+        ..tight()
+    })
+    .expect("valid settings");
+    for case in 0..20 {
+        let mut qp = random_qp(&mut rng, 10, 3, 2, 1);
+        let mut solution = OcpQpSolution::new(qp.dimensions());
+        warm.solve(&qp, &mut solution).expect("valid data");
+        // The next SQP subproblem: the same sides, slightly moved linear terms.
+        for k in 0..=10 {
+            for v in qp.stage_mut(k).q_vector.iter_mut() {
+                *v *= 1.01;
+            }
+        }
+        let report = warm.solve(&qp, &mut solution).expect("valid data");
+        assert!(
+            matches!(
+                report.status,
+                OcpQpStatus::Solved | OcpQpStatus::AccuracyLimit
+            ),
+            "case {case}: {report:?}"
+        );
+        let (_, cold_solution) = solve(&qp);
+        let d = qp.dimensions();
+        let reference = dense_solution(&full_space(&qp));
+        let gap = |solution: &OcpQpSolution| {
+            stacked(solution, d.horizon, d.state, d.input)
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        };
+        let (warm_gap, cold_gap) = (gap(&solution), gap(&cold_solution));
+        assert!(
+            warm_gap <= 1e-9_f64.max(2.0 * cold_gap),
+            "case {case}: the warm solution is {warm_gap:e} from the dense one, the cold {cold_gap:e}"
+        );
+    }
 }
 
 #[test]
