@@ -1,14 +1,16 @@
-//! The book's `ToGoal` unicycle with the disc active, cold from the chapter's guess, at N = 25,
-//! 50 and 100: single-shooting PG-SQP (dense condensed QPs) against multiple-shooting SQP on
-//! the Riccati interior point ([`MultipleShootingSqp`]). Before the timings one line per N gives
-//! each solver's status, iterations and cost; the ratio of the two means is the figure to quote.
+//! The book's `ToGoal` unicycle with the disc active at N = 25, 50 and 100: single-shooting
+//! PG-SQP (dense condensed QPs) against multiple-shooting SQP on the Riccati interior point
+//! ([`MultipleShootingSqp`]), cold from the chapter's guess (`to_goal_cold`) and warm along a
+//! closed loop of 40 cycles, shifting the previous solution (`to_goal_warm`, the time of the
+//! whole loop). Before the timings one line per N gives each solver's status, iterations and
+//! cost; the ratio of the two means is the figure to quote.
 //!
 //! Run with `cargo bench -p mpc-benches --bench to_goal_shooting`; nothing is asserted.
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use mpc_core::ocp::ShootingProblem;
+use mpc_core::ocp::{OcpModel, ShootingProblem};
 use mpc_core::{Problem, Solver, SolverSettings};
 use mpc_solvers::{MultipleShootingSqp, PgSqp};
 use mpc_test_problems::ToGoal;
@@ -58,5 +60,85 @@ fn cold_solves(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, cold_solves);
+/// Cycles of the warm closed loop.
+const CYCLES: usize = 40;
+
+/// One closed loop of [`CYCLES`] cycles with PG-SQP on the single-shooting problem (the warm
+/// start shifted by one stage, the last input repeated); returns the non-converged cycles.
+fn pg_loop(
+    problem: &mut ShootingProblem<ToGoal>,
+    guess: &[f64],
+    settings: &SolverSettings,
+) -> usize {
+    let mut workspace = problem.workspace();
+    let mut plant = problem.model().workspace();
+    let mut pg = PgSqp::new();
+    let mut mu = guess.to_vec();
+    let mut state = ORIGIN.to_vec();
+    let mut next = [0.0; 3];
+    let mut missed = 0;
+    for _ in 0..CYCLES {
+        problem.set_initial_state(&state).expect("a finite state");
+        let report = pg
+            .solve(problem, &mut workspace, &mut mu, settings)
+            .expect("valid set-up");
+        missed += usize::from(!report.status.is_converged());
+        problem
+            .model()
+            .dynamics(&mut plant, 0, &state, &mu[..2], &mut next, None);
+        state.copy_from_slice(&next);
+        mu.copy_within(2.., 0);
+        let last = mu.len() - 2;
+        mu.copy_within(last - 2..last, last);
+    }
+    missed
+}
+
+/// The same closed loop with [`MultipleShootingSqp`], states and inputs shifted.
+fn ms_loop(
+    model: &ToGoal,
+    sqp: &mut MultipleShootingSqp<ToGoal>,
+    guess: &[f64],
+    settings: &SolverSettings,
+) -> usize {
+    sqp.set_guess(guess, None).expect("fitting guess");
+    let mut plant = model.workspace();
+    let mut state = ORIGIN.to_vec();
+    let mut next = [0.0; 3];
+    let mut missed = 0;
+    for _ in 0..CYCLES {
+        let report = sqp.solve(model, &state, settings).expect("valid set-up");
+        missed += usize::from(!report.status.is_converged());
+        model.dynamics(&mut plant, 0, &state, &sqp.inputs()[..2], &mut next, None);
+        state.copy_from_slice(&next);
+        sqp.shift();
+    }
+    missed
+}
+
+fn warm_loops(c: &mut Criterion) {
+    let settings = SolverSettings::default();
+    let mut group = c.benchmark_group("to_goal_warm");
+    group.sample_size(10);
+    for horizon in [25, 50, 100] {
+        let model = ToGoal::new(horizon);
+        let guess = model.chapter_guess();
+        let mut problem = ShootingProblem::new(ToGoal::new(horizon), &ORIGIN).expect("valid model");
+        let mut sqp = MultipleShootingSqp::new(&model).expect("sizes");
+        println!(
+            "N = {horizon}, {CYCLES} cycles: pg-sqp missed convergence in {}, multiple shooting in {}",
+            pg_loop(&mut problem, &guess, &settings),
+            ms_loop(&model, &mut sqp, &guess, &settings)
+        );
+        group.bench_function(BenchmarkId::new("pg-sqp", horizon), |b| {
+            b.iter(|| black_box(pg_loop(&mut problem, &guess, &settings)))
+        });
+        group.bench_function(BenchmarkId::new("multiple-shooting", horizon), |b| {
+            b.iter(|| black_box(ms_loop(&model, &mut sqp, &guess, &settings)))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, cold_solves, warm_loops);
 criterion_main!(benches);

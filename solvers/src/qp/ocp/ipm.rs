@@ -412,7 +412,7 @@ impl OcpQpIpm {
                 self.weight[i] =
                     self.dual[i] * (self.primal_residual[i] + self.slack[i]) / self.slack[i];
             }
-            self.newton_step(qp);
+            self.newton_step(qp, false);
             for i in 0..m {
                 self.affine_slack[i] = self.slack_step[i];
                 self.affine_dual[i] =
@@ -477,7 +477,7 @@ impl OcpQpIpm {
                 (self.dual[i] * self.primal_residual[i] - complementarity) / self.slack[i];
             self.dual_step[i] = complementarity;
         }
-        self.newton_step(qp);
+        self.newton_step(qp, true);
         for i in 0..m {
             let complementarity = self.dual_step[i];
             self.dual_step[i] =
@@ -742,8 +742,10 @@ impl OcpQpIpm {
     }
 
     /// Solves the Newton system for the side weights in `weight` and writes the step (primal,
-    /// dynamics multipliers, slacks; the multiplier steps are the caller's).
-    fn newton_step(&mut self, qp: &OcpQp) {
+    /// dynamics multipliers, slacks; the multiplier steps are the caller's), refined once when
+    /// `refine` and the barrier terms are large (the corrector's step; the predictor only sets
+    /// the centring).
+    fn newton_step(&mut self, qp: &OcpQp, refine: bool) {
         let d = qp.dimensions();
         let (nx, nu) = (d.state, d.input);
         let m = self.sides.sides.len();
@@ -771,7 +773,7 @@ impl OcpQpIpm {
             &mut self.input_step,
             &mut self.multiplier_step,
         );
-        if self.largest_weight > REFINE_ABOVE {
+        if refine && self.largest_weight > REFINE_ABOVE {
             self.refine(qp);
         }
         self.row_values_of(qp, true);
