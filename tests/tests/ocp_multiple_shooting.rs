@@ -1,7 +1,7 @@
 //! Multiple-shooting SQP on the book's `ToGoal` unicycle (the disc active): the same optimum as
 //! single-shooting PG-SQP, convergence from zero inputs at N = 25, 50, 100, and a closed loop.
 
-use mpc_core::ocp::{OcpModel, ShootingProblem};
+use mpc_core::ocp::{OcpDimensions, OcpModel, ShootingProblem, StageJacobians};
 use mpc_core::{Problem, SolveStatus, Solver, SolverSettings};
 use mpc_solvers::{MultipleShootingSqp, PgSqp};
 use mpc_test_problems::ToGoal;
@@ -142,4 +142,112 @@ fn set_up_mistakes_are_errors() {
     assert!(sqp
         .solve(&model, &[0.0, f64::INFINITY, 0.0], &settings)
         .is_err());
+    // A model of another horizon than the solver's.
+    assert!(sqp.solve(&ToGoal::new(6), &[0.0; 3], &settings).is_err());
+    // Bounds of the wrong length, refused at construction.
+    assert!(MultipleShootingSqp::new(&Altered::short_bounds()).is_err());
+}
+
+/// NaN at the start ends the solve as a numerical failure; NaN only beyond p_x = 0.05 m stops the
+/// line search short of that region: the iterate stays finite.
+#[test]
+fn a_model_that_returns_nan_never_yields_a_non_finite_iterate() {
+    let settings = SolverSettings::default();
+    let everywhere = Altered::poisoned(f64::NEG_INFINITY);
+    let mut sqp = MultipleShootingSqp::new(&everywhere).expect("sizes");
+    let report = sqp
+        .solve(&everywhere, &ORIGIN, &settings)
+        .expect("a valid set-up");
+    assert_eq!(report.status, SolveStatus::NumericalFailure, "{report:?}");
+
+    let beyond = Altered::poisoned(0.05);
+    let mut sqp = MultipleShootingSqp::new(&beyond).expect("sizes");
+    let report = sqp
+        .solve(&beyond, &ORIGIN, &settings)
+        .expect("a valid set-up");
+    assert!(!report.status.is_converged(), "{report:?}");
+    assert!(sqp
+        .inputs()
+        .iter()
+        .chain(sqp.states())
+        .all(|v| v.is_finite()));
+    // The residuals see x_0 … x_{N−1}; those stay where they are finite.
+    assert!(sqp.states().chunks(3).take(5).all(|x| x[0] <= 0.05));
+}
+
+/// `ToGoal` (N = 5, without terminal cost and disc) with input bounds of one entry instead of
+/// two, or with residuals that turn NaN once p_x passes `poison_beyond` (m).
+struct Altered {
+    inner: ToGoal,
+    short_bounds: bool,
+    poison_beyond: f64,
+}
+
+impl Altered {
+    fn short_bounds() -> Self {
+        Self {
+            inner: ToGoal::new(5),
+            short_bounds: true,
+            poison_beyond: f64::INFINITY,
+        }
+    }
+
+    fn poisoned(poison_beyond: f64) -> Self {
+        Self {
+            inner: ToGoal::new(5),
+            short_bounds: false,
+            poison_beyond,
+        }
+    }
+}
+
+impl OcpModel for Altered {
+    type Workspace = <ToGoal as OcpModel>::Workspace;
+
+    fn dimensions(&self) -> OcpDimensions {
+        OcpDimensions {
+            terminal_residuals: 0,
+            path_constraints: 0,
+            ..self.inner.dimensions()
+        }
+    }
+
+    fn workspace(&self) -> Self::Workspace {
+        self.inner.workspace()
+    }
+
+    fn dynamics(
+        &self,
+        w: &mut Self::Workspace,
+        k: usize,
+        x: &[f64],
+        u: &[f64],
+        next: &mut [f64],
+        j: Option<StageJacobians<'_>>,
+    ) {
+        self.inner.dynamics(w, k, x, u, next, j)
+    }
+
+    fn stage_residuals(
+        &self,
+        w: &mut Self::Workspace,
+        k: usize,
+        x: &[f64],
+        u: &[f64],
+        r: &mut [f64],
+        j: Option<StageJacobians<'_>>,
+    ) {
+        self.inner.stage_residuals(w, k, x, u, r, j);
+        if x[0] > self.poison_beyond {
+            r[0] = f64::NAN;
+        }
+    }
+
+    fn input_bounds(&self) -> (&[f64], &[f64]) {
+        if self.short_bounds {
+            (&[0.0], &[1.0])
+        } else {
+            self.inner.input_bounds()
+        }
+    }
 }

@@ -67,6 +67,7 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
     /// (set by [`MultipleShootingSqp::set_guess`]).
     pub fn new(model: &M) -> Result<Self, CoreError> {
         let d = model.dimensions();
+        check_model(model, &d)?;
         let (n, nx, nu) = (d.horizon, d.state, d.input);
         let qp_dimensions = OcpQpDimensions::uniform(n, nx, nu, d.path_constraints, 0);
         let qp = OcpQp::new(qp_dimensions.clone())?;
@@ -154,7 +155,9 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
     /// Solves the OCP from the measured `initial_state`, starting at the current iterate.
     ///
     /// Errors only on set-up mistakes (a state of the wrong length or not finite, settings out
-    /// of range); how the solve ended is the report's status.
+    /// of range, a model of other dimensions than the solver was built for, bounds or sides of
+    /// the wrong length, NaN or empty); how the solve ended is the report's status (a model
+    /// that returns NaN or ∞ ends it as [`SolveStatus::NumericalFailure`]).
     pub fn solve(
         &mut self,
         model: &M,
@@ -162,6 +165,17 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
         settings: &SolverSettings,
     ) -> Result<OcpSqpReport, CoreError> {
         settings.validate()?;
+        if model.dimensions() != self.dimensions {
+            return Err(CoreError::InvalidSetting {
+                field: "OCP dimensions",
+                reason: format!(
+                    "the solver was built for {:?}, the model has {:?}",
+                    self.dimensions,
+                    model.dimensions()
+                ),
+            });
+        }
+        check_model(model, &self.dimensions)?;
         let nx = self.dimensions.state;
         check("initial state", initial_state, nx)?;
         self.states[..nx].copy_from_slice(initial_state);
@@ -184,7 +198,11 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
                 return Ok(report);
             }
             let scale = *gradient_scale.get_or_insert(gradient.max(1.0));
-            let qp = self.ipm.solve(&self.qp, &mut self.step)?;
+            // The QP refuses only what the model wrote: NaN or ∞ in a Jacobian.
+            let Ok(qp) = self.ipm.solve(&self.qp, &mut self.step) else {
+                report.status = SolveStatus::NumericalFailure;
+                return Ok(report);
+            };
             report.qp_iterations += qp.iterations;
             if !matches!(
                 qp.status,
@@ -572,6 +590,59 @@ fn gauss_newton(jx: &DenseMatrix, ju: &DenseMatrix, r: &[f64], stage: &mut crate
 
 fn norm_inf(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// Checks the model's bounds and sides: lengths, no NaN, lower ≤ upper (state bounds may be
+/// empty: none).
+fn check_model<M: OcpModel>(model: &M, d: &OcpDimensions) -> Result<(), CoreError> {
+    if d.horizon == 0 || d.state == 0 || d.input == 0 {
+        return Err(CoreError::InvalidSetting {
+            field: "OCP dimensions",
+            reason: format!("horizon, state and input must be positive, got {d:?}"),
+        });
+    }
+    let (u_lo, u_hi) = model.input_bounds();
+    check_sides("input bounds", u_lo, u_hi, d.input)?;
+    let (h_lo, h_hi) = model.path_bounds();
+    check_sides("path constraint sides", h_lo, h_hi, d.path_constraints)?;
+    let (x_lo, x_hi) = model.state_bounds();
+    if !(x_lo.is_empty() && x_hi.is_empty()) {
+        check_sides("state bounds", x_lo, x_hi, d.state)?;
+    }
+    Ok(())
+}
+
+fn check_sides(
+    what: &'static str,
+    lower: &[f64],
+    upper: &[f64],
+    expected: usize,
+) -> Result<(), CoreError> {
+    for side in [lower, upper] {
+        if side.len() != expected {
+            return Err(CoreError::DimensionMismatch {
+                what,
+                expected,
+                found: side.len(),
+            });
+        }
+        if let Some(index) = side.iter().position(|v| v.is_nan()) {
+            return Err(CoreError::NonFinite {
+                what,
+                index,
+                value: side[index],
+            });
+        }
+    }
+    if let Some(index) = lower.iter().zip(upper).position(|(l, u)| l > u) {
+        return Err(CoreError::EmptyInterval {
+            what,
+            index,
+            lower: lower[index],
+            upper: upper[index],
+        });
+    }
+    Ok(())
 }
 
 fn check(what: &'static str, values: &[f64], expected: usize) -> Result<(), CoreError> {
