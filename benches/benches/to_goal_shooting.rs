@@ -2,8 +2,9 @@
 //! PG-SQP (dense condensed QPs) against multiple-shooting SQP on the Riccati interior point
 //! ([`MultipleShootingSqp`]), cold from the chapter's guess (`to_goal_cold`) and warm along a
 //! closed loop of 40 cycles, shifting the previous solution (`to_goal_warm`, the time of the
-//! whole loop). Before the timings one line per N gives each solver's status, iterations and
-//! cost; the ratio of the two means is the figure to quote.
+//! whole loop), and the multiple-shooting real-time iteration (`to_goal_rti`: preparation, one
+//! cycle, and the converged solve from the same iterate). Before the timings one line per N
+//! gives each solver's status, iterations and cost; ratios of means are the figures to quote.
 //!
 //! Run with `cargo bench -p mpc-benches --bench to_goal_shooting`; nothing is asserted.
 
@@ -140,5 +141,51 @@ fn warm_loops(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, cold_solves, warm_loops);
+/// Real-time iterations of [`MultipleShootingSqp`] at the iterate and state of cycle 10 of the
+/// converged closed loop: the preparation alone, and one whole cycle (preparation + feedback);
+/// the feedback is their difference.
+fn real_time_iterations(c: &mut Criterion) {
+    let settings = SolverSettings::default();
+    let mut group = c.benchmark_group("to_goal_rti");
+    for horizon in [25, 50, 100] {
+        let model = ToGoal::new(horizon);
+        let mut sqp = MultipleShootingSqp::new(&model).expect("sizes");
+        sqp.set_guess(&model.chapter_guess(), None)
+            .expect("fitting guess");
+        let mut plant = model.workspace();
+        let (mut state, mut next) = (ORIGIN.to_vec(), [0.0; 3]);
+        for _ in 0..10 {
+            sqp.solve(&model, &state, &settings).expect("valid set-up");
+            model.dynamics(&mut plant, 0, &state, &sqp.inputs()[..2], &mut next, None);
+            state.copy_from_slice(&next);
+            sqp.shift();
+        }
+        let (states, inputs) = (sqp.states().to_vec(), sqp.inputs().to_vec());
+        group.bench_function(BenchmarkId::new("preparation", horizon), |b| {
+            b.iter(|| {
+                sqp.set_guess(&inputs, Some(&states))
+                    .expect("fitting guess");
+                black_box(sqp.prepare(&model).expect("valid set-up"))
+            })
+        });
+        group.bench_function(BenchmarkId::new("cycle", horizon), |b| {
+            b.iter(|| {
+                sqp.set_guess(&inputs, Some(&states))
+                    .expect("fitting guess");
+                sqp.prepare(&model).expect("valid set-up");
+                black_box(sqp.feedback(&state).expect("valid set-up"))
+            })
+        });
+        group.bench_function(BenchmarkId::new("converged-solve", horizon), |b| {
+            b.iter(|| {
+                sqp.set_guess(&inputs, Some(&states))
+                    .expect("fitting guess");
+                black_box(sqp.solve(&model, &state, &settings).expect("valid set-up"))
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, cold_solves, warm_loops, real_time_iterations);
 criterion_main!(benches);

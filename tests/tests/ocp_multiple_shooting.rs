@@ -251,3 +251,71 @@ impl OcpModel for Altered {
         }
     }
 }
+
+/// Real-time iterations with the disc: per cycle one preparation (linearise at the shifted
+/// iterate) and one feedback (one QP at the measured x_0, the full step). Warm-started from a
+/// converged first solve, the loop keeps out of the disc (to 1e-6 m), reaches the goal, and its
+/// closed-loop cost is within 1e-5 (relative) of the converged loop's (measured: 4.9e-9).
+#[test]
+fn real_time_iterations_follow_the_converged_loop() {
+    let model = ToGoal::new(25);
+    let settings = SolverSettings::default();
+    let mut plant = model.workspace();
+    let mut next = vec![0.0; 3];
+    let mut costs = [0.0; 2];
+    for (rti, cost) in [false, true].into_iter().zip(costs.iter_mut()) {
+        let mut sqp = MultipleShootingSqp::new(&model).expect("sizes");
+        sqp.set_guess(&model.chapter_guess(), None)
+            .expect("fitting guess");
+        let first = sqp.solve(&model, &ORIGIN, &settings).expect("valid set-up");
+        assert!(first.status.is_converged(), "{first:?}");
+        let mut state = ORIGIN.to_vec();
+        for cycle in 0..40 {
+            if rti {
+                if cycle > 0 {
+                    sqp.prepare(&model).expect("valid set-up");
+                    let report = sqp.feedback(&state).expect("valid set-up");
+                    assert_eq!(report.iterations, 1, "cycle {cycle}: {report:?}");
+                    assert!(report.status.is_regular_stop(), "cycle {cycle}: {report:?}");
+                }
+            } else if cycle > 0 {
+                sqp.solve(&model, &state, &settings).expect("valid set-up");
+            }
+            let u = &sqp.inputs()[..2];
+            *cost += 4.5 * ((state[0] - 2.0).powi(2) + state[1].powi(2))
+                + 0.125 * (u[0] * u[0] + u[1] * u[1]);
+            model.dynamics(&mut plant, 0, &state, u, &mut next, None);
+            state.copy_from_slice(&next);
+            let distance = ((state[0] - 1.0).powi(2) + (state[1] - 0.05).powi(2)).sqrt();
+            assert!(
+                distance >= 0.3 - 1e-6,
+                "rti {rti}, cycle {cycle}: {distance}"
+            );
+            sqp.shift();
+        }
+        assert!(
+            (state[0] - 2.0).abs() < 0.05 && state[1].abs() < 0.05,
+            "rti {rti}: {state:?}"
+        );
+    }
+    let gap = (costs[1] - costs[0]).abs() / costs[0];
+    assert!(gap <= 1e-5, "closed-loop costs {costs:?}: {gap:e} apart");
+}
+
+#[test]
+fn a_feedback_without_a_preparation_moves_nothing() {
+    let model = ToGoal::new(5);
+    let mut sqp = MultipleShootingSqp::new(&model).expect("sizes");
+    let report = sqp.feedback(&ORIGIN).expect("valid set-up");
+    assert_eq!(report.status, SolveStatus::NumericalFailure);
+    assert!(sqp.inputs().iter().all(|u| *u == 0.0));
+    sqp.prepare(&model).expect("valid set-up");
+    sqp.solve(&model, &ORIGIN, &SolverSettings::default())
+        .expect("valid set-up");
+    // The solve used the QP: the preparation before it no longer holds.
+    assert_eq!(
+        sqp.feedback(&ORIGIN).expect("valid set-up").status,
+        SolveStatus::NumericalFailure
+    );
+    assert!(sqp.feedback(&[0.0; 2]).is_err());
+}

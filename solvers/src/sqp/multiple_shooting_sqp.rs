@@ -59,6 +59,9 @@ pub struct MultipleShootingSqp<M: OcpModel> {
     row_input: DenseMatrix,
     /// Per path row: whether stage 0's row is left out (it does not depend on u_0).
     fixed_rows: Vec<bool>,
+    /// The cost and violation at the linearisation [`MultipleShootingSqp::prepare`] filled the
+    /// QP at, until a feedback uses it.
+    prepared: Option<(f64, f64)>,
     penalty: f64,
 }
 
@@ -97,6 +100,7 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
             row_state: DenseMatrix::zeros(d.path_constraints, nx),
             row_input: DenseMatrix::zeros(d.path_constraints, nu),
             fixed_rows: vec![false; d.path_constraints],
+            prepared: None,
             penalty: 0.0,
         })
     }
@@ -179,6 +183,7 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
         let nx = self.dimensions.state;
         check("initial state", initial_state, nx)?;
         self.states[..nx].copy_from_slice(initial_state);
+        self.prepared = None;
         let started = std::time::Instant::now();
         let mut report = OcpSqpReport {
             status: SolveStatus::IterationLimit,
@@ -239,6 +244,87 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
                 return Ok(report);
             }
         }
+    }
+
+    /// The preparation phase of a real-time iteration (Diehl's RTI, acados' `SQP_RTI` phase 1):
+    /// linearises every stage at the current iterate (after [`MultipleShootingSqp::shift`], with
+    /// x_0 the state the last feedback expected) and fills the QP, without a measurement. Returns
+    /// the cost at the iterate.
+    pub fn prepare(&mut self, model: &M) -> Result<f64, CoreError> {
+        if model.dimensions() != self.dimensions {
+            return Err(CoreError::InvalidSetting {
+                field: "OCP dimensions",
+                reason: format!(
+                    "the solver was built for {:?}, the model has {:?}",
+                    self.dimensions,
+                    model.dimensions()
+                ),
+            });
+        }
+        check_model(model, &self.dimensions)?;
+        let (cost, infeasibility, _) = self.linearise(model);
+        self.prepared =
+            (cost.is_finite() && infeasibility.is_finite()).then_some((cost, infeasibility));
+        Ok(cost)
+    }
+
+    /// The feedback phase of a real-time iteration: one QP at the prepared linearisation with
+    /// the measured `initial_state` (its difference from the prepared x_0 enters as the QP's
+    /// fixed δx_0), and the full step taken. The QP is the whole Riccati interior point, as an
+    /// RTI feedback with HPIPM is. The report gives the cost and violation at the linearisation,
+    /// one iteration, and `IterationLimit` (one iteration is the budget). Without a preceding
+    /// [`MultipleShootingSqp::prepare`] (or after one that met a non-finite value, or a
+    /// [`MultipleShootingSqp::solve`] since) the report is a `NumericalFailure` and nothing
+    /// moves.
+    pub fn feedback(&mut self, initial_state: &[f64]) -> Result<OcpSqpReport, CoreError> {
+        let nx = self.dimensions.state;
+        check("initial state", initial_state, nx)?;
+        let mut report = OcpSqpReport {
+            status: SolveStatus::NumericalFailure,
+            iterations: 0,
+            qp_iterations: 0,
+            cost: f64::NAN,
+            infeasibility: f64::NAN,
+            stationarity: f64::NAN,
+        };
+        let Some((cost, infeasibility)) = self.prepared.take() else {
+            return Ok(report);
+        };
+        (report.cost, report.infeasibility) = (cost, infeasibility);
+        for (d, (measured, prepared)) in self
+            .qp
+            .initial_state_mut()
+            .iter_mut()
+            .zip(initial_state.iter().zip(&self.states[..nx]))
+        {
+            *d = measured - prepared;
+        }
+        let solved = self.ipm.solve(&self.qp, &mut self.step);
+        self.qp.initial_state_mut().fill(0.0);
+        let Ok(qp) = solved else {
+            return Ok(report);
+        };
+        report.qp_iterations = qp.iterations;
+        if !matches!(
+            qp.status,
+            OcpQpStatus::Solved | OcpQpStatus::AccuracyLimit | OcpQpStatus::IterationLimit
+        ) {
+            report.status = match qp.status {
+                OcpQpStatus::Infeasible => SolveStatus::LocallyInfeasible,
+                _ => SolveStatus::NumericalFailure,
+            };
+            return Ok(report);
+        }
+        for (x, dx) in self.states.iter_mut().zip(&self.step.states) {
+            *x += dx;
+        }
+        for (u, du) in self.inputs.iter_mut().zip(&self.step.inputs) {
+            *u += du;
+        }
+        self.states[..nx].copy_from_slice(initial_state);
+        report.iterations = 1;
+        report.status = SolveStatus::IterationLimit;
+        Ok(report)
     }
 
     /// Evaluates every stage at the iterate with its Jacobians and fills the QP; returns the cost,

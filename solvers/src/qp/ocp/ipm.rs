@@ -16,7 +16,7 @@ const PIVOT_RELATIVE: f64 = f64::EPSILON;
 
 /// The least slack and multiplier of a warm start ([`OcpQpIpmSettings::warm_start`]): on the
 /// book's `ToGoal` in multiple-shooting SQP, 0.1 took the fewest interior-point iterations of
-/// 1e-4 … 1 (40 % fewer than a cold start at N = 25 … 100).
+/// 1e-4 … 1 (a third fewer than a cold start at N = 25 … 100).
 const WARM_FLOOR: f64 = 0.1;
 
 /// Barrier weights `λ/t` above this make the Newton system ill-conditioned enough for one step

@@ -30,7 +30,7 @@ pub struct OcpQpIpmSettings {
     /// `t = max(distance, 1)`, `λ = 1`. The primal start is zero either way: in an SQP the step
     /// of the next subproblem is small when the last one was taken. A warm start that does not
     /// solve (or whose complementarity collapses first) is followed by a cold one. In
-    /// [`crate::MultipleShootingSqp`] on the book's `ToGoal` it takes 40 % fewer interior-point
+    /// [`crate::MultipleShootingSqp`] on the book's `ToGoal` it takes a third fewer interior-point
     /// iterations; on unrelated QPs it saves nothing.
     pub warm_start: bool,
 }
