@@ -1,8 +1,12 @@
 //! The Riccati interior point allocates nothing after its first solve of a size: a second solve
-//! of a refilled QP with bounds and rows active (a counting global allocator).
+//! of a refilled QP with bounds and rows active; nor does the multiple-shooting SQP after its
+//! construction, in solves and real-time iterations (a counting global allocator).
 
-use mpc_solvers::{OcpQp, OcpQpDimensions, OcpQpIpm, OcpQpSolution, OcpQpStatus};
-use mpc_test_problems::{allocations, CountingAllocator};
+use mpc_core::SolverSettings;
+use mpc_solvers::{
+    MultipleShootingSqp, OcpQp, OcpQpDimensions, OcpQpIpm, OcpQpSolution, OcpQpStatus,
+};
+use mpc_test_problems::{allocations, CountingAllocator, ToGoal};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
@@ -54,4 +58,27 @@ fn a_second_solve_does_not_allocate() {
         .solve(&qp, &mut fresh)
         .expect("valid data");
     assert_eq!(fresh, solution);
+}
+
+#[test]
+fn multiple_shooting_solves_and_real_time_iterations_do_not_allocate() {
+    let model = ToGoal::new(15);
+    let mut sqp = MultipleShootingSqp::new(&model).expect("sizes");
+    sqp.set_guess(&model.chapter_guess(), None)
+        .expect("fitting guess");
+    let settings = SolverSettings::default();
+    let before = allocations();
+    let report = sqp
+        .solve(&model, &[0.0; 3], &settings)
+        .expect("valid set-up");
+    sqp.shift();
+    sqp.prepare(&model).expect("valid set-up");
+    let feedback = sqp.feedback(&[0.05, 0.0, 0.0]).expect("valid set-up");
+    let allocated = allocations() - before;
+    assert!(report.status.is_converged(), "{report:?}");
+    assert_eq!(feedback.iterations, 1, "{feedback:?}");
+    assert_eq!(
+        allocated, 0,
+        "the solve and the RTI cycle allocated {allocated} times"
+    );
 }

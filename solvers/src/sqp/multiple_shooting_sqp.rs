@@ -30,7 +30,8 @@ const SHORTEST_STEP: f64 = 1e-8;
 ///   infeasibility.
 ///
 /// The state guess is kept between solves ([`MultipleShootingSqp::shift`] moves it one stage on
-/// for the next cycle), which is what lets unstable dynamics and poor input guesses converge.
+/// for the next cycle): the gaps let the iterate leave the rollout of a poor input guess (zero
+/// inputs on the book's `ToGoal` converge within 40 iterations at N = 25 … 100).
 ///
 /// # Allocation
 /// [`MultipleShootingSqp::new`] allocates; a solve allocates nothing.
@@ -66,18 +67,19 @@ pub struct MultipleShootingSqp<M: OcpModel> {
 }
 
 impl<M: OcpModel> MultipleShootingSqp<M> {
-    /// A solver sized for `model`, with the input guess zero and the state guess x_0 everywhere
-    /// (set by [`MultipleShootingSqp::set_guess`]).
+    /// A solver sized for `model`, with zero as the input and state guess (replace it by
+    /// [`MultipleShootingSqp::set_guess`]).
     pub fn new(model: &M) -> Result<Self, CoreError> {
         let d = model.dimensions();
         check_model(model, &d)?;
         let (n, nx, nu) = (d.horizon, d.state, d.input);
         let qp_dimensions = OcpQpDimensions::uniform(n, nx, nu, d.path_constraints, 0);
         let qp = OcpQp::new(qp_dimensions.clone())?;
-        let ipm = OcpQpIpm::new(OcpQpIpmSettings {
+        let mut ipm = OcpQpIpm::new(OcpQpIpmSettings {
             warm_start: true,
             ..OcpQpIpmSettings::default()
         })?;
+        ipm.resize(&qp);
         let residual_rows = d.stage_residuals.max(d.terminal_residuals);
         Ok(Self {
             dimensions: d,

@@ -173,7 +173,9 @@ impl OcpQpIpm {
         Ok(())
     }
 
-    fn resize(&mut self, qp: &OcpQp) {
+    /// Sizes every buffer for QPs of `qp`'s dimensions, so that the first solve of that size does
+    /// not allocate either (allocates only on a change of size).
+    pub(crate) fn resize(&mut self, qp: &OcpQp) {
         let d = qp.dimensions();
         if self.sized_for.as_ref() == Some(d) {
             return;
