@@ -146,6 +146,21 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
         Ok(())
     }
 
+    /// Refuses a model of other dimensions than the solver was built for, or with bad bounds.
+    fn check_same_model(&self, model: &M) -> Result<(), CoreError> {
+        if model.dimensions() != self.dimensions {
+            return Err(CoreError::InvalidSetting {
+                field: "OCP dimensions",
+                reason: format!(
+                    "the solver was built for {:?}, the model has {:?}",
+                    self.dimensions,
+                    model.dimensions()
+                ),
+            });
+        }
+        check_model(model, &self.dimensions)
+    }
+
     /// Moves the iterate one stage on for the next control cycle: x_k ← x_{k+1}, u_k ← u_{k+1},
     /// the last stage repeated.
     pub fn shift(&mut self) {
@@ -171,17 +186,7 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
         settings: &SolverSettings,
     ) -> Result<OcpSqpReport, CoreError> {
         settings.validate()?;
-        if model.dimensions() != self.dimensions {
-            return Err(CoreError::InvalidSetting {
-                field: "OCP dimensions",
-                reason: format!(
-                    "the solver was built for {:?}, the model has {:?}",
-                    self.dimensions,
-                    model.dimensions()
-                ),
-            });
-        }
-        check_model(model, &self.dimensions)?;
+        self.check_same_model(model)?;
         let nx = self.dimensions.state;
         check("initial state", initial_state, nx)?;
         self.states[..nx].copy_from_slice(initial_state);
@@ -223,7 +228,10 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
             }
             report.stationarity = self.curvature_step_norm() / scale;
             let step = self.step_norm();
-            if infeasibility <= settings.constraint_tolerance
+            // `−H d` is the stationarity only for a QP solved to its tolerance.
+            let exact = qp.status != OcpQpStatus::IterationLimit;
+            if exact
+                && infeasibility <= settings.constraint_tolerance
                 && (report.stationarity <= settings.tolerance || step <= settings.step_tolerance)
             {
                 report.status = SolveStatus::Converged;
@@ -253,17 +261,7 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
     /// x_0 the state the last feedback expected) and fills the QP, without a measurement. Returns
     /// the cost at the iterate.
     pub fn prepare(&mut self, model: &M) -> Result<f64, CoreError> {
-        if model.dimensions() != self.dimensions {
-            return Err(CoreError::InvalidSetting {
-                field: "OCP dimensions",
-                reason: format!(
-                    "the solver was built for {:?}, the model has {:?}",
-                    self.dimensions,
-                    model.dimensions()
-                ),
-            });
-        }
-        check_model(model, &self.dimensions)?;
+        self.check_same_model(model)?;
         let (cost, infeasibility, _) = self.linearise(model);
         self.prepared =
             (cost.is_finite() && infeasibility.is_finite()).then_some((cost, infeasibility));
