@@ -35,30 +35,39 @@ fn median(times: &mut [f64]) -> f64 {
     times[times.len() / 2]
 }
 
-fn single_shooting<S: Solver>(solver: &mut S, horizon: usize, solves: usize) -> Timing {
-    let origin = [0.0; 3];
-    let problem = ShootingProblem::new(ToGoal::new(horizon), &origin).expect("a valid model");
-    let guess = ToGoal::new(horizon).chapter_guess();
-    let mut workspace = problem.workspace();
-    let settings = SolverSettings::default();
+/// Runs `solve` `solves` times; `solve` returns the seconds its solve call took and the
+/// outcome (iterations, status, cost), the last of which is kept.
+fn timed(solves: usize, mut solve: impl FnMut() -> (f64, usize, SolveStatus, f64)) -> Timing {
     let mut times = Vec::with_capacity(solves);
     let mut last = None;
     for _ in 0..solves {
+        let (seconds, iterations, status, cost) = solve();
+        times.push(seconds);
+        last = Some((iterations, status, cost));
+    }
+    let (iterations, status, cost) = last.expect("at least one solve");
+    Timing {
+        median: median(&mut times),
+        iterations,
+        status,
+        cost,
+    }
+}
+
+fn single_shooting<S: Solver>(solver: &mut S, horizon: usize, solves: usize) -> Timing {
+    let problem = ShootingProblem::new(ToGoal::new(horizon), &[0.0; 3]).expect("a valid model");
+    let guess = ToGoal::new(horizon).chapter_guess();
+    let mut workspace = problem.workspace();
+    let settings = SolverSettings::default();
+    timed(solves, || {
         let mut mu = guess.clone();
         let start = Instant::now();
         let report = solver
             .solve(&problem, &mut workspace, &mut mu, &settings)
             .expect("a valid set-up");
-        times.push(start.elapsed().as_secs_f64());
-        last = Some(report);
-    }
-    let report = last.expect("at least one solve");
-    Timing {
-        median: median(&mut times),
-        iterations: report.iterations,
-        status: report.status,
-        cost: report.cost,
-    }
+        let seconds = start.elapsed().as_secs_f64();
+        (seconds, report.iterations, report.status, report.cost)
+    })
 }
 
 fn multiple_shooting(horizon: usize, solves: usize) -> Timing {
@@ -66,24 +75,15 @@ fn multiple_shooting(horizon: usize, solves: usize) -> Timing {
     let guess = model.chapter_guess();
     let mut sqp = MultipleShootingSqp::new(&model).expect("sizes");
     let settings = SolverSettings::default();
-    let mut times = Vec::with_capacity(solves);
-    let mut last = None;
-    for _ in 0..solves {
+    timed(solves, || {
         sqp.set_guess(&guess, None).expect("a fitting guess");
         let start = Instant::now();
         let report = sqp
             .solve(&model, &[0.0; 3], &settings)
             .expect("a valid set-up");
-        times.push(start.elapsed().as_secs_f64());
-        last = Some(report);
-    }
-    let report = last.expect("at least one solve");
-    Timing {
-        median: median(&mut times),
-        iterations: report.iterations,
-        status: report.status,
-        cost: report.cost,
-    }
+        let seconds = start.elapsed().as_secs_f64();
+        (seconds, report.iterations, report.status, report.cost)
+    })
 }
 
 fn main() {

@@ -9,6 +9,7 @@ use super::ocp_sqp_report::OcpSqpReport;
 use crate::qp::ocp::{
     OcpQp, OcpQpDimensions, OcpQpIpm, OcpQpIpmSettings, OcpQpSolution, OcpQpStatus,
 };
+use crate::vectors::norm_inf;
 
 /// The Armijo constant and the shortest step of the merit line search.
 const ARMIJO: f64 = 1e-4;
@@ -52,6 +53,8 @@ pub struct MultipleShootingSqp<M: OcpModel> {
     residual_state: DenseMatrix,
     residual_input: DenseMatrix,
     terminal_jacobian: DenseMatrix,
+    /// The terminal stage's input Jacobian: no columns.
+    no_input: DenseMatrix,
     next: Vec<f64>,
     dynamics_state: DenseMatrix,
     dynamics_input: DenseMatrix,
@@ -95,6 +98,7 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
             residual_state: DenseMatrix::zeros(d.stage_residuals, nx),
             residual_input: DenseMatrix::zeros(d.stage_residuals, nu),
             terminal_jacobian: DenseMatrix::zeros(d.terminal_residuals, nx),
+            no_input: DenseMatrix::zeros(d.terminal_residuals, 0),
             next: vec![0.0; nx],
             dynamics_state: DenseMatrix::zeros(nx, nx),
             dynamics_input: DenseMatrix::zeros(nx, nu),
@@ -216,14 +220,8 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
                 return Ok(report);
             };
             report.qp_iterations += qp.iterations;
-            if !matches!(
-                qp.status,
-                OcpQpStatus::Solved | OcpQpStatus::AccuracyLimit | OcpQpStatus::IterationLimit
-            ) {
-                report.status = match qp.status {
-                    OcpQpStatus::Infeasible => SolveStatus::LocallyInfeasible,
-                    _ => SolveStatus::NumericalFailure,
-                };
+            if let Some(status) = unusable(qp.status) {
+                report.status = status;
                 return Ok(report);
             }
             report.stationarity = self.curvature_step_norm() / scale;
@@ -305,14 +303,8 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
             return Ok(report);
         };
         report.qp_iterations = qp.iterations;
-        if !matches!(
-            qp.status,
-            OcpQpStatus::Solved | OcpQpStatus::AccuracyLimit | OcpQpStatus::IterationLimit
-        ) {
-            report.status = match qp.status {
-                OcpQpStatus::Infeasible => SolveStatus::LocallyInfeasible,
-                _ => SolveStatus::NumericalFailure,
-            };
+        if let Some(status) = unusable(qp.status) {
+            report.status = status;
             return Ok(report);
         }
         for (x, dx) in self.states.iter_mut().zip(&self.step.states) {
@@ -421,16 +413,7 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
                     Some(&mut self.terminal_jacobian),
                 );
                 cost += 0.5 * r.iter().map(|v| v * v).sum::<f64>();
-                let jx = &self.terminal_jacobian;
-                stage.q_matrix.fill(0.0);
-                stage.q_vector.fill(0.0);
-                for c in 0..nx {
-                    for i in 0..nx {
-                        stage.q_matrix[c * nx + i] =
-                            (0..r.len()).map(|l| jx.get(l, i) * jx.get(l, c)).sum();
-                    }
-                    stage.q_vector[c] = (0..r.len()).map(|l| jx.get(l, c) * r[l]).sum();
-                }
+                gauss_newton(&self.terminal_jacobian, &self.no_input, r, stage);
             }
             if k > 0 && !x_lo.is_empty() {
                 for i in 0..nx {
@@ -654,7 +637,7 @@ impl<M: OcpModel> MultipleShootingSqp<M> {
 }
 
 /// The Gauss-Newton blocks of one stage: `Q = JₓᵀJₓ`, `S = JᵤᵀJₓ`, `R = JᵤᵀJᵤ`, `q = Jₓᵀr`,
-/// `r = Jᵤᵀr`.
+/// `r = Jᵤᵀr` (the terminal stage: `Jᵤ` without columns).
 fn gauss_newton(jx: &DenseMatrix, ju: &DenseMatrix, r: &[f64], stage: &mut crate::OcpQpStage) {
     let (nx, nu, rows) = (jx.cols(), ju.cols(), r.len());
     for c in 0..nx {
@@ -674,8 +657,17 @@ fn gauss_newton(jx: &DenseMatrix, ju: &DenseMatrix, r: &[f64], stage: &mut crate
     }
 }
 
-fn norm_inf(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+/// The SQP status for a QP whose step cannot be used (`None`: solved, at its accuracy limit,
+/// or at its iteration limit — a step all the same): an infeasible QP makes the NLP locally
+/// infeasible, anything else is a numerical failure.
+fn unusable(status: OcpQpStatus) -> Option<SolveStatus> {
+    match status {
+        OcpQpStatus::Solved | OcpQpStatus::AccuracyLimit | OcpQpStatus::IterationLimit => None,
+        OcpQpStatus::Infeasible => Some(SolveStatus::LocallyInfeasible),
+        OcpQpStatus::NotConvex { .. } | OcpQpStatus::NumericalFailure => {
+            Some(SolveStatus::NumericalFailure)
+        }
+    }
 }
 
 /// Checks the model's bounds and sides: lengths, no NaN, lower ≤ upper (state bounds may be

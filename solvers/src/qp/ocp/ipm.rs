@@ -7,8 +7,9 @@ use super::inequality_sides::{SideTarget, Sides};
 use super::ipm_settings::{OcpQpIpmSettings, OcpQpReport, OcpQpResiduals, OcpQpStatus};
 use super::lq_riccati::{LqBlocks, LqRiccati};
 use super::ocp_qp::{OcpQp, OcpQpDimensions};
-use super::small_dense::{add_matrix_vector, add_transpose_vector, norm_inf};
+use super::small_dense::{add_matrix_vector, add_transpose_vector};
 use super::solution::OcpQpSolution;
+use crate::vectors::norm_inf;
 
 /// The smallest pivot accepted in `R̄_k`, relative to the largest diagonal entry of the QP's own
 /// `Q_k` and `R_k`: rounding level.

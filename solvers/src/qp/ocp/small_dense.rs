@@ -79,11 +79,6 @@ pub(crate) fn cholesky_in_place(m: &mut [f64], n: usize, definite: usize, min_pi
     true
 }
 
-/// `max |v_i|` (0 for an empty slice).
-pub(crate) fn norm_inf(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m, x| m.max(x.abs()))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,7 +97,6 @@ mod tests {
         let mut z = [0.0; 2];
         add_transpose_vector(&mut z, 1.0, &a, &[1.0, 1.0, 1.0]);
         assert_eq!(z, [9.0, 12.0]);
-        assert_eq!(norm_inf(&[1.0, -3.0]), 3.0);
         // [[4, 2], [2, 5]] = L Lᵀ with L = [[2, 0], [1, 2]]; [[1, 2], [2, 1]] is indefinite.
         let mut spd = [4.0, 2.0, 2.0, 5.0];
         assert!(cholesky_in_place(&mut spd, 2, 2, 0.0));
