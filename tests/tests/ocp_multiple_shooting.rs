@@ -3,10 +3,35 @@
 
 use mpc_core::ocp::{OcpDimensions, OcpModel, ShootingProblem, StageJacobians};
 use mpc_core::{Problem, SolveStatus, Solver, SolverSettings};
-use mpc_solvers::{MultipleShootingSqp, PgSqp};
+use mpc_solvers::{
+    check_constraint_jacobian, check_gauss_newton, check_gradient, GradientCheckOptions,
+    MultipleShootingSqp, PgSqp,
+};
 use mpc_test_problems::ToGoal;
 
 const ORIGIN: [f64; 3] = [0.0, 0.0, 0.0];
+
+/// The copy of the book's model in `mpc-test-problems` has the derivatives the book checks:
+/// gradient, Gauss-Newton Jacobian and path-row Jacobian against finite differences.
+#[test]
+fn the_models_derivatives_match_finite_differences() {
+    let problem = ShootingProblem::new(ToGoal::new(25), &ORIGIN).expect("valid model");
+    let mut workspace = problem.workspace();
+    let mu: Vec<f64> = (0..50)
+        .map(|i| 0.5 + 0.4 * (0.3 * i as f64).sin())
+        .collect();
+    let options = GradientCheckOptions::default();
+    let gradient = check_gradient(&problem, &mut workspace, &mu, &options).expect("valid");
+    assert!(gradient.passed, "{gradient:?}");
+    let residuals = check_gauss_newton(&problem, &mut workspace, &mu, &options)
+        .expect("valid")
+        .expect("residuals");
+    assert!(residuals.passed, "{residuals:?}");
+    let rows = check_constraint_jacobian(&problem, &mut workspace, &mu, &options)
+        .expect("valid")
+        .expect("rows");
+    assert!(rows.passed, "{rows:?}");
+}
 
 /// From the chapter's guess, multiple shooting goes round the disc on the other side and ends at
 /// a lower local minimum than single-shooting PG-SQP does; PG-SQP started there stays there.
